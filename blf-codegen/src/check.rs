@@ -1,0 +1,188 @@
+//! Check: the module is a strict-feedback plant, f_i and g_i for
+//! i = 1..=n, each taking exactly x1..x_i as `f64` and returning `f64`.
+
+use syn::spanned::Spanned;
+use syn::{FnArg, Ident, ItemFn, Pat, ReturnType, Type};
+
+use crate::errors::Errors;
+use crate::parse::{Kind, PlantAst};
+
+/// A checked plant function: its item and, per position k, the name that
+/// binds x_k in its body (`None` for `_`).
+pub struct CheckedFn<'a> {
+    pub item: &'a ItemFn,
+    pub params: Vec<Option<Ident>>,
+}
+
+/// The plant, structurally valid.
+pub struct Model<'a> {
+    pub order: usize,
+    pub f: Vec<CheckedFn<'a>>,
+    pub g: Vec<CheckedFn<'a>>,
+}
+
+fn is_f64(ty: &Type) -> bool {
+    match ty {
+        Type::Path(p) => p.qself.is_none() && p.path.is_ident("f64"),
+        Type::Paren(p) => is_f64(&p.elem),
+        Type::Group(g) => is_f64(&g.elem),
+        _ => false,
+    }
+}
+
+/// Checks the signature of the function named `{kind}{index}`.
+fn check_signature<'a>(
+    item: &'a ItemFn,
+    kind: Kind,
+    index: usize,
+    errors: &mut Errors,
+) -> Option<CheckedFn<'a>> {
+    let sig = &item.sig;
+    let name = &sig.ident;
+    let before = errors.is_empty();
+    let expected = (1..=index)
+        .map(|k| format!("x{k}: f64"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if !sig.generics.params.is_empty() || sig.generics.where_clause.is_some() {
+        errors.push_spanned(
+            &sig.generics,
+            format!("`{name}` must not be generic: write `fn {name}({expected}) -> f64`"),
+        );
+    }
+    if let Some(a) = &sig.asyncness {
+        errors.push_spanned(a, format!("`{name}` must be a plain function, not `async`"));
+    }
+    if let Some(v) = &sig.variadic {
+        errors.push_spanned(v, format!("`{name}` must not be variadic"));
+    }
+    if sig.inputs.len() != index {
+        let message = format!(
+            "`{name}` takes {} parameter{} but must take exactly {index}: in strict-feedback form {}{index} depends on x1..x{index} only; write `fn {name}({expected}) -> f64`",
+            sig.inputs.len(),
+            if sig.inputs.len() == 1 { "" } else { "s" },
+            kind.letter(),
+        );
+        if sig.inputs.is_empty() {
+            errors.push(syn::Error::new(sig.paren_token.span.join(), message));
+        } else {
+            errors.push_spanned(&sig.inputs, message);
+        }
+    }
+    let mut params = Vec::with_capacity(index);
+    for (k, arg) in sig.inputs.iter().enumerate() {
+        match arg {
+            FnArg::Receiver(r) => {
+                errors.push_spanned(
+                    r,
+                    format!("`{name}` is a plant function and takes no `self`"),
+                );
+            }
+            FnArg::Typed(pt) => {
+                if !is_f64(&pt.ty) {
+                    errors.push_spanned(
+                        &pt.ty,
+                        format!(
+                            "parameter {} of `{name}` (x{}) must have type `f64`",
+                            k + 1,
+                            k + 1
+                        ),
+                    );
+                }
+                match &*pt.pat {
+                    Pat::Ident(p) if p.by_ref.is_none() && p.subpat.is_none() => {
+                        params.push(Some(p.ident.clone()))
+                    }
+                    Pat::Wild(_) => params.push(None),
+                    other => {
+                        errors.push_spanned(
+                            other,
+                            format!(
+                                "parameter {} of `{name}` must be a plain name such as `x{}`",
+                                k + 1,
+                                k + 1
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    match &sig.output {
+        ReturnType::Type(_, ty) if is_f64(ty) => {}
+        ReturnType::Type(_, ty) => errors.push_spanned(ty, format!("`{name}` must return `f64`")),
+        ReturnType::Default => errors.push(syn::Error::new(
+            sig.paren_token.span.close(),
+            format!("`{name}` must return `f64`: add `-> f64`"),
+        )),
+    }
+    (before && errors.is_empty()).then_some(CheckedFn { item, params })
+}
+
+/// Infers the order and checks every plant function.
+pub fn check(ast: &PlantAst) -> syn::Result<Model<'_>> {
+    let mut errors = Errors::default();
+    let module = &ast.module;
+    let name = &module.ident;
+    let Some(items) = ast.items() else {
+        return Err(syn::Error::new(
+            module.span(),
+            format!(
+                "`mod {name};` has no body: #[blf_controller] needs the plant inline, `mod {name} {{ fn f1(x1: f64) -> f64 {{ .. }} fn g1(x1: f64) -> f64 {{ .. }} }}`"
+            ),
+        ));
+    };
+    let fns = ast.plant_fns();
+    if fns.is_empty() {
+        let what = if items.is_empty() {
+            "the module is empty"
+        } else {
+            "the module has no plant functions"
+        };
+        return Err(syn::Error::new(
+            name.span(),
+            format!(
+                "{what}: define f1(x1: f64) -> f64 and g1(x1: f64) -> f64, up to fn and gn for a plant of order n (ẋi = fi + gi·x(i+1), ẋn = fn + gn·u)"
+            ),
+        ));
+    }
+    let order = fns.iter().map(|f| f.index).max().unwrap_or(0);
+    let mut f: Vec<Option<CheckedFn<'_>>> = (0..order).map(|_| None).collect();
+    let mut g: Vec<Option<CheckedFn<'_>>> = (0..order).map(|_| None).collect();
+    let mut seen = vec![[false; 2]; order];
+    for pf in &fns {
+        let slot = &mut seen[pf.index - 1][pf.kind as usize];
+        if *slot {
+            errors.push_spanned(
+                &pf.item.sig.ident,
+                format!("`{}` is defined twice", pf.item.sig.ident),
+            );
+            continue;
+        }
+        *slot = true;
+        if let Some(c) = check_signature(pf.item, pf.kind, pf.index, &mut errors) {
+            match pf.kind {
+                Kind::F => f[pf.index - 1] = Some(c),
+                Kind::G => g[pf.index - 1] = Some(c),
+            }
+        }
+    }
+    for i in 1..=order {
+        for (kind, present) in [(Kind::F, seen[i - 1][0]), (Kind::G, seen[i - 1][1])] {
+            if !present {
+                let l = kind.letter();
+                let params = (1..=i)
+                    .map(|k| format!("x{k}: f64"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                errors.push(syn::Error::new(
+                    name.span(),
+                    format!("missing `{l}{i}`: a plant of order {order} needs f1..f{order} and g1..g{order}; add `fn {l}{i}({params}) -> f64`"),
+                ));
+            }
+        }
+    }
+    let f: Vec<_> = f.into_iter().flatten().collect();
+    let g: Vec<_> = g.into_iter().flatten().collect();
+    errors.finish(Model { order, f, g })
+}

@@ -1,0 +1,304 @@
+//! Emit: the designed law → straight-line Rust.
+//!
+//! Nodes that are used more than once (or are outputs) become `let`
+//! bindings in arena order, which is topological; single-use nodes are
+//! inlined into their one parent. No allocation, no loops, no panics.
+
+use std::collections::HashMap;
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::design::Law;
+use crate::expr::{Func, Graph, Id, Node, Var};
+
+/// Operation counts, as `blf_runtime::Cost` counts them.
+#[derive(Clone, Copy, Default, Debug, PartialEq, Eq)]
+pub struct Cost {
+    pub add: usize,
+    pub mul: usize,
+    pub div: usize,
+    pub call: usize,
+}
+
+impl Cost {
+    pub fn total(&self) -> usize {
+        self.add + self.mul + self.div + self.call
+    }
+
+    fn count(&mut self, node: Node) {
+        match node {
+            Node::Num(_) | Node::Var(_) => {}
+            Node::Add(..) | Node::Sub(..) | Node::Neg(_) => self.add += 1,
+            Node::Mul(..) => self.mul += 1,
+            Node::Div(..) => self.div += 1,
+            Node::Powi(_, k) => {
+                // Repeated squaring: ⌊log2 k⌋ squarings, popcount(k) − 1 products.
+                let m = k.unsigned_abs();
+                self.mul += (31 - m.leading_zeros() + m.count_ones() - 1) as usize;
+                if k < 0 {
+                    self.div += 1;
+                }
+            }
+            Node::Powf(..) | Node::Call(..) => self.call += 1,
+        }
+    }
+}
+
+/// Precedence of a rendered expression (higher binds tighter).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Sum,
+    Product,
+    Unary,
+    Atom,
+}
+
+/// Inlining deeper than this binds a temporary, to keep expressions readable.
+const MAX_INLINE_DEPTH: usize = 12;
+
+pub struct Emitter<'a> {
+    graph: &'a Graph,
+    consts: &'a [Ident],
+    names: HashMap<Id, Ident>,
+    reachable: Vec<bool>,
+    bound: Vec<bool>,
+    emitted: Vec<bool>,
+    next_temp: usize,
+    pub cost: Cost,
+}
+
+impl<'a> Emitter<'a> {
+    /// Prepares to emit everything `roots` need; `named` gives readable
+    /// names to outputs (first name wins for a shared node).
+    pub fn new(graph: &'a Graph, consts: &'a [Ident], roots: &[Id], named: &[(Id, Ident)]) -> Self {
+        let n = graph.len();
+        let mut reachable = vec![false; n];
+        let mut stack: Vec<Id> = roots.to_vec();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut reachable[id.index()], true) {
+                continue;
+            }
+            stack.extend(children(graph.node(id)));
+        }
+        let mut uses = vec![0u32; n];
+        let mut cost = Cost::default();
+        for (i, &live) in reachable.iter().enumerate() {
+            if live {
+                let node = graph.node(Id::from_index(i));
+                cost.count(node);
+                for c in children(node) {
+                    uses[c.index()] += 1;
+                }
+            }
+        }
+        let mut names = HashMap::new();
+        for (id, name) in named {
+            if !is_atom(graph.node(*id)) {
+                names.entry(*id).or_insert_with(|| name.clone());
+            }
+        }
+        // Bind shared and named nodes; inline the rest unless that nests too deep.
+        let mut bound = vec![false; n];
+        let mut depth = vec![0usize; n];
+        for i in 0..n {
+            if !reachable[i] {
+                continue;
+            }
+            let id = Id::from_index(i);
+            let node = graph.node(id);
+            if is_atom(node) {
+                continue;
+            }
+            let d = children(node)
+                .map(|c| {
+                    if bound[c.index()] {
+                        0
+                    } else {
+                        depth[c.index()]
+                    }
+                })
+                .max()
+                .unwrap_or(0)
+                + 1;
+            depth[i] = d;
+            if uses[i] > 1 || names.contains_key(&id) || d > MAX_INLINE_DEPTH {
+                bound[i] = true;
+                depth[i] = 0;
+            }
+        }
+        Emitter {
+            graph,
+            consts,
+            names,
+            reachable,
+            bound,
+            emitted: vec![false; n],
+            next_temp: 0,
+            cost,
+        }
+    }
+
+    /// `let` statements for every bound node that `targets` need and that
+    /// is not emitted yet, in arena (topological) order.
+    pub fn bindings(&mut self, targets: &[Id]) -> TokenStream {
+        let mut need = vec![false; self.graph.len()];
+        let mut stack: Vec<Id> = targets.to_vec();
+        while let Some(id) = stack.pop() {
+            if need[id.index()] || self.emitted[id.index()] {
+                continue;
+            }
+            need[id.index()] = true;
+            stack.extend(children(self.graph.node(id)));
+        }
+        let mut out = TokenStream::new();
+        for (i, &needed) in need.iter().enumerate() {
+            if !needed || !self.bound[i] || self.emitted[i] {
+                continue;
+            }
+            let id = Id::from_index(i);
+            let (value, _) = self.render_node(id);
+            let name = match self.names.get(&id) {
+                Some(name) => name.clone(),
+                None => {
+                    self.next_temp += 1;
+                    let name = format_ident!("t{}", self.next_temp);
+                    self.names.insert(id, name.clone());
+                    name
+                }
+            };
+            out.extend(quote! { let #name = #value; });
+            self.emitted[i] = true;
+        }
+        out
+    }
+
+    /// The expression for `id`: its name if bound, else the inlined expression.
+    pub fn value(&self, id: Id) -> TokenStream {
+        self.render(id).0
+    }
+
+    fn render(&self, id: Id) -> (TokenStream, Prec) {
+        if self.bound[id.index()] {
+            let name = &self.names[&id];
+            return (quote!(#name), Prec::Atom);
+        }
+        self.render_node(id)
+    }
+
+    fn operand(&self, id: Id, min: Prec) -> TokenStream {
+        let (tokens, prec) = self.render(id);
+        if prec < min {
+            quote!((#tokens))
+        } else {
+            tokens
+        }
+    }
+
+    fn render_node(&self, id: Id) -> (TokenStream, Prec) {
+        debug_assert!(self.reachable[id.index()]);
+        match self.graph.node(id) {
+            Node::Num(bits) => {
+                let v = f64::from_bits(bits);
+                let lit = Literal::f64_unsuffixed(v.abs());
+                if v.is_sign_negative() {
+                    (quote!(-#lit), Prec::Unary)
+                } else {
+                    (quote!(#lit), Prec::Atom)
+                }
+            }
+            Node::Var(v) => (self.var(v), Prec::Atom),
+            Node::Add(a, b) => {
+                let (l, r) = (self.operand(a, Prec::Sum), self.operand(b, Prec::Product));
+                (quote!(#l + #r), Prec::Sum)
+            }
+            Node::Sub(a, b) => {
+                let (l, r) = (self.operand(a, Prec::Sum), self.operand(b, Prec::Product));
+                (quote!(#l - #r), Prec::Sum)
+            }
+            Node::Mul(a, b) => {
+                let (l, r) = (self.operand(a, Prec::Product), self.operand(b, Prec::Unary));
+                (quote!(#l * #r), Prec::Product)
+            }
+            Node::Div(a, b) => {
+                let (l, r) = (self.operand(a, Prec::Product), self.operand(b, Prec::Unary));
+                (quote!(#l / #r), Prec::Product)
+            }
+            Node::Neg(a) => {
+                let x = self.operand(a, Prec::Atom);
+                (quote!(-#x), Prec::Unary)
+            }
+            Node::Powi(a, k) => {
+                let x = self.value(a);
+                (quote!(::blf_runtime::math::powi(#x, #k)), Prec::Atom)
+            }
+            Node::Powf(a, c) => {
+                let (x, e) = (self.value(a), self.value(c));
+                (quote!(::blf_runtime::math::powf(#x, #e)), Prec::Atom)
+            }
+            Node::Call(f, a) => {
+                let x = self.value(a);
+                let name = Ident::new(f.name(), Span::call_site());
+                if f == Func::Phi {
+                    (quote!(::blf_runtime::barrier::#name(#x)), Prec::Atom)
+                } else {
+                    (quote!(::blf_runtime::math::#name(#x)), Prec::Atom)
+                }
+            }
+        }
+    }
+
+    fn var(&self, v: Var) -> TokenStream {
+        match v {
+            Var::X(k) => ident_tokens(format_ident!("x{}", k)),
+            Var::Yd(m) => ident_tokens(format_ident!("yd{}", m)),
+            Var::Kappa(i) => ident_tokens(format_ident!("kappa{}", i)),
+            Var::Ka => quote!(ka),
+            Var::Kb => quote!(kb),
+            Var::KappaTilde => quote!(kappa_tilde),
+            Var::Const(i) => {
+                let name = &self.consts[i];
+                quote!(self::#name)
+            }
+        }
+    }
+}
+
+fn ident_tokens(ident: Ident) -> TokenStream {
+    quote!(#ident)
+}
+
+fn is_atom(node: Node) -> bool {
+    matches!(node, Node::Num(_) | Node::Var(_))
+}
+
+fn children(node: Node) -> impl Iterator<Item = Id> {
+    let (a, b) = match node {
+        Node::Num(_) | Node::Var(_) => (None, None),
+        Node::Add(a, b)
+        | Node::Sub(a, b)
+        | Node::Mul(a, b)
+        | Node::Div(a, b)
+        | Node::Powf(a, b) => (Some(a), Some(b)),
+        Node::Neg(a) | Node::Powi(a, _) | Node::Call(_, a) => (Some(a), None),
+    };
+    a.into_iter().chain(b)
+}
+
+/// Names of the law's outputs, in the order that wins for shared nodes.
+pub fn output_names(law: &Law) -> Vec<(Id, Ident)> {
+    let mut named = vec![(law.z[0], format_ident!("z1"))];
+    for (i, &g) in law.g.iter().enumerate() {
+        named.push((g, format_ident!("g{}", i + 1)));
+    }
+    named.push((law.r, format_ident!("r1")));
+    for i in 0..law.alpha.len() {
+        named.push((law.alpha[i], format_ident!("alpha{}", i + 1)));
+        if i + 1 < law.z.len() {
+            named.push((law.z[i + 1], format_ident!("z{}", i + 2)));
+        }
+    }
+    named.push((law.v, format_ident!("v")));
+    named.push((law.v_dot, format_ident!("v_dot")));
+    named
+}

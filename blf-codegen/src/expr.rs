@@ -1,0 +1,555 @@
+//! The symbolic IR: an arena of hash-consed expression nodes.
+//!
+//! Every distinct subexpression exists once (so sharing is structural and
+//! common-subexpression elimination is free), and the constructors simplify
+//! as they build. Children are always created before their parents, so the
+//! arena order is a topological order.
+
+use std::collections::HashMap;
+
+/// Index of a node in a [`Graph`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub struct Id(u32);
+
+impl Id {
+    /// Position in the arena.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+
+    /// The node at arena position `i` (which must exist).
+    pub fn from_index(i: usize) -> Id {
+        Id(u32::try_from(i).expect("node index exceeds u32"))
+    }
+}
+
+/// A leaf that is not a number.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub enum Var {
+    /// State x_k (1-based).
+    X(usize),
+    /// Reference derivative y_d^(m), m = 0 is y_d.
+    Yd(usize),
+    /// Gain κ_i (1-based), a run-time value.
+    Kappa(usize),
+    /// Lower barrier distance, a run-time value.
+    Ka,
+    /// Upper barrier distance, a run-time value.
+    Kb,
+    /// κ̃1, computed once when the law is built.
+    KappaTilde,
+    /// A named `const` of the plant module (index into the module's constants).
+    Const(usize),
+}
+
+impl Var {
+    /// Whether the variable is fixed while the law runs (its time derivative is 0).
+    pub fn is_parameter(self) -> bool {
+        !matches!(self, Var::X(_) | Var::Yd(_))
+    }
+}
+
+/// Smooth functions of one argument.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
+pub enum Func {
+    Sqrt,
+    Exp,
+    Ln,
+    Log10,
+    Sin,
+    Cos,
+    Tan,
+    Sinh,
+    Cosh,
+    Tanh,
+    Atan,
+    /// φ(x) = x − ln(1 + x), the accurate building block of the unified barrier.
+    Phi,
+}
+
+impl Func {
+    /// The name in `::blf_runtime::math` (or `::blf_runtime::barrier` for φ).
+    pub fn name(self) -> &'static str {
+        match self {
+            Func::Sqrt => "sqrt",
+            Func::Exp => "exp",
+            Func::Ln => "ln",
+            Func::Log10 => "log10",
+            Func::Sin => "sin",
+            Func::Cos => "cos",
+            Func::Tan => "tan",
+            Func::Sinh => "sinh",
+            Func::Cosh => "cosh",
+            Func::Tanh => "tanh",
+            Func::Atan => "atan",
+            Func::Phi => "phi",
+        }
+    }
+
+    /// Evaluates the function in f64 (the reference semantics of the IR).
+    pub fn apply(self, x: f64) -> f64 {
+        match self {
+            Func::Sqrt => x.sqrt(),
+            Func::Exp => x.exp(),
+            Func::Ln => x.ln(),
+            Func::Log10 => x.log10(),
+            Func::Sin => x.sin(),
+            Func::Cos => x.cos(),
+            Func::Tan => x.tan(),
+            Func::Sinh => x.sinh(),
+            Func::Cosh => x.cosh(),
+            Func::Tanh => x.tanh(),
+            Func::Atan => x.atan(),
+            Func::Phi => x - x.ln_1p(),
+        }
+    }
+}
+
+/// One node of the expression graph.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum Node {
+    /// A finite number, stored by its bits so the node can be hashed.
+    Num(u64),
+    Var(Var),
+    /// Commutative: operands in canonical order.
+    Add(Id, Id),
+    Sub(Id, Id),
+    /// Commutative: operands in canonical order.
+    Mul(Id, Id),
+    Div(Id, Id),
+    Neg(Id),
+    Powi(Id, i32),
+    /// Exponent is a constant expression (no state or reference in it).
+    Powf(Id, Id),
+    Call(Func, Id),
+}
+
+/// The arena.
+#[derive(Default, Debug)]
+pub struct Graph {
+    nodes: Vec<Node>,
+    index: HashMap<Node, Id>,
+}
+
+impl Graph {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of distinct nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    pub fn node(&self, id: Id) -> Node {
+        self.nodes[id.index()]
+    }
+
+    fn intern(&mut self, node: Node) -> Id {
+        if let Some(&id) = self.index.get(&node) {
+            return id;
+        }
+        let id = Id(u32::try_from(self.nodes.len()).expect("expression graph exceeds 2^32 nodes"));
+        self.nodes.push(node);
+        self.index.insert(node, id);
+        id
+    }
+
+    /// The value of a number node.
+    pub fn num_value(&self, id: Id) -> Option<f64> {
+        match self.node(id) {
+            Node::Num(bits) => Some(f64::from_bits(bits)),
+            _ => None,
+        }
+    }
+
+    fn is_num(&self, id: Id, v: f64) -> bool {
+        self.num_value(id) == Some(v)
+    }
+
+    /// Whether the node depends on no state and no reference.
+    pub fn is_constant(&self, id: Id) -> bool {
+        // Children precede parents, so one forward sweep up to `id` suffices.
+        let mut varying = vec![false; id.index() + 1];
+        for i in 0..=id.index() {
+            varying[i] = match self.nodes[i] {
+                Node::Num(_) => false,
+                Node::Var(v) => !v.is_parameter(),
+                Node::Add(a, b)
+                | Node::Sub(a, b)
+                | Node::Mul(a, b)
+                | Node::Div(a, b)
+                | Node::Powf(a, b) => varying[a.index()] || varying[b.index()],
+                Node::Neg(a) | Node::Powi(a, _) | Node::Call(_, a) => varying[a.index()],
+            };
+        }
+        !varying[id.index()]
+    }
+
+    /// A number; `None` for NaN or an infinity, which the IR never holds.
+    pub fn num(&mut self, v: f64) -> Id {
+        debug_assert!(v.is_finite(), "non-finite constant {v}");
+        // One node for +0 and −0.
+        let v = if v == 0.0 { 0.0 } else { v };
+        self.intern(Node::Num(v.to_bits()))
+    }
+
+    pub fn var(&mut self, v: Var) -> Id {
+        self.intern(Node::Var(v))
+    }
+
+    /// Canonical operand order: numbers first, then by arena position.
+    fn order(&self, a: Id, b: Id) -> (Id, Id) {
+        match (self.num_value(a).is_some(), self.num_value(b).is_some()) {
+            (false, true) => (b, a),
+            (true, false) => (a, b),
+            _ if b < a => (b, a),
+            _ => (a, b),
+        }
+    }
+
+    fn fold(&mut self, v: f64) -> Option<Id> {
+        v.is_finite().then(|| self.num(v))
+    }
+
+    pub fn add(&mut self, a: Id, b: Id) -> Id {
+        if let (Some(x), Some(y)) = (self.num_value(a), self.num_value(b))
+            && let Some(id) = self.fold(x + y) {
+                return id;
+            }
+        if self.is_num(a, 0.0) {
+            return b;
+        }
+        if self.is_num(b, 0.0) {
+            return a;
+        }
+        if a == b {
+            let two = self.num(2.0);
+            return self.mul(two, a);
+        }
+        if let Node::Neg(x) = self.node(b) {
+            return self.sub(a, x);
+        }
+        if let Node::Neg(x) = self.node(a) {
+            return self.sub(b, x);
+        }
+        let (a, b) = self.order(a, b);
+        self.intern(Node::Add(a, b))
+    }
+
+    pub fn sub(&mut self, a: Id, b: Id) -> Id {
+        if let (Some(x), Some(y)) = (self.num_value(a), self.num_value(b))
+            && let Some(id) = self.fold(x - y) {
+                return id;
+            }
+        if a == b {
+            return self.num(0.0);
+        }
+        if self.is_num(b, 0.0) {
+            return a;
+        }
+        if self.is_num(a, 0.0) {
+            return self.neg(b);
+        }
+        if let Node::Neg(x) = self.node(b) {
+            return self.add(a, x);
+        }
+        if let Some(y) = self.num_value(b)
+            && y < 0.0 {
+                let c = self.num(-y);
+                return self.add(a, c);
+            }
+        self.intern(Node::Sub(a, b))
+    }
+
+    pub fn neg(&mut self, a: Id) -> Id {
+        match self.node(a) {
+            Node::Num(bits) => self.num(-f64::from_bits(bits)),
+            Node::Neg(x) => x,
+            Node::Sub(x, y) => self.sub(y, x),
+            _ => self.intern(Node::Neg(a)),
+        }
+    }
+
+    pub fn mul(&mut self, a: Id, b: Id) -> Id {
+        let (a, b) = self.order(a, b);
+        if let Some(x) = self.num_value(a) {
+            if let Some(y) = self.num_value(b)
+                && let Some(id) = self.fold(x * y) {
+                    return id;
+                }
+            if x == 0.0 {
+                return a;
+            }
+            if x == 1.0 {
+                return b;
+            }
+            if x == -1.0 {
+                return self.neg(b);
+            }
+            match self.node(b) {
+                // c1·(c2·y) = (c1·c2)·y
+                Node::Mul(c, y) if self.num_value(c).is_some() => {
+                    if let Some(k) = self.fold(x * self.num_value(c).unwrap_or(0.0)) {
+                        return self.mul(k, y);
+                    }
+                }
+                Node::Neg(y) => {
+                    let k = self.num(-x);
+                    return self.mul(k, y);
+                }
+                _ => {}
+            }
+            return self.intern(Node::Mul(a, b));
+        }
+        if let Node::Neg(x) = self.node(a) {
+            let p = self.mul(x, b);
+            return self.neg(p);
+        }
+        if let Node::Neg(y) = self.node(b) {
+            let p = self.mul(a, y);
+            return self.neg(p);
+        }
+        // Pull a numeric factor out front: (c·x)·y = c·(x·y).
+        if let Node::Mul(c, x) = self.node(a)
+            && self.num_value(c).is_some() {
+                let p = self.mul(x, b);
+                return self.mul(c, p);
+            }
+        if let Node::Mul(c, y) = self.node(b)
+            && self.num_value(c).is_some() {
+                let p = self.mul(a, y);
+                return self.mul(c, p);
+            }
+        // Powers of one base merge.
+        let (base_a, exp_a) = self.as_power(a);
+        let (base_b, exp_b) = self.as_power(b);
+        if base_a == base_b
+            && let Some(e) = exp_a.checked_add(exp_b) {
+                return self.powi(base_a, e);
+            }
+        self.intern(Node::Mul(a, b))
+    }
+
+    fn as_power(&self, a: Id) -> (Id, i32) {
+        match self.node(a) {
+            Node::Powi(x, k) => (x, k),
+            _ => (a, 1),
+        }
+    }
+
+    pub fn div(&mut self, a: Id, b: Id) -> Id {
+        if let (Some(x), Some(y)) = (self.num_value(a), self.num_value(b))
+            && let Some(id) = self.fold(x / y) {
+                return id;
+            }
+        if self.is_num(b, 1.0) {
+            return a;
+        }
+        if self.is_num(b, -1.0) {
+            return self.neg(a);
+        }
+        if self.is_num(a, 0.0) && !self.is_num(b, 0.0) {
+            return a;
+        }
+        if a == b {
+            return self.num(1.0);
+        }
+        if let Some(y) = self.num_value(b) {
+            // Exact only for powers of two; other divisions by a number stay divisions.
+            let inv = 1.0 / y;
+            if y != 0.0 && inv.is_finite() && inv * y == 1.0 && y.abs().log2().fract() == 0.0 {
+                let k = self.num(inv);
+                return self.mul(k, a);
+            }
+        }
+        if let Node::Neg(x) = self.node(a) {
+            let q = self.div(x, b);
+            return self.neg(q);
+        }
+        if let Node::Neg(y) = self.node(b) {
+            let q = self.div(a, y);
+            return self.neg(q);
+        }
+        self.intern(Node::Div(a, b))
+    }
+
+    pub fn powi(&mut self, a: Id, k: i32) -> Id {
+        if k == 0 {
+            return self.num(1.0);
+        }
+        if k == 1 {
+            return a;
+        }
+        if let Some(x) = self.num_value(a)
+            && let Some(id) = self.fold(x.powi(k)) {
+                return id;
+            }
+        match self.node(a) {
+            Node::Powi(x, m) => {
+                if let Some(e) = m.checked_mul(k) {
+                    return self.powi(x, e);
+                }
+            }
+            Node::Neg(x) if k % 2 == 0 => return self.powi(x, k),
+            _ => {}
+        }
+        self.intern(Node::Powi(a, k))
+    }
+
+    /// a^c with a constant exponent c.
+    pub fn powf(&mut self, a: Id, c: Id) -> Id {
+        if let Some(e) = self.num_value(c) {
+            if e.fract() == 0.0 && e.abs() <= 64.0 {
+                return self.powi(a, e as i32);
+            }
+            if e == 0.5 {
+                return self.call(Func::Sqrt, a);
+            }
+            if let Some(x) = self.num_value(a)
+                && let Some(id) = self.fold(x.powf(e)) {
+                    return id;
+                }
+        }
+        self.intern(Node::Powf(a, c))
+    }
+
+    pub fn call(&mut self, f: Func, a: Id) -> Id {
+        if let Some(x) = self.num_value(a)
+            && let Some(id) = self.fold(f.apply(x)) {
+                return id;
+            }
+        match (f, self.node(a)) {
+            (Func::Ln, Node::Call(Func::Exp, x)) => x,
+            _ => self.intern(Node::Call(f, a)),
+        }
+    }
+
+    /// Evaluates every node up to and including `last` (arena order), with
+    /// `env` giving the value of each variable.
+    pub fn eval_all(&self, last: Id, env: &dyn Fn(Var) -> f64) -> Vec<f64> {
+        let mut val: Vec<f64> = Vec::with_capacity(last.index() + 1);
+        for i in 0..=last.index() {
+            let v = match self.nodes[i] {
+                Node::Num(bits) => f64::from_bits(bits),
+                Node::Var(v) => env(v),
+                Node::Add(a, b) => val[a.index()] + val[b.index()],
+                Node::Sub(a, b) => val[a.index()] - val[b.index()],
+                Node::Mul(a, b) => val[a.index()] * val[b.index()],
+                Node::Div(a, b) => val[a.index()] / val[b.index()],
+                Node::Neg(a) => -val[a.index()],
+                Node::Powi(a, k) => val[a.index()].powi(k),
+                Node::Powf(a, c) => val[a.index()].powf(val[c.index()]),
+                Node::Call(f, a) => f.apply(val[a.index()]),
+            };
+            val.push(v);
+        }
+        val
+    }
+
+    /// The value of one node.
+    pub fn eval(&self, id: Id, env: &dyn Fn(Var) -> f64) -> f64 {
+        self.eval_all(id, env)[id.index()]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hash_consing_shares_equal_subexpressions() {
+        let mut g = Graph::new();
+        let x = g.var(Var::X(1));
+        let y = g.var(Var::X(2));
+        let s1 = g.call(Func::Sin, x);
+        let s2 = g.call(Func::Sin, x);
+        assert_eq!(s1, s2);
+        let a = g.add(x, y);
+        let b = g.add(y, x);
+        assert_eq!(a, b, "addition is canonicalised");
+        let m = g.mul(s1, a);
+        let n = g.mul(a, s2);
+        assert_eq!(m, n);
+        assert_eq!(g.len(), 5);
+    }
+
+    #[test]
+    fn constructors_simplify() {
+        let mut g = Graph::new();
+        let x = g.var(Var::X(1));
+        let zero = g.num(0.0);
+        let one = g.num(1.0);
+        let two = g.num(2.0);
+        assert_eq!(g.add(x, zero), x);
+        assert_eq!(g.mul(one, x), x);
+        assert_eq!(g.mul(x, zero), zero);
+        assert_eq!(g.sub(x, x), zero);
+        assert_eq!(g.div(x, x), one);
+        let three = g.add(one, two);
+        assert_eq!(g.num_value(three), Some(3.0));
+        let nx = g.neg(x);
+        assert_eq!(g.neg(nx), x);
+        let xx = g.mul(x, x);
+        assert_eq!(g.node(xx), Node::Powi(x, 2));
+        let x3 = g.mul(xx, x);
+        assert_eq!(g.node(x3), Node::Powi(x, 3));
+        let x6 = g.powi(x3, 2);
+        assert_eq!(g.node(x6), Node::Powi(x, 6));
+        let half = g.num(0.5);
+        let h = g.div(x, two);
+        assert_eq!(g.node(h), Node::Mul(half, x));
+        let ten = g.num(10.0);
+        let t = g.div(x, ten);
+        assert_eq!(
+            g.node(t),
+            Node::Div(x, ten),
+            "x/10 is not rewritten to x*0.1"
+        );
+        let two_x = g.mul(two, x);
+        let three_two_x = g.mul(three, two_x);
+        let six = g.num(6.0);
+        assert_eq!(g.node(three_two_x), Node::Mul(six, x));
+        let e = g.call(Func::Exp, x);
+        assert_eq!(g.call(Func::Ln, e), x);
+        let p = g.powf(x, two);
+        assert_eq!(g.node(p), Node::Powi(x, 2));
+        let s = g.powf(x, half);
+        assert_eq!(g.node(s), Node::Call(Func::Sqrt, x));
+        // x − (−y) = x + y, −(a − b) = b − a
+        let y = g.var(Var::X(2));
+        let ny = g.neg(y);
+        assert_eq!(g.sub(x, ny), g.add(x, y));
+        let d = g.sub(x, y);
+        assert_eq!(g.neg(d), g.sub(y, x));
+    }
+
+    #[test]
+    fn folding_never_creates_non_finite_numbers() {
+        let mut g = Graph::new();
+        let zero = g.num(0.0);
+        let one = g.num(1.0);
+        let q = g.div(one, zero);
+        assert_eq!(g.node(q), Node::Div(one, zero));
+        let m = g.num(-1.0);
+        let l = g.call(Func::Ln, m);
+        assert_eq!(g.node(l), Node::Call(Func::Ln, m));
+        assert!(g.eval(q, &|_| 0.0).is_infinite());
+    }
+
+    #[test]
+    fn constant_detection() {
+        let mut g = Graph::new();
+        let k = g.var(Var::Kappa(1));
+        let c = g.var(Var::Const(0));
+        let x = g.var(Var::X(1));
+        let kc = g.mul(k, c);
+        assert!(g.is_constant(kc));
+        let kx = g.add(kc, x);
+        assert!(!g.is_constant(kx));
+    }
+}

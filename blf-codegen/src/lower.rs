@@ -1,0 +1,465 @@
+//! Lower: the bodies of f_i and g_i → IR nodes over x1..x_i.
+//!
+//! Only smooth real expressions are accepted; everything else is rejected
+//! with a span, never silently mis-differentiated.
+
+use syn::spanned::Spanned;
+use syn::{BinOp, Block, Expr, ExprLit, Ident, Lit, Pat, Stmt, UnOp};
+
+use crate::check::{CheckedFn, Model};
+use crate::errors::Errors;
+use crate::expr::{Func, Graph, Id, Var};
+use crate::parse::ModuleConst;
+
+const SUPPORTED: &str =
+    "sqrt, exp, ln, log10, sin, cos, tan, sinh, cosh, tanh, atan, recip, powi, powf";
+
+/// Methods that exist on f64 but are not smooth everywhere.
+const NON_SMOOTH: &[&str] = &[
+    "abs",
+    "signum",
+    "min",
+    "max",
+    "floor",
+    "ceil",
+    "round",
+    "round_ties_even",
+    "trunc",
+    "fract",
+    "clamp",
+    "rem_euclid",
+    "div_euclid",
+    "copysign",
+    "maximum",
+    "minimum",
+];
+
+/// Known constants of `f64::consts`.
+fn float_const(name: &str) -> Option<f64> {
+    use std::f64::consts as c;
+    Some(match name {
+        "PI" => c::PI,
+        "TAU" => c::TAU,
+        "E" => c::E,
+        "SQRT_2" => c::SQRT_2,
+        "LN_2" => c::LN_2,
+        "LN_10" => c::LN_10,
+        "FRAC_PI_2" => c::FRAC_PI_2,
+        "FRAC_PI_3" => c::FRAC_PI_3,
+        "FRAC_PI_4" => c::FRAC_PI_4,
+        "FRAC_PI_6" => c::FRAC_PI_6,
+        "FRAC_1_PI" => c::FRAC_1_PI,
+        "FRAC_2_PI" => c::FRAC_2_PI,
+        "FRAC_1_SQRT_2" => c::FRAC_1_SQRT_2,
+        "LOG2_E" => c::LOG2_E,
+        "LOG10_E" => c::LOG10_E,
+        _ => return None,
+    })
+}
+
+fn func_of(name: &str) -> Option<Func> {
+    Some(match name {
+        "sqrt" => Func::Sqrt,
+        "exp" => Func::Exp,
+        "ln" => Func::Ln,
+        "log10" => Func::Log10,
+        "sin" => Func::Sin,
+        "cos" => Func::Cos,
+        "tan" => Func::Tan,
+        "sinh" => Func::Sinh,
+        "cosh" => Func::Cosh,
+        "tanh" => Func::Tanh,
+        "atan" => Func::Atan,
+        _ => return None,
+    })
+}
+
+struct Lowerer<'a, 'g> {
+    graph: &'g mut Graph,
+    consts: &'a [ModuleConst<'a>],
+    /// Names in scope, innermost last (parameters, then `let`s).
+    scope: Vec<(Ident, Id)>,
+    errors: &'g mut Errors,
+    fn_name: String,
+}
+
+type Lowered = Result<Id, ()>;
+
+impl Lowerer<'_, '_> {
+    fn error(&mut self, tokens: impl quote::ToTokens, message: impl std::fmt::Display) -> Lowered {
+        self.errors.push_spanned(tokens, message);
+        Err(())
+    }
+
+    fn block(&mut self, block: &Block) -> Lowered {
+        let depth = self.scope.len();
+        let result = self.stmts(block);
+        self.scope.truncate(depth);
+        result
+    }
+
+    fn stmts(&mut self, block: &Block) -> Lowered {
+        let Some((last, init)) = block.stmts.split_last() else {
+            return self.error(
+                block,
+                format!(
+                    "`{}` has an empty body: it must end with an f64 expression",
+                    self.fn_name
+                ),
+            );
+        };
+        let mut ok = true;
+        for stmt in init {
+            match stmt {
+                Stmt::Local(local) => {
+                    let value = match &local.init {
+                        Some(init) if init.diverge.is_none() => self.expr(&init.expr),
+                        Some(init) => {
+                            let _ = self.error(
+                                &local.pat,
+                                "`let ... else` is not allowed in a plant function",
+                            );
+                            let _ = &init.expr;
+                            Err(())
+                        }
+                        None => self.error(
+                            local,
+                            "a `let` in a plant function needs a value: `let s = x1.sin();`",
+                        ),
+                    };
+                    let ident = match &local.pat {
+                        Pat::Ident(p) if p.by_ref.is_none() && p.subpat.is_none() => {
+                            Some(p.ident.clone())
+                        }
+                        Pat::Type(t) => match &*t.pat {
+                            Pat::Ident(p) if p.by_ref.is_none() && p.subpat.is_none() => {
+                                Some(p.ident.clone())
+                            }
+                            _ => None,
+                        },
+                        _ => None,
+                    };
+                    match (ident, value) {
+                        (Some(ident), Ok(id)) => self.scope.push((ident, id)),
+                        (None, _) => {
+                            let _ = self.error(
+                                &local.pat,
+                                "a `let` in a plant function binds one name: `let s = ...;`",
+                            );
+                            ok = false;
+                        }
+                        (_, Err(())) => ok = false,
+                    }
+                }
+                Stmt::Expr(Expr::Return(r), _) => {
+                    let _ = self.error(r, "`return` is not allowed in a plant function: make the value the block's last expression");
+                    ok = false;
+                }
+                other => {
+                    let _ = self.error(
+                        other,
+                        "only `let` bindings may precede the value of a plant function",
+                    );
+                    ok = false;
+                }
+            }
+        }
+        let value = match last {
+            Stmt::Expr(e, None) => self.expr(e),
+            Stmt::Expr(Expr::Return(r), Some(_)) => {
+                self.error(r, "`return` is not allowed in a plant function: make the value the block's last expression")
+            }
+            other => self.error(other, "a plant function must end with an f64 expression (no trailing `;`)"),
+        };
+        if ok { value } else { Err(()) }
+    }
+
+    fn literal(&mut self, lit: &ExprLit) -> Lowered {
+        let value = match &lit.lit {
+            Lit::Float(f) if matches!(f.suffix(), "" | "f64") => f.base10_parse::<f64>().ok(),
+            Lit::Int(i) if matches!(i.suffix(), "" | "f64") => i.base10_parse::<f64>().ok(),
+            Lit::Float(_) | Lit::Int(_) => {
+                return self.error(
+                    lit,
+                    "numeric literals in a plant function must be f64 (no suffix or `f64`)",
+                );
+            }
+            _ => return self.error(lit, "only numeric literals are allowed in a plant function"),
+        };
+        match value {
+            Some(v) if v.is_finite() => Ok(self.graph.num(v)),
+            _ => self.error(lit, "this literal does not fit in a finite f64"),
+        }
+    }
+
+    fn path(&mut self, expr: &syn::ExprPath) -> Lowered {
+        if expr.qself.is_some() {
+            return self.error(expr, "qualified paths are not allowed in a plant function");
+        }
+        let path = &expr.path;
+        if let Some(ident) = path.get_ident() {
+            if let Some((_, id)) = self.scope.iter().rev().find(|(name, _)| name == ident) {
+                return Ok(*id);
+            }
+            if let Some((index, c)) = self
+                .consts
+                .iter()
+                .enumerate()
+                .find(|(_, c)| c.ident == ident)
+            {
+                if c.is_f64 {
+                    return Ok(self.graph.var(Var::Const(index)));
+                }
+                return self.error(
+                    ident,
+                    format!("`{ident}` is not an `f64` const; plant functions compute in f64"),
+                );
+            }
+            return self.error(
+                ident,
+                format!(
+                    "unknown name `{ident}` in `{}`: a body may use its parameters (x1..x_i by position), its `let` bindings and `f64` consts of the module",
+                    self.fn_name
+                ),
+            );
+        }
+        let segments: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
+        let tail = segments.iter().map(String::as_str).collect::<Vec<_>>();
+        let is_consts = matches!(
+            tail.as_slice(),
+            ["f64", "consts", _] | ["std" | "core", "f64", "consts", _]
+        );
+        if is_consts && path.segments.iter().all(|s| s.arguments.is_none())
+            && let Some(v) = tail.last().and_then(|n| float_const(n)) {
+                return Ok(self.graph.num(v));
+            }
+        self.error(
+            expr,
+            format!("unknown path `{}` in a plant function", segments.join("::")),
+        )
+    }
+
+    /// An integer exponent for `powi`: a literal, possibly negated.
+    fn int_exponent(&mut self, e: &Expr) -> Result<i32, ()> {
+        match e {
+            Expr::Lit(ExprLit {
+                lit: Lit::Int(i), ..
+            }) => i.base10_parse::<i32>().map_err(|_| {
+                self.errors
+                    .push_spanned(i, "this `powi` exponent does not fit in i32");
+            }),
+            Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => {
+                self.int_exponent(&u.expr).map(|k| -k)
+            }
+            Expr::Paren(p) => self.int_exponent(&p.expr),
+            Expr::Group(g) => self.int_exponent(&g.expr),
+            other => {
+                self.errors.push_spanned(
+                    other,
+                    "`powi` needs an integer literal exponent, e.g. `x1.powi(2)`",
+                );
+                Err(())
+            }
+        }
+    }
+
+    /// `receiver.method(args)` or `f64::method(receiver, args)`.
+    fn method(
+        &mut self,
+        method: &Ident,
+        receiver: &Expr,
+        args: &[&Expr],
+        whole: &dyn quote::ToTokens,
+    ) -> Lowered {
+        let name = method.to_string();
+        let arity = |this: &mut Self, n: usize| -> Result<(), ()> {
+            if args.len() == n {
+                Ok(())
+            } else {
+                let _ = this.error(
+                    whole,
+                    format!(
+                        "`{name}` takes {n} argument{} here",
+                        if n == 1 { "" } else { "s" }
+                    ),
+                );
+                Err(())
+            }
+        };
+        if let Some(f) = func_of(&name) {
+            let x = self.expr(receiver);
+            arity(self, 0)?;
+            return Ok(self.graph.call(f, x?));
+        }
+        match name.as_str() {
+            "recip" => {
+                let x = self.expr(receiver);
+                arity(self, 0)?;
+                let one = self.graph.num(1.0);
+                Ok(self.graph.div(one, x?))
+            }
+            "powi" => {
+                let x = self.expr(receiver);
+                arity(self, 1)?;
+                let k = self.int_exponent(args[0]);
+                Ok(self.graph.powi(x?, k?))
+            }
+            "powf" => {
+                let x = self.expr(receiver);
+                arity(self, 1)?;
+                let c = self.expr(args[0])?;
+                if !self.graph.is_constant(c) {
+                    return self.error(
+                        args[0],
+                        "the exponent of `powf` must be a constant (a literal or an f64 const), not depend on a state; for a^b(x) write `(b * a.ln()).exp()`",
+                    );
+                }
+                Ok(self.graph.powf(x?, c))
+            }
+            n if NON_SMOOTH.contains(&n) => self.error(
+                method,
+                format!(
+                    "`{n}` is not smooth: the law differentiates f_i and g_i up to n times, so kinks and jumps are not allowed; use a smooth approximation (e.g. `(x * x + eps).sqrt()` for `abs`)"
+                ),
+            ),
+            n => self.error(method, format!("unknown method `{n}` in a plant function; supported: {SUPPORTED}")),
+        }
+    }
+
+    fn expr(&mut self, e: &Expr) -> Lowered {
+        match e {
+            Expr::Lit(lit) => self.literal(lit),
+            Expr::Paren(p) => self.expr(&p.expr),
+            Expr::Group(g) => self.expr(&g.expr),
+            Expr::Path(p) => self.path(p),
+            Expr::Unary(u) => match u.op {
+                UnOp::Neg(_) => {
+                    let x = self.expr(&u.expr)?;
+                    Ok(self.graph.neg(x))
+                }
+                _ => self.error(u, "only unary `-` is allowed on f64 values in a plant function"),
+            },
+            Expr::Binary(b) => {
+                let l = self.expr(&b.left);
+                let r = self.expr(&b.right);
+                match b.op {
+                    BinOp::Add(_) => Ok(self.graph.add(l?, r?)),
+                    BinOp::Sub(_) => Ok(self.graph.sub(l?, r?)),
+                    BinOp::Mul(_) => Ok(self.graph.mul(l?, r?)),
+                    BinOp::Div(_) => Ok(self.graph.div(l?, r?)),
+                    BinOp::Rem(t) => self.error(t, "the remainder `%` is not smooth; plant functions allow + - * / and smooth functions"),
+                    _ => self.error(b.op, "only `+ - * /` are allowed between f64 values in a plant function"),
+                }
+            }
+            Expr::MethodCall(m) => {
+                if let Some(t) = &m.turbofish {
+                    return self.error(t, "turbofish is not allowed here");
+                }
+                let args: Vec<&Expr> = m.args.iter().collect();
+                self.method(&m.method, &m.receiver, &args, m)
+            }
+            Expr::Call(c) => {
+                let Expr::Path(p) = &*c.func else {
+                    return self.error(&c.func, "only `f64::name(x)` calls are allowed in a plant function");
+                };
+                let segs: Vec<&syn::PathSegment> = p.path.segments.iter().collect();
+                match segs.as_slice() {
+                    [ty, f] if p.qself.is_none() && ty.ident == "f64" && ty.arguments.is_none() => {
+                        let mut args = c.args.iter();
+                        let Some(receiver) = args.next() else {
+                            return self.error(c, format!("`f64::{}` needs an argument", f.ident));
+                        };
+                        let rest: Vec<&Expr> = args.collect();
+                        self.method(&f.ident, receiver, &rest, c)
+                    }
+                    _ => {
+                        let name = p.path.segments.iter().map(|s| s.ident.to_string()).collect::<Vec<_>>().join("::");
+                        self.error(
+                            &c.func,
+                            format!(
+                                "unknown function `{name}` in a plant function: calls are limited to smooth f64 math ({SUPPORTED}), as `x.sin()` or `f64::sin(x)`; inline helper functions into the body"
+                            ),
+                        )
+                    }
+                }
+            }
+            Expr::Block(b) if b.label.is_none() => self.block(&b.block),
+            Expr::If(i) => self.error(
+                i.if_token,
+                "`if` is not allowed in a plant function: a branch makes f_i non-smooth, and the law differentiates it; use one smooth expression",
+            ),
+            Expr::Match(m) => self.error(
+                m.match_token,
+                "`match` is not allowed in a plant function: a branch makes f_i non-smooth, and the law differentiates it; use one smooth expression",
+            ),
+            Expr::Cast(c) => self.error(c, "casts are not allowed in a plant function: use f64 values throughout"),
+            Expr::Return(r) => self.error(r, "`return` is not allowed in a plant function: make the value the block's last expression"),
+            other => self.error(
+                other,
+                "unsupported expression in a plant function: use numbers, parameters, `let` names, f64 consts, `+ - * /`, unary `-` and smooth f64 math",
+            ),
+        }
+    }
+}
+
+/// Lowers every f_i and g_i; returns their IR nodes (index i−1).
+pub fn lower(
+    model: &Model<'_>,
+    consts: &[ModuleConst<'_>],
+    graph: &mut Graph,
+) -> syn::Result<(Vec<Id>, Vec<Id>)> {
+    let mut errors = Errors::default();
+    let mut lower_fn = |f: &CheckedFn<'_>, errors: &mut Errors| -> Option<Id> {
+        let scope = f
+            .params
+            .iter()
+            .enumerate()
+            .filter_map(|(k, name)| name.clone().map(|n| (n, k + 1)))
+            .collect::<Vec<_>>();
+        let scope = scope
+            .into_iter()
+            .map(|(n, k)| (n, graph.var(Var::X(k))))
+            .collect();
+        let mut l = Lowerer {
+            graph,
+            consts,
+            scope,
+            errors,
+            fn_name: f.item.sig.ident.to_string(),
+        };
+        l.block(&f.item.block).ok()
+    };
+    let mut fs = Vec::with_capacity(model.order);
+    let mut gs = Vec::with_capacity(model.order);
+    for i in 0..model.order {
+        fs.push(lower_fn(&model.f[i], &mut errors));
+        gs.push(lower_fn(&model.g[i], &mut errors));
+    }
+    for (i, g) in gs.iter().enumerate() {
+        if let Some(id) = *g
+            && graph.num_value(id) == Some(0.0) {
+                errors.push(syn::Error::new(
+                    model.g[i].item.block.span(),
+                    format!(
+                        "`g{}` is identically zero: the plant is not controllable through {}",
+                        i + 1,
+                        if i + 1 == model.order {
+                            "u".to_string()
+                        } else {
+                            format!("x{}", i + 2)
+                        }
+                    ),
+                ));
+            }
+    }
+    let fs: Option<Vec<Id>> = fs.into_iter().collect();
+    let gs: Option<Vec<Id>> = gs.into_iter().collect();
+    match (fs, gs) {
+        (Some(f), Some(g)) => errors.finish((f, g)),
+        _ => {
+            // Every failed body pushed an error.
+            debug_assert!(!errors.is_empty());
+            errors.finish((Vec::new(), Vec::new()))
+        }
+    }
+}

@@ -1,0 +1,121 @@
+//! Parse: the annotated module → the items the compiler cares about.
+
+use proc_macro2::TokenStream;
+use syn::{Ident, Item, ItemFn, ItemMod};
+
+/// f_i or g_i.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Kind {
+    F,
+    G,
+}
+
+impl Kind {
+    pub fn letter(self) -> char {
+        match self {
+            Kind::F => 'f',
+            Kind::G => 'g',
+        }
+    }
+}
+
+/// A function named `f<i>` or `g<i>` of the module.
+pub struct PlantFn<'a> {
+    pub kind: Kind,
+    pub index: usize,
+    pub item: &'a ItemFn,
+}
+
+/// A `const` of the module that bodies may use by name.
+pub struct ModuleConst<'a> {
+    pub ident: &'a Ident,
+    /// Whether it is declared `: f64` (others are rejected where used).
+    pub is_f64: bool,
+}
+
+/// The annotated module, as parsed.
+pub struct PlantAst {
+    pub module: ItemMod,
+}
+
+/// Parses the item under the attribute; it must be an inline module.
+pub fn parse(item: TokenStream) -> syn::Result<PlantAst> {
+    let module: ItemMod = syn::parse2(item).map_err(|e| {
+        syn::Error::new(
+            e.span(),
+            "#[blf_controller] goes on a module, `mod plant { fn f1(x1: f64) -> f64 { .. } fn g1(x1: f64) -> f64 { .. } }`",
+        )
+    })?;
+    Ok(PlantAst { module })
+}
+
+impl PlantAst {
+    /// The module's items, or `None` for `mod name;`.
+    pub fn items(&self) -> Option<&[Item]> {
+        self.module
+            .content
+            .as_ref()
+            .map(|(_, items)| items.as_slice())
+    }
+
+    /// Every `f<i>` / `g<i>` function (i ≥ 1, no leading zero).
+    pub fn plant_fns(&self) -> Vec<PlantFn<'_>> {
+        let mut out = Vec::new();
+        for item in self.items().unwrap_or(&[]) {
+            if let Item::Fn(f) = item
+                && let Some((kind, index)) = plant_fn_name(&f.sig.ident) {
+                    out.push(PlantFn {
+                        kind,
+                        index,
+                        item: f,
+                    });
+                }
+        }
+        out
+    }
+
+    /// The module's `const` items.
+    pub fn consts(&self) -> Vec<ModuleConst<'_>> {
+        let mut out = Vec::new();
+        for item in self.items().unwrap_or(&[]) {
+            if let Item::Const(c) = item {
+                let is_f64 = matches!(&*c.ty, syn::Type::Path(p) if p.qself.is_none() && p.path.is_ident("f64"));
+                out.push(ModuleConst {
+                    ident: &c.ident,
+                    is_f64,
+                });
+            }
+        }
+        out
+    }
+}
+
+/// `f3` → (F, 3); `g10` → (G, 10); anything else → None.
+pub fn plant_fn_name(ident: &Ident) -> Option<(Kind, usize)> {
+    let name = ident.to_string();
+    let (kind, digits) = match name.as_bytes().first()? {
+        b'f' => (Kind::F, &name[1..]),
+        b'g' => (Kind::G, &name[1..]),
+        _ => return None,
+    };
+    if digits.is_empty() || digits.starts_with('0') || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    digits.parse().ok().map(|i| (kind, i))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plant_function_names() {
+        let id = |s: &str| Ident::new(s, proc_macro2::Span::call_site());
+        assert_eq!(plant_fn_name(&id("f1")), Some((Kind::F, 1)));
+        assert_eq!(plant_fn_name(&id("g12")), Some((Kind::G, 12)));
+        assert_eq!(plant_fn_name(&id("f0")), None);
+        assert_eq!(plant_fn_name(&id("f01")), None);
+        assert_eq!(plant_fn_name(&id("foo")), None);
+        assert_eq!(plant_fn_name(&id("g")), None);
+    }
+}

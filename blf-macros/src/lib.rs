@@ -1,0 +1,16 @@
+//! `#[blf_controller]`: compiles a strict-feedback plant module into a
+//! closed-form barrier-Lyapunov backstepping controller. Use it through
+//! `blf_runtime`, which re-exports it and holds the types the generated code
+//! names; the compiler itself lives in `blf-codegen`.
+
+use proc_macro::TokenStream;
+
+/// Turns a module holding `f1..fn` and `g1..gn` (the strict-feedback plant
+/// ẋᵢ = fᵢ(x₁..xᵢ) + gᵢ(x₁..xᵢ)·xᵢ₊₁, ẋₙ = fₙ + gₙ·u) into the same module
+/// plus `ORDER`, `COST`, `Plant` and the law `Unified`.
+///
+/// See the `blf_runtime` crate documentation for an example.
+#[proc_macro_attribute]
+pub fn blf_controller(attr: TokenStream, item: TokenStream) -> TokenStream {
+    blf_codegen::expand(attr.into(), item.into()).into()
+}

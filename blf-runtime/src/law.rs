@@ -1,0 +1,84 @@
+//! The traits a generated module implements, and the output of a law.
+
+use crate::error::ControlError;
+use crate::reference::Reference;
+
+/// A strict-feedback plant of order N:
+/// ẋ_i = f_i(x_1..x_i) + g_i(x_1..x_i)·x_(i+1), ẋ_N = f_N(x) + g_N(x)·u.
+///
+/// `#[blf_controller]` implements it for the generated `Plant` by calling
+/// the user's own f_i and g_i, so the simulator and the law share one model.
+pub trait StrictFeedback<const N: usize> {
+    /// `[f_1(x), …, f_N(x)]`.
+    fn f(&self, x: &[f64; N]) -> [f64; N];
+
+    /// `[g_1(x), …, g_N(x)]`.
+    fn g(&self, x: &[f64; N]) -> [f64; N];
+
+    /// The vector field ẋ = F(x, u).
+    fn vector_field(&self, x: &[f64; N], u: f64) -> [f64; N] {
+        let f = self.f(x);
+        let g = self.g(x);
+        let mut dx = [0.0; N];
+        for i in 0..N {
+            let next = if i + 1 < N { x[i + 1] } else { u };
+            dx[i] = f[i] + g[i] * next;
+        }
+        dx
+    }
+}
+
+/// What a law returns at one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Output<const N: usize> {
+    /// The control input u = α_N.
+    pub u: f64,
+    /// The errors z_1 = x_1 − y_d, z_i = x_i − α_(i−1).
+    pub z: [f64; N],
+    /// The stabilizing functions α_1..α_N (`alpha[N-1] == u`).
+    pub alpha: [f64; N],
+    /// The Lyapunov function V_N at this point.
+    pub v: f64,
+    /// Its time derivative along the closed loop, in closed form.
+    pub v_dot: f64,
+}
+
+/// A control law of order N.
+pub trait Controller<const N: usize> {
+    /// Evaluates the law at state `x` and reference `r`.
+    fn control(&self, x: &[f64; N], r: &Reference<N>) -> Result<Output<N>, ControlError>;
+}
+
+/// Operation counts of a generated `control`, as emitted (after sharing of
+/// common subexpressions): each node of the straight-line code counted once.
+///
+/// * `add`: additions, subtractions and negations;
+/// * `mul`: multiplications, including those of `powi` by repeated squaring;
+/// * `div`: divisions (a negative `powi` adds one);
+/// * `call`: calls of `sqrt`, `exp`, `ln`, `sin`, …, `powf` and the barrier's
+///   `φ(x) = x − ln(1 + x)`.
+///
+/// Input checks (comparisons) are not counted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Cost {
+    /// Additions, subtractions, negations.
+    pub add: usize,
+    /// Multiplications.
+    pub mul: usize,
+    /// Divisions.
+    pub div: usize,
+    /// Function calls.
+    pub call: usize,
+}
+
+impl Cost {
+    /// All operations together.
+    ///
+    /// ```
+    /// let c = blf_runtime::Cost { add: 3, mul: 2, div: 1, call: 1 };
+    /// assert_eq!(c.total(), 7);
+    /// ```
+    pub const fn total(&self) -> usize {
+        self.add + self.mul + self.div + self.call
+    }
+}

@@ -1,0 +1,1 @@
+//! Examples and integration tests of blf live in this package.

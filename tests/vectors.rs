@@ -1,0 +1,137 @@
+//! The generated unified laws against the reference vectors (computed
+//! independently with a CAS at 60 digits; copied from shared/vectors).
+
+use blf_runtime::prelude::*;
+use serde_json::Value;
+
+#[blf_controller]
+mod ex1 {
+    pub fn f1(x1: f64) -> f64 {
+        0.1 * x1 * x1
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(x1: f64, x2: f64) -> f64 {
+        0.1 * x1 * x2 - 0.2 * x1
+    }
+    pub fn g2(x1: f64, _x2: f64) -> f64 {
+        1.0 + x1.powi(2)
+    }
+}
+
+#[blf_controller]
+mod ex2 {
+    pub fn f1(x1: f64) -> f64 {
+        x1 * x1 * (1.0 - x1)
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(_x1: f64, _x2: f64) -> f64 {
+        0.0
+    }
+    pub fn g2(_x1: f64, _x2: f64) -> f64 {
+        1.0
+    }
+    pub fn f3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
+        0.0
+    }
+    pub fn g3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
+        1.0
+    }
+}
+
+fn load(name: &str) -> Value {
+    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn floats<const N: usize>(v: &Value) -> [f64; N] {
+    let a = v.as_array().expect("array");
+    assert_eq!(a.len(), N);
+    std::array::from_fn(|i| a[i].as_f64().expect("number"))
+}
+
+/// 1e-12 relative, or 1e-12 absolute for values below 1 in magnitude.
+fn close(what: &str, point: usize, got: f64, want: f64) {
+    let tol = 1e-12 * want.abs().max(1.0);
+    assert!(
+        (got - want).abs() <= tol,
+        "point {point}: {what} = {got:e}, reference {want:e} (diff {:e})",
+        (got - want).abs()
+    );
+}
+
+fn check<const N: usize>(file: &str, law: &dyn Controller<N>) -> usize {
+    let data = load(file);
+    assert_eq!(data["design"]["type"], "unified");
+    let points = data["points"].as_array().expect("points");
+    assert_eq!(points.len(), 50);
+    for (k, p) in points.iter().enumerate() {
+        let x: [f64; N] = floats(&p["x"]);
+        let yd = p["yd"].as_array().expect("yd");
+        let derivs: [f64; N] = std::array::from_fn(|i| yd[i + 1].as_f64().expect("number"));
+        let r = Reference::new(yd[0].as_f64().expect("number"), derivs);
+        let out = law
+            .control(&x, &r)
+            .unwrap_or_else(|e| panic!("point {k}: {e}"));
+        let z: [f64; N] = floats(&p["z"]);
+        let alpha: [f64; N] = floats(&p["alpha"]);
+        for i in 0..N {
+            close(&format!("z{}", i + 1), k, out.z[i], z[i]);
+            close(&format!("alpha{}", i + 1), k, out.alpha[i], alpha[i]);
+        }
+        close("u", k, out.u, p["u"].as_f64().expect("u"));
+        assert_eq!(out.u, out.alpha[N - 1]);
+        close("V", k, out.v, p["V"].as_f64().expect("V"));
+        close("Vdot", k, out.v_dot, p["Vdot"].as_f64().expect("Vdot"));
+    }
+    points.len()
+}
+
+#[test]
+fn example_1_unified_matches_reference_vectors() {
+    let data = load("ex1_unified.json");
+    let kappa: [f64; 2] = floats(&data["design"]["kappa"]);
+    let sys = &data["system"];
+    let bounds = Bounds::new(
+        sys["ka_float"].as_f64().unwrap(),
+        sys["kb_float"].as_f64().unwrap(),
+    )
+    .unwrap();
+    let law = ex1::Unified::new(Gains::new(kappa).unwrap(), bounds);
+    assert_eq!(law.kappa_tilde(), data["design"]["kt1"].as_f64().unwrap());
+    assert_eq!(check("ex1_unified.json", &law), 50);
+}
+
+#[test]
+fn example_2_unified_matches_reference_vectors() {
+    let data = load("ex2_unified.json");
+    let kappa: [f64; 3] = floats(&data["design"]["kappa"]);
+    let sys = &data["system"];
+    let bounds = Bounds::from_output(
+        sys["ky"].as_f64().unwrap(),
+        sys["Y_lb"].as_f64().unwrap(),
+        sys["Y_ub"].as_f64().unwrap(),
+    )
+    .unwrap();
+    let law = ex2::Unified::new(Gains::new(kappa).unwrap(), bounds);
+    assert!((law.kappa_tilde() - data["design"]["kt1"].as_f64().unwrap()).abs() < 1e-14);
+    assert_eq!(check("ex2_unified.json", &law), 50);
+}
+
+#[test]
+fn generated_constants_and_plant() {
+    assert_eq!(ex1::ORDER, 2);
+    assert_eq!(ex2::ORDER, 3);
+    assert!(ex1::COST.total() > 0 && ex2::COST.total() > ex1::COST.total());
+    let p = ex1::Plant;
+    assert_eq!(p.f(&[0.5, 2.0]), [ex1::f1(0.5), ex1::f2(0.5, 2.0)]);
+    assert_eq!(p.g(&[0.5, 2.0]), [1.0, 1.25]);
+    let dx = p.vector_field(&[0.5, 2.0], 3.0);
+    assert_eq!(dx, [0.025 + 2.0, ex1::f2(0.5, 2.0) + 1.25 * 3.0]);
+    let dx = ex2::Plant.vector_field(&[0.5, 2.0, -1.0], 3.0);
+    assert_eq!(dx, [0.125 + 2.0, -1.0, 3.0]);
+}
