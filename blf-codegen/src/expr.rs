@@ -218,9 +218,10 @@ impl Graph {
 
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         if let (Some(x), Some(y)) = (self.num_value(a), self.num_value(b))
-            && let Some(id) = self.fold(x + y) {
-                return id;
-            }
+            && let Some(id) = self.fold(x + y)
+        {
+            return id;
+        }
         if self.is_num(a, 0.0) {
             return b;
         }
@@ -243,9 +244,10 @@ impl Graph {
 
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         if let (Some(x), Some(y)) = (self.num_value(a), self.num_value(b))
-            && let Some(id) = self.fold(x - y) {
-                return id;
-            }
+            && let Some(id) = self.fold(x - y)
+        {
+            return id;
+        }
         if a == b {
             return self.num(0.0);
         }
@@ -259,10 +261,11 @@ impl Graph {
             return self.add(a, x);
         }
         if let Some(y) = self.num_value(b)
-            && y < 0.0 {
-                let c = self.num(-y);
-                return self.add(a, c);
-            }
+            && y < 0.0
+        {
+            let c = self.num(-y);
+            return self.add(a, c);
+        }
         self.intern(Node::Sub(a, b))
     }
 
@@ -279,9 +282,10 @@ impl Graph {
         let (a, b) = self.order(a, b);
         if let Some(x) = self.num_value(a) {
             if let Some(y) = self.num_value(b)
-                && let Some(id) = self.fold(x * y) {
-                    return id;
-                }
+                && let Some(id) = self.fold(x * y)
+            {
+                return id;
+            }
             if x == 0.0 {
                 return a;
             }
@@ -316,22 +320,25 @@ impl Graph {
         }
         // Pull a numeric factor out front: (c·x)·y = c·(x·y).
         if let Node::Mul(c, x) = self.node(a)
-            && self.num_value(c).is_some() {
-                let p = self.mul(x, b);
-                return self.mul(c, p);
-            }
+            && self.num_value(c).is_some()
+        {
+            let p = self.mul(x, b);
+            return self.mul(c, p);
+        }
         if let Node::Mul(c, y) = self.node(b)
-            && self.num_value(c).is_some() {
-                let p = self.mul(a, y);
-                return self.mul(c, p);
-            }
+            && self.num_value(c).is_some()
+        {
+            let p = self.mul(a, y);
+            return self.mul(c, p);
+        }
         // Powers of one base merge.
         let (base_a, exp_a) = self.as_power(a);
         let (base_b, exp_b) = self.as_power(b);
         if base_a == base_b
-            && let Some(e) = exp_a.checked_add(exp_b) {
-                return self.powi(base_a, e);
-            }
+            && let Some(e) = exp_a.checked_add(exp_b)
+        {
+            return self.powi(base_a, e);
+        }
         self.intern(Node::Mul(a, b))
     }
 
@@ -344,9 +351,10 @@ impl Graph {
 
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         if let (Some(x), Some(y)) = (self.num_value(a), self.num_value(b))
-            && let Some(id) = self.fold(x / y) {
-                return id;
-            }
+            && let Some(id) = self.fold(x / y)
+        {
+            return id;
+        }
         if self.is_num(b, 1.0) {
             return a;
         }
@@ -386,9 +394,10 @@ impl Graph {
             return a;
         }
         if let Some(x) = self.num_value(a)
-            && let Some(id) = self.fold(x.powi(k)) {
-                return id;
-            }
+            && let Some(id) = self.fold(x.powi(k))
+        {
+            return id;
+        }
         match self.node(a) {
             Node::Powi(x, m) => {
                 if let Some(e) = m.checked_mul(k) {
@@ -411,18 +420,20 @@ impl Graph {
                 return self.call(Func::Sqrt, a);
             }
             if let Some(x) = self.num_value(a)
-                && let Some(id) = self.fold(x.powf(e)) {
-                    return id;
-                }
+                && let Some(id) = self.fold(x.powf(e))
+            {
+                return id;
+            }
         }
         self.intern(Node::Powf(a, c))
     }
 
     pub fn call(&mut self, f: Func, a: Id) -> Id {
         if let Some(x) = self.num_value(a)
-            && let Some(id) = self.fold(f.apply(x)) {
-                return id;
-            }
+            && let Some(id) = self.fold(f.apply(x))
+        {
+            return id;
+        }
         match (f, self.node(a)) {
             (Func::Ln, Node::Call(Func::Exp, x)) => x,
             _ => self.intern(Node::Call(f, a)),

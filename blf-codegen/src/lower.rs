@@ -229,10 +229,12 @@ impl Lowerer<'_, '_> {
             tail.as_slice(),
             ["f64", "consts", _] | ["std" | "core", "f64", "consts", _]
         );
-        if is_consts && path.segments.iter().all(|s| s.arguments.is_none())
-            && let Some(v) = tail.last().and_then(|n| float_const(n)) {
-                return Ok(self.graph.num(v));
-            }
+        if is_consts
+            && path.segments.iter().all(|s| s.arguments.is_none())
+            && let Some(v) = tail.last().and_then(|n| float_const(n))
+        {
+            return Ok(self.graph.num(v));
+        }
         self.error(
             expr,
             format!("unknown path `{}` in a plant function", segments.join("::")),
@@ -437,20 +439,21 @@ pub fn lower(
     }
     for (i, g) in gs.iter().enumerate() {
         if let Some(id) = *g
-            && graph.num_value(id) == Some(0.0) {
-                errors.push(syn::Error::new(
-                    model.g[i].item.block.span(),
-                    format!(
-                        "`g{}` is identically zero: the plant is not controllable through {}",
-                        i + 1,
-                        if i + 1 == model.order {
-                            "u".to_string()
-                        } else {
-                            format!("x{}", i + 2)
-                        }
-                    ),
-                ));
-            }
+            && graph.num_value(id) == Some(0.0)
+        {
+            errors.push(syn::Error::new(
+                model.g[i].item.block.span(),
+                format!(
+                    "`g{}` is identically zero: the plant is not controllable through {}",
+                    i + 1,
+                    if i + 1 == model.order {
+                        "u".to_string()
+                    } else {
+                        format!("x{}", i + 2)
+                    }
+                ),
+            ));
+        }
     }
     let fs: Option<Vec<Id>> = fs.into_iter().collect();
     let gs: Option<Vec<Id>> = gs.into_iter().collect();

@@ -63,13 +63,14 @@ impl PlantAst {
         let mut out = Vec::new();
         for item in self.items().unwrap_or(&[]) {
             if let Item::Fn(f) = item
-                && let Some((kind, index)) = plant_fn_name(&f.sig.ident) {
-                    out.push(PlantFn {
-                        kind,
-                        index,
-                        item: f,
-                    });
-                }
+                && let Some((kind, index)) = plant_fn_name(&f.sig.ident)
+            {
+                out.push(PlantFn {
+                    kind,
+                    index,
+                    item: f,
+                });
+            }
         }
         out
     }

@@ -71,10 +71,7 @@ mod tests {
     fn phi_series_is_accurate_for_tiny_arguments() {
         // φ(x) = x²/2 − x³/3 + x⁴/4 − …, summed smallest term first
         for &x in &[1e-3f64, -1e-3, 1e-8, -1e-8, 1e-160] {
-            let series: f64 = (2..30)
-                .rev()
-                .map(|k| (-x).powi(k) / f64::from(k))
-                .sum();
+            let series: f64 = (2..30).rev().map(|k| (-x).powi(k) / f64::from(k)).sum();
             assert!((phi(x) - series).abs() <= 1e-15 * series, "x = {x}");
         }
     }

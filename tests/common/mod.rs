@@ -1,0 +1,149 @@
+//! Shared helpers of the integration tests: a deterministic generator and
+//! the closed-loop identity check.
+
+#![allow(dead_code)]
+
+use blf_runtime::prelude::*;
+
+/// SplitMix64: deterministic, no dependency.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * unit
+    }
+}
+
+/// The derivative at 0 of `f` by Ridders' extrapolation of central
+/// differences (steps h0, h0/1.4, …); returns (derivative, error estimate).
+pub fn ridders(f: impl Fn(f64) -> f64, h0: f64) -> (f64, f64) {
+    const CON: f64 = 1.4;
+    const NTAB: usize = 10;
+    let mut a = [[0.0f64; NTAB]; NTAB];
+    let mut h = h0;
+    a[0][0] = (f(h) - f(-h)) / (2.0 * h);
+    let (mut best, mut err) = (a[0][0], f64::INFINITY);
+    for i in 1..NTAB {
+        h /= CON;
+        a[0][i] = (f(h) - f(-h)) / (2.0 * h);
+        let mut fac = CON * CON;
+        for j in 1..=i {
+            a[j][i] = (a[j - 1][i] * fac - a[j - 1][i - 1]) / (fac - 1.0);
+            fac *= CON * CON;
+            let e = (a[j][i] - a[j - 1][i])
+                .abs()
+                .max((a[j][i] - a[j - 1][i - 1]).abs());
+            if e <= err {
+                err = e;
+                best = a[j][i];
+            }
+        }
+        if (a[i][i] - a[i - 1][i - 1]).abs() >= 2.0 * err {
+            break;
+        }
+    }
+    (best, err)
+}
+
+/// Checks V̇n = `v_dot` at one point, independently of the emitter:
+/// differentiates the generated `v` numerically along the closed loop
+/// (x advancing along F(x, u), y_d^(m) along y_d^(m+1)) by Ridders'
+/// extrapolation. Returns the relative error.
+///
+/// The first step moves z1 by at most a tenth of its distance to the
+/// barrier (so every evaluation is admissible) and Ridders' tableau then
+/// extrapolates the step to 0. On these plants that reaches 1e-12..1e-8
+/// relative (the worst where u ~ 1e6 forces a small step); the returned
+/// error also includes Ridders' own estimate. A wrong derivative anywhere
+/// in the law changes V̇n at order 1, and a 1e-4 change of u shows as
+/// 1e-4 (see `identity_detects_a_perturbed_law`).
+///
+/// Returns (relative error, Ridders' relative error estimate).
+pub fn identity_error<const N: usize>(
+    plant: &impl StrictFeedback<N>,
+    law: &impl Controller<N>,
+    bounds: Bounds,
+    x: [f64; N],
+    yd: [f64; N],
+    yd0: f64,
+) -> (f64, f64) {
+    let r = Reference::new(yd0, yd);
+    let out = law.control(&x, &r).expect("admissible point");
+    let dx = plant.vector_field(&x, out.u);
+    let z1 = x[0] - yd0;
+    let margin = (z1 + bounds.ka()).min(bounds.kb() - z1);
+    // z1 must stay admissible; below that a larger first step has less
+    // rounding error, and Ridders removes the truncation error. Where a
+    // state moves so far that the law fails (cosh overflowing in g_i), the
+    // evaluation is NaN and the step shrinks tenfold.
+    let z1_speed = (dx[0] - yd[0]).abs().max(1e-300);
+    let mut h = (0.1 * margin / z1_speed).min(1e-3);
+    let v_at = |s: f64| {
+        let xs: [f64; N] = std::array::from_fn(|i| x[i] + s * dx[i]);
+        // y_d^(m) moves with y_d^(m+1); y_d^(N) does not enter Vn.
+        let ys: [f64; N] = std::array::from_fn(|i| {
+            if i + 1 < N {
+                yd[i] + s * yd[i + 1]
+            } else {
+                yd[i]
+            }
+        });
+        law.control(&xs, &Reference::new(yd0 + s * yd[0], ys))
+            .map_or(f64::NAN, |o| o.v)
+    };
+    let (mut fd, mut estimate) = ridders(v_at, h);
+    for _ in 0..12 {
+        if fd.is_finite() && estimate.is_finite() {
+            break;
+        }
+        h /= 10.0;
+        (fd, estimate) = ridders(v_at, h);
+    }
+    let scale = out.v_dot.abs().max(1e-300);
+    ((fd - out.v_dot).abs() / scale, estimate / scale)
+}
+
+/// Runs the identity at `points` random admissible points; returns the
+/// worst relative error.
+///
+/// The tolerance is 1e-7 relative: the worst seen on these plants is about
+/// 1e-8 (where u reaches 1e9 and v 1e14), a wrong law is off at order 1.
+pub fn check_identity<const N: usize>(
+    plant: &impl StrictFeedback<N>,
+    law: &impl Controller<N>,
+    bounds: Bounds,
+    seed: u64,
+    points: usize,
+) -> f64 {
+    let mut rng = Rng(seed);
+    let mut worst = 0.0f64;
+    for _ in 0..points {
+        let yd0 = rng.uniform(-0.1, 0.1);
+        let z1 = rng.uniform(-0.6 * bounds.ka(), 0.6 * bounds.kb());
+        let x: [f64; N] = std::array::from_fn(|i| {
+            if i == 0 {
+                yd0 + z1
+            } else {
+                rng.uniform(-1.0, 1.0)
+            }
+        });
+        let yd: [f64; N] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+        let (e, est) = identity_error(plant, law, bounds, x, yd, yd0);
+        assert!(
+            e < 1e-7,
+            "closed-loop identity fails at x = {x:?}, yd = {yd0}, {yd:?}: relative error {e:e}, estimate {est:e}"
+        );
+        worst = worst.max(e);
+    }
+    worst
+}
