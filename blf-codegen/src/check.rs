@@ -44,6 +44,11 @@ fn check_signature<'a>(
         .map(|k| format!("x{k}: f64"))
         .collect::<Vec<_>>()
         .join(", ");
+    let states = if index == 1 {
+        "x1".to_string()
+    } else {
+        format!("x1..x{index}")
+    };
     if !sig.generics.params.is_empty() || sig.generics.where_clause.is_some() {
         errors.push_spanned(
             &sig.generics,
@@ -58,7 +63,7 @@ fn check_signature<'a>(
     }
     if sig.inputs.len() != index {
         let message = format!(
-            "`{name}` takes {} parameter{} but must take exactly {index}: in strict-feedback form {}{index} depends on x1..x{index} only; write `fn {name}({expected}) -> f64`",
+            "`{name}` takes {} parameter{} but must take exactly {index}: in strict-feedback form {}{index} depends on {states} only; write `fn {name}({expected}) -> f64`",
             sig.inputs.len(),
             if sig.inputs.len() == 1 { "" } else { "s" },
             kind.letter(),
@@ -177,7 +182,10 @@ pub fn check(ast: &PlantAst) -> syn::Result<Model<'_>> {
                     .join(", ");
                 errors.push(syn::Error::new(
                     name.span(),
-                    format!("missing `{l}{i}`: a plant of order {order} needs f1..f{order} and g1..g{order}; add `fn {l}{i}({params}) -> f64`"),
+                    format!(
+                        "missing `{l}{i}`: a plant of order {order} needs {}; add `fn {l}{i}({params}) -> f64`",
+                        if order == 1 { "f1 and g1".to_string() } else { format!("f1..f{order} and g1..g{order}") }
+                    ),
                 ));
             }
         }

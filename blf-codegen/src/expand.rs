@@ -142,6 +142,18 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Cost) {
             quote!(self::#g(#(#args),*))
         })
         .collect();
+    // The law inlines f_i and g_i symbolically; this keeps the functions
+    // "used" (no dead-code warnings when `Plant` is not) and pins their types.
+    let fn_types: Vec<TokenStream> = (0..n)
+        .map(|i| {
+            let args = vec![quote!(f64); i + 1];
+            let (f, g) = (&plan.f_fns[i], &plan.g_fns[i]);
+            quote! {
+                let _: fn(#(#args),*) -> f64 = self::#f;
+                let _: fn(#(#args),*) -> f64 = self::#g;
+            }
+        })
+        .collect();
     let (body, cost) = control_body(plan);
     let Cost {
         add,
@@ -159,6 +171,10 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Cost) {
     let items = quote! {
         #[doc = #order_doc]
         pub const ORDER: usize = #n;
+
+        const _: () = {
+            #(#fn_types)*
+        };
 
         #[doc = #cost_doc]
         pub const COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #add, mul: #mul, div: #div, call: #call };

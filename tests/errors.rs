@@ -1,0 +1,138 @@
+//! The generated `control` returns typed errors instead of NaNs or panics.
+
+mod common;
+
+use blf_runtime::prelude::*;
+
+#[blf_controller]
+mod plant {
+    pub fn f1(x1: f64) -> f64 {
+        (x1 * 800.0).exp()
+    }
+    pub fn g1(x1: f64) -> f64 {
+        x1
+    }
+    pub fn f2(_x1: f64, x2: f64) -> f64 {
+        x2
+    }
+    pub fn g2(_x1: f64, x2: f64) -> f64 {
+        x2.cosh()
+    }
+}
+
+fn law() -> plant::Unified {
+    plant::Unified::new(
+        Gains::new([1.0, 1.0]).unwrap(),
+        Bounds::new(0.5, 0.5).unwrap(),
+    )
+}
+
+fn r(yd: f64) -> Reference<2> {
+    Reference::new(yd, [0.1, 0.0])
+}
+
+#[test]
+fn outside_the_barrier() {
+    for x1 in [0.5, 0.6, -0.5, -3.0] {
+        match law().control(&[x1, 0.0], &r(0.0)) {
+            Err(ControlError::OutsideBarrier { z1, ka, kb }) => {
+                assert_eq!((z1, ka, kb), (x1, 0.5, 0.5))
+            }
+            other => panic!("x1 = {x1}: {other:?}"),
+        }
+    }
+    assert!(law().control(&[0.05, 1.0], &r(0.0)).is_ok());
+}
+
+#[test]
+fn non_finite_inputs() {
+    assert!(matches!(
+        law().control(&[0.1, f64::NAN], &r(0.0)),
+        Err(ControlError::NonFiniteState { index: 2, .. })
+    ));
+    assert!(matches!(
+        law().control(&[f64::INFINITY, 0.0], &r(0.0)),
+        Err(ControlError::NonFiniteState { index: 1, .. })
+    ));
+    assert!(matches!(
+        law().control(&[0.1, 0.0], &r(f64::NAN)),
+        Err(ControlError::NonFiniteReference { order: 0, .. })
+    ));
+    assert!(matches!(
+        law().control(&[0.1, 0.0], &Reference::new(0.0, [0.0, f64::NEG_INFINITY])),
+        Err(ControlError::NonFiniteReference { order: 2, .. })
+    ));
+}
+
+#[test]
+fn singular_input_gain() {
+    assert!(matches!(
+        law().control(&[0.0, 1.0], &r(0.1)),
+        Err(ControlError::SingularInputGain { index: 1, value }) if value == 0.0
+    ));
+    // g2 = cosh(x2) overflows to +inf.
+    assert!(matches!(
+        law().control(&[0.1, 800.0], &r(0.1)),
+        Err(ControlError::SingularInputGain { index: 2, .. })
+    ));
+}
+
+#[test]
+fn overflow_is_an_error_not_a_nan() {
+    // exp(800·x1) overflows inside the barrier.
+    match law().control(&[0.45, 1.0], &r(0.0)) {
+        Err(ControlError::NonFiniteResult { quantity }) => {
+            assert!(quantity.starts_with("alpha") || quantity == "u" || quantity.starts_with('z'))
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+/// Random and extreme inputs: `Ok` with finite fields, or a typed error.
+#[test]
+fn never_a_nan_in_ok() {
+    let specials = [
+        0.0,
+        -0.0,
+        1e-310,
+        -1e-310,
+        1e300,
+        -1e300,
+        f64::MAX,
+        f64::MIN_POSITIVE,
+        0.5 - 1e-15,
+        -0.5 + 1e-15,
+        f64::NAN,
+        f64::INFINITY,
+    ];
+    let mut rng = common::Rng(99);
+    let mut ok = 0;
+    for k in 0..20_000 {
+        let pick = |rng: &mut common::Rng| {
+            if k % 3 == 0 {
+                specials[(rng.next_u64() % specials.len() as u64) as usize]
+            } else {
+                rng.uniform(-1.0, 1.0)
+            }
+        };
+        let x = [pick(&mut rng), pick(&mut rng)];
+        let reference = Reference::new(pick(&mut rng) * 0.1, [pick(&mut rng), pick(&mut rng)]);
+        if let Ok(out) = law().control(&x, &reference) {
+            ok += 1;
+            let all = [
+                out.u,
+                out.v,
+                out.v_dot,
+                out.z[0],
+                out.z[1],
+                out.alpha[0],
+                out.alpha[1],
+            ];
+            assert!(
+                all.iter().all(|v| v.is_finite()),
+                "x = {x:?}, r = {reference:?}: {out:?}"
+            );
+        }
+    }
+    assert!(ok > 1000, "only {ok} admissible points");
+}

@@ -1,0 +1,6 @@
+use blf_runtime::blf_controller;
+
+#[blf_controller]
+mod plant {}
+
+fn main() {}

@@ -1,0 +1,6 @@
+use blf_runtime::blf_controller;
+
+#[blf_controller]
+fn f1(x1: f64) -> f64 { x1 }
+
+fn main() {}
