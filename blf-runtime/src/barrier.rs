@@ -36,7 +36,7 @@ pub fn phi(x: f64) -> f64 {
 ///
 /// ```
 /// use blf_runtime::barrier::unified_v1;
-/// let (ka, kb, z) = (0.46, 0.06, 0.03);
+/// let (ka, kb, z) = (0.46f64, 0.06f64, 0.03f64);
 /// let naive = ka * (ka / (ka + z)).ln() + kb * (kb / (kb - z)).ln();
 /// assert!((unified_v1(z, ka, kb) - naive).abs() < 1e-15);
 /// assert_eq!(unified_v1(0.0, ka, kb), 0.0);
