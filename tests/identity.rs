@@ -124,37 +124,37 @@ pub mod order5 {
 #[blf_controller]
 pub mod order6 {
     pub fn f1(x1: f64) -> f64 {
-        0.1 * x1 * x1
+        0.2 * x1 * x1
     }
     pub fn g1(x1: f64) -> f64 {
         1.0 + x1 * x1 / 2.0
     }
     pub fn f2(x1: f64, x2: f64) -> f64 {
-        0.1 * x2 * x1 + x1.sin()
+        0.2 * x2 * x1 + x1.cos()
     }
     pub fn g2(x1: f64, _x2: f64) -> f64 {
         1.0 + x1 * x1 / 3.0
     }
     pub fn f3(x1: f64, x2: f64, x3: f64) -> f64 {
-        0.1 * x3 * x1 + x2.sin()
+        0.2 * x3 * x1 + x2.cos()
     }
     pub fn g3(x1: f64, _x2: f64, _x3: f64) -> f64 {
         1.0 + x1 * x1 / 4.0
     }
     pub fn f4(x1: f64, _x2: f64, x3: f64, x4: f64) -> f64 {
-        0.1 * x4 * x1 + x3.sin()
+        0.2 * x4 * x1 + x3.cos()
     }
     pub fn g4(x1: f64, _x2: f64, _x3: f64, _x4: f64) -> f64 {
         1.0 + x1 * x1 / 5.0
     }
     pub fn f5(x1: f64, _x2: f64, _x3: f64, x4: f64, x5: f64) -> f64 {
-        0.1 * x5 * x1 + x4.sin()
+        0.2 * x5 * x1 + x4.cos()
     }
     pub fn g5(x1: f64, _x2: f64, _x3: f64, _x4: f64, _x5: f64) -> f64 {
         1.0 + x1 * x1 / 6.0
     }
     pub fn f6(x1: f64, _x2: f64, _x3: f64, _x4: f64, x5: f64, x6: f64) -> f64 {
-        0.1 * x6 * x1 + x5.sin()
+        0.2 * x6 * x1 + x5.cos()
     }
     pub fn g6(x1: f64, _x2: f64, _x3: f64, _x4: f64, _x5: f64, x6: f64) -> f64 {
         1.0 + x1 * x1 / 7.0 + (x6 / 2.0).cosh()

@@ -18,6 +18,8 @@ use crate::expr::{Func, Graph, Id, Var};
 
 /// The nodes of a designed law.
 pub struct Law {
+    /// f_1..f_n as lowered.
+    pub f: Vec<Id>,
     pub z: Vec<Id>,
     pub alpha: Vec<Id>,
     /// g_1..g_n, which the law divides by (checked at run time).
@@ -115,6 +117,7 @@ pub fn unified(graph: &mut Graph, f: &[Id], g: &[Id]) -> Law {
         v_dot = graph.sub(v_dot, w);
     }
     Law {
+        f: f.to_vec(),
         z,
         alpha,
         g: g.to_vec(),

@@ -80,7 +80,11 @@ impl<S: FnMut(&mut Graph, Var) -> Id> Derivation<S> {
                 }
                 Node::Powi(a, k) => {
                     let da = d(&self.memo, a);
-                    let p = g.powi(a, k - 1);
+                    // a^(k−1), also for k = i32::MIN (merged exponents can reach it).
+                    let p = match k.checked_sub(1) {
+                        Some(km1) => g.powi(a, km1),
+                        None => g.div(id, a),
+                    };
                     let c = g.num(f64::from(k));
                     let cp = g.mul(c, p);
                     g.mul(cp, da)

@@ -1,6 +1,6 @@
 //! Expand: assemble the generated items inside the user's module.
 
-use proc_macro2::{Ident, TokenStream};
+use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::design::Law;
@@ -33,8 +33,8 @@ fn control_body(plan: &Plan<'_>) -> (TokenStream, Cost) {
     let x = idents("x", 1..=n);
     let yd_derivs = idents("yd", 1..=n);
     let kappa = idents("kappa", 1..=n);
-    let indices: Vec<usize> = (1..=n).collect();
-    let orders: Vec<usize> = (1..=n).collect();
+    let indices: Vec<Literal> = (1..=n).map(Literal::usize_unsuffixed).collect();
+    let orders = indices.clone();
 
     let z1_bind = em.bindings(&[law.z[0]]);
     let z1 = em.value(law.z[0]);
@@ -46,7 +46,7 @@ fn control_body(plan: &Plan<'_>) -> (TokenStream, Cost) {
         .filter(|&(_, &g)| plan.graph.num_value(g).is_none())
         .map(|(i, &g)| {
             let value = em.value(g);
-            let index = i + 1;
+            let index = Literal::usize_unsuffixed(i + 1);
             quote! {
                 if !(#value.is_finite() && #value != 0.0) {
                     return ::core::result::Result::Err(::blf_runtime::ControlError::SingularInputGain { index: #index, value: #value });
@@ -107,7 +107,7 @@ fn control_body(plan: &Plan<'_>) -> (TokenStream, Cost) {
         let kappa_tilde = self.kappa_tilde;
         #z1_bind
         if !(-ka < #z1 && #z1 < kb) {
-            return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1: #z1, ka, kb });
+            return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1, ka, kb });
         }
         #g_bind
         #(#g_checks)*
@@ -126,16 +126,17 @@ fn control_body(plan: &Plan<'_>) -> (TokenStream, Cost) {
 
 /// The items appended to the module.
 pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Cost) {
-    let n = plan.order;
-    let x = idents("x", 1..=n);
-    let f_calls: Vec<TokenStream> = (0..n)
+    let n = Literal::usize_unsuffixed(plan.order);
+    let order = plan.order;
+    let x = idents("x", 1..=order);
+    let f_calls: Vec<TokenStream> = (0..order)
         .map(|i| {
             let f = &plan.f_fns[i];
             let args = &x[..=i];
             quote!(self::#f(#(#args),*))
         })
         .collect();
-    let g_calls: Vec<TokenStream> = (0..n)
+    let g_calls: Vec<TokenStream> = (0..order)
         .map(|i| {
             let g = &plan.g_fns[i];
             let args = &x[..=i];
@@ -144,7 +145,7 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Cost) {
         .collect();
     // The law inlines f_i and g_i symbolically; this keeps the functions
     // "used" (no dead-code warnings when `Plant` is not) and pins their types.
-    let fn_types: Vec<TokenStream> = (0..n)
+    let fn_types: Vec<TokenStream> = (0..order)
         .map(|i| {
             let args = vec![quote!(f64); i + 1];
             let (f, g) = (&plan.f_fns[i], &plan.g_fns[i]);
@@ -162,7 +163,7 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Cost) {
         call,
     } = cost;
     let order_doc = format!(
-        "Order n = {n} of the plant: the number of states, inferred from f1..f{n} and g1..g{n}."
+        "Order n = {order} of the plant: the number of states, inferred from f1..f{order} and g1..g{order}."
     );
     let cost_doc = format!(
         "Operation counts of `Unified::control` as generated: {add} add/sub/neg, {mul} mul, {div} div, {call} calls ({} in all).",

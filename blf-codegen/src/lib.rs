@@ -64,11 +64,9 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
         }
         (Err(e), _) | (_, Err(e)) => return Err(e),
     };
-    let model = check::check(&ast);
-    let model = match (model, args.laws.is_empty()) {
-        (Ok(m), _) => m,
-        (Err(e), _) => return Err(e),
-    };
+    // `unified` is the only law so far (and the default).
+    debug_assert_eq!(args.laws, [attr::Law::Unified]);
+    let model = check::check(&ast)?;
     let consts = ast.consts();
     let mut graph = expr::Graph::new();
     let (f, g) = lower::lower(&model, &consts, &mut graph)?;

@@ -466,3 +466,126 @@ pub fn lower(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use quote::quote;
+
+    use crate::expr::Var;
+
+    /// Lowers a one-state plant and evaluates f1 and g1 at x1.
+    fn eval_f1_g1(module: proc_macro2::TokenStream, x1: f64, consts: &[f64]) -> (f64, f64) {
+        let c = crate::compile(quote!(), module).unwrap_or_else(|e| panic!("{e}"));
+        let env = |v: Var| match v {
+            Var::X(1) => x1,
+            Var::Const(i) => consts[i],
+            other => panic!("unexpected {other:?}"),
+        };
+        (
+            c.graph.eval(c.law.f[0], &env),
+            c.graph.eval(c.law.g[0], &env),
+        )
+    }
+
+    #[test]
+    fn the_whole_grammar_lowers_to_the_same_values_as_rust() {
+        const A: f64 = 0.7;
+        const P: f64 = 1.5;
+        let f = |x1: f64| {
+            let s = x1.sin();
+            let c = f64::cos(x1);
+            s * s - c / 2.0 + A * x1.powi(3) + (1.0 + x1 * x1).powf(P) + x1.exp() - (2.0 + x1).ln()
+                + (3.0 + x1).log10()
+                + x1.tan()
+                + x1.sinh() * x1.cosh()
+                - x1.tanh()
+                + x1.atan()
+                + (1.0 + x1).sqrt()
+                + (2.0 + x1).recip()
+                + -x1
+                + std::f64::consts::PI * x1
+                + 3.0
+        };
+        let g = |x1: f64| {
+            let y = x1 * 2.0;
+            let y = y + 1.0;
+            f64::powi(y, -2) + f64::exp(x1) + { x1 * 4.0 }
+        };
+        let module = quote! {
+            mod m {
+                const A: f64 = 0.7;
+                const P: f64 = 1.5;
+                fn f1(q: f64) -> f64 {
+                    let s = q.sin();
+                    let c = f64::cos(q);
+                    s * s - c / 2.0 + A * q.powi(3) + (1.0 + q * q).powf(P) + q.exp() - (2.0 + q).ln()
+                        + (3.0 + q).log10() + q.tan() + q.sinh() * q.cosh() - q.tanh() + q.atan()
+                        + (1.0 + q).sqrt() + (2.0 + q).recip() + -q + std::f64::consts::PI * q + 3
+                }
+                fn g1(x1: f64) -> f64 {
+                    let y = x1 * 2.0;
+                    let y = y + 1.0;
+                    f64::powi(y, -2) + f64::exp(x1) + { x1 * 4.0 }
+                }
+            }
+        };
+        for x1 in [-0.4, 0.0, 0.3, 0.9] {
+            let (fv, gv) = eval_f1_g1(module.clone(), x1, &[A, P]);
+            assert!(
+                (fv - f(x1)).abs() <= 1e-13 * f(x1).abs().max(1.0),
+                "f1({x1}): {fv} vs {}",
+                f(x1)
+            );
+            assert!(
+                (gv - g(x1)).abs() <= 1e-13 * g(x1).abs().max(1.0),
+                "g1({x1}): {gv} vs {}",
+                g(x1)
+            );
+        }
+    }
+
+    #[test]
+    fn parameters_bind_by_position_and_underscore_is_unbound() {
+        let c = crate::compile(
+            quote!(),
+            quote! {
+                mod m {
+                    fn f1(a: f64) -> f64 { a }
+                    fn g1(_: f64) -> f64 { 2.0 }
+                    fn f2(b: f64, a: f64) -> f64 { a - b }
+                    fn g2(_a: f64, _b: f64) -> f64 { 1.0 }
+                }
+            },
+        )
+        .unwrap();
+        let env = |v: Var| match v {
+            Var::X(1) => 10.0,
+            Var::X(2) => 3.0,
+            _ => 0.0,
+        };
+        assert_eq!(c.graph.eval(c.law.f[0], &env), 10.0);
+        assert_eq!(
+            c.graph.eval(c.law.f[1], &env),
+            -7.0,
+            "f2's first parameter is x1"
+        );
+        assert_eq!(c.graph.eval(c.law.g[0], &env), 2.0);
+    }
+
+    #[test]
+    fn all_errors_of_one_phase_are_reported() {
+        let e = crate::compile(
+            quote!(),
+            quote! {
+                mod m {
+                    fn f1(x1: f64) -> f64 { x1.abs() + y }
+                    fn g1(x1: f64) -> f64 { x1.floor() }
+                }
+            },
+        )
+        .err()
+        .expect("rejected");
+        let messages: Vec<String> = e.into_iter().map(|e| e.to_string()).collect();
+        assert_eq!(messages.len(), 3, "{messages:#?}");
+    }
+}

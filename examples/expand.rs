@@ -1,0 +1,132 @@
+//! Runs the compiler on the paper's examples and the benchmark family
+//! (f1 = 0.1·x1², f_i = 0.1·x_i·x1 + sin(x_(i−1)), g_i = 1 + x1²/(i+1)) and
+//! reports, per plant, the COST of the generated `control`, the size of the
+//! expression graph and the expansion time (median of repeated runs).
+//!
+//! `cargo run --release --example expand` for the table;
+//! `cargo run --release --example expand -- --print ex2` prints the
+//! generated module for `ex1`, `ex2` or `familyN` (through rustfmt if found).
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+use proc_macro2::TokenStream;
+
+fn ex1() -> String {
+    "mod ex1 {
+        pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+        pub fn g1(_x1: f64) -> f64 { 1.0 }
+        pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
+        pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
+    }"
+    .into()
+}
+
+fn ex2() -> String {
+    "mod ex2 {
+        pub fn f1(x1: f64) -> f64 { x1 * x1 * (1.0 - x1) }
+        pub fn g1(_x1: f64) -> f64 { 1.0 }
+        pub fn f2(_x1: f64, _x2: f64) -> f64 { 0.0 }
+        pub fn g2(_x1: f64, _x2: f64) -> f64 { 1.0 }
+        pub fn f3(_x1: f64, _x2: f64, _x3: f64) -> f64 { 0.0 }
+        pub fn g3(_x1: f64, _x2: f64, _x3: f64) -> f64 { 1.0 }
+    }"
+    .into()
+}
+
+/// The benchmark family of order n.
+fn family(n: usize) -> String {
+    let mut s = format!("mod family{n} {{");
+    for i in 1..=n {
+        let params: Vec<String> = (1..=i).map(|k| format!("x{k}: f64")).collect();
+        let params = params.join(", ");
+        let f = if i == 1 {
+            "0.1 * x1 * x1".to_string()
+        } else {
+            format!("0.1 * x{i} * x1 + x{}.sin()", i - 1)
+        };
+        s += &format!("pub fn f{i}({params}) -> f64 {{ {f} }}\n");
+        s += &format!(
+            "pub fn g{i}({params}) -> f64 {{ 1.0 + x1 * x1 / {}.0 }}\n",
+            i + 1
+        );
+    }
+    s + "}"
+}
+
+fn tokens(src: &str) -> TokenStream {
+    src.parse().expect("valid tokens")
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let plants: Vec<(String, String)> = [("ex1".to_string(), ex1()), ("ex2".to_string(), ex2())]
+        .into_iter()
+        .chain(
+            [2, 3, 4, 6, 8, 10]
+                .into_iter()
+                .map(|n| (format!("family{n}"), family(n))),
+        )
+        .collect();
+    if let Some(pos) = args.iter().position(|a| a == "--print") {
+        let name = args.get(pos + 1).map(String::as_str).unwrap_or("ex2");
+        let Some((_, src)) = plants.iter().find(|(n, _)| n == name) else {
+            eprintln!("unknown plant {name}; one of: ex1, ex2, family2..family10");
+            std::process::exit(2);
+        };
+        let code = match blf_codegen::try_expand(TokenStream::new(), tokens(src)) {
+            Ok(t) => t.to_string(),
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::exit(1);
+            }
+        };
+        println!("{}", rustfmt(&code).unwrap_or(code));
+        return;
+    }
+    println!(
+        "| plant | n | COST add | mul | div | call | total | graph nodes | expansion (median) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (name, src) in &plants {
+        let input = tokens(src);
+        let mut times = Vec::new();
+        let mut last = None;
+        let runs = if name == "family10" { 3 } else { 11 };
+        for _ in 0..runs {
+            let start = Instant::now();
+            let compiled =
+                blf_codegen::compile(TokenStream::new(), input.clone()).expect("compiles");
+            times.push(start.elapsed().as_secs_f64());
+            last = Some(compiled);
+        }
+        times.sort_by(f64::total_cmp);
+        let c = last.expect("ran");
+        println!(
+            "| {name} | {} | {} | {} | {} | {} | {} | {} | {:.2} ms |",
+            c.order,
+            c.cost.add,
+            c.cost.mul,
+            c.cost.div,
+            c.cost.call,
+            c.cost.total(),
+            c.graph.len(),
+            times[times.len() / 2] * 1e3
+        );
+    }
+}
+
+fn rustfmt(code: &str) -> Option<String> {
+    let mut child = Command::new("rustfmt")
+        .args(["--edition", "2024"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .ok()?;
+    child.stdin.take()?.write_all(code.as_bytes()).ok()?;
+    let out = child.wait_with_output().ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).into_owned())
+}
