@@ -23,17 +23,31 @@
 //! ```
 
 pub mod barrier;
+#[cfg(feature = "sim")]
+pub mod csv;
 mod error;
 mod law;
 pub mod math;
+#[cfg(feature = "sim")]
+pub mod metrics;
 mod params;
+#[cfg(feature = "plot")]
+pub mod plot;
 mod reference;
+#[cfg(feature = "sim")]
+pub mod signal;
+#[cfg(feature = "sim")]
+pub mod sim;
+#[cfg(feature = "sim")]
+mod trajectory;
 
 pub use blf_macros::blf_controller;
 pub use error::{ControlError, Error, ParamError};
 pub use law::{Controller, Cost, Output, StrictFeedback};
 pub use params::{Bounds, Gains};
 pub use reference::Reference;
+#[cfg(feature = "sim")]
+pub use trajectory::Trajectory;
 
 /// Everything a user of a generated law needs, in one import.
 pub mod prelude {

@@ -1,0 +1,63 @@
+//! A sampled closed-loop run.
+
+use crate::law::Output;
+use crate::reference::Reference;
+
+/// Samples of a closed-loop run: at each time `t[k]` the state `x[k]`, the
+/// reference `reference[k]` and the law's output `out[k]` there.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trajectory<const N: usize> {
+    /// Sample times, increasing.
+    pub t: Vec<f64>,
+    /// States x1..xN.
+    pub x: Vec<[f64; N]>,
+    /// y_d and its derivatives.
+    pub reference: Vec<Reference<N>>,
+    /// u, z, α, V, V̇ of the law.
+    pub out: Vec<Output<N>>,
+}
+
+impl<const N: usize> Trajectory<N> {
+    /// An empty trajectory.
+    pub fn new() -> Self {
+        Trajectory {
+            t: Vec::new(),
+            x: Vec::new(),
+            reference: Vec::new(),
+            out: Vec::new(),
+        }
+    }
+
+    /// Appends one sample.
+    pub fn push(&mut self, t: f64, x: [f64; N], reference: Reference<N>, out: Output<N>) {
+        self.t.push(t);
+        self.x.push(x);
+        self.reference.push(reference);
+        self.out.push(out);
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there is no sample.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// The output y = x1 at each sample.
+    pub fn y(&self) -> impl Iterator<Item = f64> + '_ {
+        self.x.iter().map(|x| x[0])
+    }
+
+    /// The tracking error z1 at each sample.
+    pub fn z1(&self) -> impl Iterator<Item = f64> + '_ {
+        self.out.iter().map(|o| o.z[0])
+    }
+
+    /// The control u at each sample.
+    pub fn u(&self) -> impl Iterator<Item = f64> + '_ {
+        self.out.iter().map(|o| o.u)
+    }
+}
