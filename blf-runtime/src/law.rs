@@ -47,6 +47,15 @@ pub struct Output<const N: usize> {
 pub trait Controller<const N: usize> {
     /// Evaluates the law at state `x` and reference `r`.
     fn control(&self, x: &[f64; N], r: &Reference<N>) -> Result<Output<N>, ControlError>;
+
+    /// For a law that switches (e.g. on the sign of z1), a function whose
+    /// sign change marks the switch, so that the simulator can stop exactly
+    /// on it instead of stepping blindly across the discontinuity. Smooth
+    /// laws return `None` (the default).
+    fn switching_function(&self, x: &[f64; N], r: &Reference<N>) -> Option<f64> {
+        let _ = (x, r);
+        None
+    }
 }
 
 /// Operation counts of a generated `control`, as emitted (after sharing of

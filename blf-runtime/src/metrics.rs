@@ -1,1 +1,325 @@
-//! (in progress)
+//! What a run achieved ([`Metrics`]) and what the theory guarantees before
+//! it starts ([`Certificate`]), plus the a-posteriori check that
+//! Vn(t)·e^(k̃t) never grew ([`decay_check`]).
+//!
+//! ```
+//! use blf_runtime::{Bounds, Gains};
+//! use blf_runtime::metrics::Certificate;
+//! // The paper's example 1 bounds, Vn(0) of z1(0) = -0.30, z_i(0) = 0.
+//! let bounds = Bounds::new(0.46, 0.06)?;
+//! let v0 = blf_runtime::barrier::unified_v1(-0.30, 0.46, 0.06);
+//! let c = Certificate::new(&Gains::new([1.0, 1.0])?, &bounds, v0);
+//! assert!(c.lower > 0.30 && c.lower < 0.46); // −Ka ≤ z1(t), and z1(0) itself is inside
+//! assert!((c.lower - 0.3075).abs() < 5e-4);
+//! # Ok::<(), blf_runtime::ParamError>(())
+//! ```
+
+use crate::params::{Bounds, Gains};
+use crate::trajectory::Trajectory;
+
+/// Performance figures of one run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metrics {
+    /// max |u| over the samples.
+    pub peak_abs_u: f64,
+    /// When it occurred.
+    pub t_peak_u: f64,
+    /// min (z1 + ka): distance to the lower barrier.
+    pub min_margin_lower: f64,
+    /// min (kb − z1): distance to the upper barrier.
+    pub min_margin_upper: f64,
+    /// max |y| = max |x1|.
+    pub max_abs_y: f64,
+    /// The fitted exponential decay rate of |z1| (see [`decay_rate`]).
+    pub decay_rate: Option<f64>,
+}
+
+impl Metrics {
+    /// The figures of `traj` against `bounds`; `None` for an empty trajectory.
+    pub fn of<const N: usize>(traj: &Trajectory<N>, bounds: &Bounds) -> Option<Metrics> {
+        if traj.is_empty() {
+            return None;
+        }
+        let (mut peak, mut t_peak) = (0.0f64, traj.t[0]);
+        for (t, o) in traj.t.iter().zip(&traj.out) {
+            if o.u.abs() > peak {
+                peak = o.u.abs();
+                t_peak = *t;
+            }
+        }
+        let min_margin_lower = traj
+            .z1()
+            .map(|z| z + bounds.ka())
+            .fold(f64::INFINITY, f64::min);
+        let min_margin_upper = traj
+            .z1()
+            .map(|z| bounds.kb() - z)
+            .fold(f64::INFINITY, f64::min);
+        let max_abs_y = traj.y().map(f64::abs).fold(0.0, f64::max);
+        Some(Metrics {
+            peak_abs_u: peak,
+            t_peak_u: t_peak,
+            min_margin_lower,
+            min_margin_upper,
+            max_abs_y,
+            decay_rate: decay_rate(traj),
+        })
+    }
+
+    /// Whether |y| < ky held at every sample.
+    pub fn constraint_held(&self, ky: f64) -> bool {
+        self.max_abs_y < ky
+    }
+
+    /// Whether z1 stayed strictly inside (−ka, kb) at every sample.
+    pub fn inside_barrier(&self) -> bool {
+        self.min_margin_lower > 0.0 && self.min_margin_upper > 0.0
+    }
+}
+
+/// The first time after which |z1| stays below `fraction`·|z1(0)|, the
+/// crossing interpolated linearly between samples; `None` if |z1| is still
+/// above it at the last sample (or z1(0) = 0 and never leaves).
+pub fn settling_time<const N: usize>(traj: &Trajectory<N>, fraction: f64) -> Option<f64> {
+    let z: Vec<f64> = traj.z1().map(f64::abs).collect();
+    let threshold = fraction * *z.first()?;
+    if threshold <= 0.0 {
+        return z.iter().all(|&v| v == 0.0).then_some(traj.t[0]);
+    }
+    match z.iter().rposition(|&v| v >= threshold) {
+        None => Some(traj.t[0]),
+        Some(k) if k + 1 == z.len() => None,
+        Some(k) => {
+            let (t0, t1, z0, z1) = (traj.t[k], traj.t[k + 1], z[k], z[k + 1]);
+            Some(t0 + (t1 - t0) * (z0 - threshold) / (z0 - z1))
+        }
+    }
+}
+
+/// The exponential decay rate λ of |z1|: the least-squares slope of
+/// −ln E(t), where E(t) = max over s ≥ t of |z1(s)| is the envelope (so
+/// oscillation and zero crossings do not matter), over the samples where E
+/// is above 1e-9·E(0) (below that, solver tolerances dominate). `None`
+/// without at least three such samples spanning a positive time.
+pub fn decay_rate<const N: usize>(traj: &Trajectory<N>) -> Option<f64> {
+    let z: Vec<f64> = traj.z1().map(f64::abs).collect();
+    let mut envelope = vec![0.0; z.len()];
+    let mut m = 0.0f64;
+    for k in (0..z.len()).rev() {
+        m = m.max(z[k]);
+        envelope[k] = m;
+    }
+    let e0 = *envelope.first()?;
+    if e0 <= 0.0 {
+        return None;
+    }
+    let points: Vec<(f64, f64)> = traj
+        .t
+        .iter()
+        .zip(&envelope)
+        .filter(|&(_, &e)| e > 1e-9 * e0)
+        .map(|(&t, &e)| (t, e.ln()))
+        .collect();
+    if points.len() < 3 {
+        return None;
+    }
+    let n = points.len() as f64;
+    let (st, sl) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), &(t, l)| (a + t, b + l));
+    let (mt, ml) = (st / n, sl / n);
+    let (mut num, mut den) = (0.0, 0.0);
+    for &(t, l) in &points {
+        num += (t - mt) * (l - ml);
+        den += (t - mt) * (t - mt);
+    }
+    (den > 0.0).then(|| -num / den)
+}
+
+/// The a-priori guarantees of the unified law (Theorems 2 and 3 of the
+/// paper, with the bases of γa and γb corrected): from Vn(0) alone,
+/// Vn(t) ≤ Vn(0)·e^(−k̃t) and −Ka ≤ z1(t) ≤ Kb for all t ≥ 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Certificate {
+    /// k̃ = min(κ1, 2κ2, …, 2κn).
+    pub k_tilde: f64,
+    /// Vn(0).
+    pub v0: f64,
+    /// Ka: z1(t) ≥ −Ka.
+    pub lower: f64,
+    /// Kb: z1(t) ≤ Kb.
+    pub upper: f64,
+}
+
+impl Certificate {
+    /// γa = (kb/(ka+kb))^kb·e^(−V0), Ka = ka·(1 − γa^(1/ka));
+    /// γb = (ka/(ka+kb))^ka·e^(−V0), Kb = kb·(1 − γb^(1/kb)).
+    pub fn new<const N: usize>(gains: &Gains<N>, bounds: &Bounds, v0: f64) -> Certificate {
+        let (ka, kb) = (bounds.ka(), bounds.kb());
+        let s = ka + kb;
+        // In logs: γ^(1/k) = exp((kb·ln(kb/s) − V0)/ka) without underflow trouble.
+        let lower = ka * -(((kb * (kb / s).ln()) - v0) / ka).exp_m1();
+        let upper = kb * -(((ka * (ka / s).ln()) - v0) / kb).exp_m1();
+        Certificate {
+            k_tilde: gains.decay_rate(),
+            v0,
+            lower,
+            upper,
+        }
+    }
+
+    /// Whether z1 stays within [−Ka, Kb] at every sample of `traj`.
+    pub fn holds_for<const N: usize>(&self, traj: &Trajectory<N>) -> bool {
+        traj.z1().all(|z| -self.lower <= z && z <= self.upper)
+    }
+}
+
+/// Result of the a-posteriori decay check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DecayCheck {
+    /// The largest relative increase of W(t) = Vn(t)·e^(k̃t) between
+    /// samples, max over k of (W_(k+1) − W_k)/W_0 (≤ 0 when W never grew).
+    pub max_relative_increase: f64,
+    /// W at the last sample over W(0) (≤ 1 by the theory).
+    pub final_ratio: f64,
+}
+
+impl DecayCheck {
+    /// Whether W never grew by more than `tolerance`·W(0).
+    pub fn holds(&self, tolerance: f64) -> bool {
+        self.max_relative_increase <= tolerance
+    }
+}
+
+/// Checks Vn(t)·e^(k̃t) along `traj`; `None` for an empty run or Vn(0) = 0.
+pub fn decay_check<const N: usize>(traj: &Trajectory<N>, k_tilde: f64) -> Option<DecayCheck> {
+    let w: Vec<f64> = traj
+        .t
+        .iter()
+        .zip(&traj.out)
+        .map(|(t, o)| o.v * (k_tilde * t).exp())
+        .collect();
+    let w0 = *w.first()?;
+    if w0 <= 0.0 || !w0.is_finite() {
+        return None;
+    }
+    let max_relative_increase = w
+        .windows(2)
+        .map(|p| (p[1] - p[0]) / w0)
+        .fold(f64::NEG_INFINITY, f64::max);
+    Some(DecayCheck {
+        max_relative_increase,
+        final_ratio: w[w.len() - 1] / w0,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::law::Output;
+    use crate::reference::Reference;
+
+    fn traj(
+        ts: &[f64],
+        z1: impl Fn(f64) -> f64,
+        u: impl Fn(f64) -> f64,
+        v: impl Fn(f64) -> f64,
+    ) -> Trajectory<1> {
+        let mut tr = Trajectory::new();
+        for &t in ts {
+            let z = z1(t);
+            tr.push(
+                t,
+                [z + 0.1],
+                Reference::new(0.1, [0.0]),
+                Output {
+                    u: u(t),
+                    z: [z],
+                    alpha: [u(t)],
+                    v: v(t),
+                    v_dot: 0.0,
+                },
+            );
+        }
+        tr
+    }
+
+    fn grid(n: usize, dt: f64) -> Vec<f64> {
+        (0..n).map(|k| k as f64 * dt).collect()
+    }
+
+    #[test]
+    fn metrics_of_a_known_run() {
+        let ts = grid(1001, 0.01);
+        let tr = traj(
+            &ts,
+            |t| -0.2 * (-2.0 * t).exp(),
+            |t| 5.0 * (t - 1.0) * (-(t - 1.0).powi(2)).exp(),
+            |_| 1.0,
+        );
+        let b = Bounds::new(0.46, 0.06).unwrap();
+        let m = Metrics::of(&tr, &b).unwrap();
+        // |u| peaks at |t − 1| = 1/√2.
+        assert!((m.peak_abs_u - 5.0 * (0.5f64).sqrt() * (-0.5f64).exp()).abs() < 1e-3);
+        assert!((m.t_peak_u - (1.0 - 0.5f64.sqrt())).abs() < 0.011);
+        assert!((m.min_margin_lower - 0.26).abs() < 1e-12);
+        assert!((m.min_margin_upper - 0.06).abs() < 1e-4);
+        assert!((m.max_abs_y - 0.1).abs() < 1e-12);
+        assert!(m.inside_barrier() && m.constraint_held(0.56) && !m.constraint_held(0.1));
+        assert!((m.decay_rate.unwrap() - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn settling_times_and_oscillating_decay() {
+        let ts = grid(2001, 0.005);
+        // |z1| = 0.3·e^(−t)·|cos 5t|: settles to 1e-2 where the envelope passes it.
+        let tr = traj(
+            &ts,
+            |t| 0.3 * (-t).exp() * (5.0 * t).cos(),
+            |_| 0.0,
+            |_| 1.0,
+        );
+        let s = settling_time(&tr, 1e-2).unwrap();
+        // The last peak above 3e-3 lies before −ln(1e-2) = 4.605.
+        assert!(s < 4.61 && s > 4.0, "{s}");
+        assert!((decay_rate(&tr).unwrap() - 1.0).abs() < 0.05);
+        assert_eq!(settling_time(&tr, 1e-9), None, "not reached within 10 s");
+        assert_eq!(settling_time(&tr, 2.0), Some(0.0));
+    }
+
+    #[test]
+    fn certificate_uses_the_corrected_gammas() {
+        let b = Bounds::new(0.46, 0.06).unwrap();
+        let g = Gains::new([1.0, 2.0]).unwrap();
+        let v0 = crate::barrier::unified_v1(-0.30, 0.46, 0.06);
+        let c = Certificate::new(&g, &b, v0);
+        // DESIGN.md: the corrected form gives Ka = 0.3075 (the printed one 0.261 < 0.30).
+        assert!((c.lower - 0.3075).abs() < 5e-4, "{}", c.lower);
+        assert!(c.lower < 0.46 && c.upper < 0.06 && c.upper > 0.0);
+        assert_eq!(c.k_tilde, 1.0);
+        // Both bounds grow with V0 and reach the barriers as V0 → ∞.
+        let c2 = Certificate::new(&g, &b, 50.0);
+        assert!(c2.lower > c.lower && (0.46 - c2.lower) < 1e-12 && (0.06 - c2.upper) < 1e-12);
+        // For V0 = V1(z) the bound contains z itself, on both sides.
+        for z in [-0.45, -0.3, -0.1, 0.01, 0.03, 0.059] {
+            let c = Certificate::new(&g, &b, crate::barrier::unified_v1(z, 0.46, 0.06));
+            assert!(
+                -c.lower <= z && z <= c.upper,
+                "z = {z}: [{}, {}]",
+                -c.lower,
+                c.upper
+            );
+        }
+    }
+
+    #[test]
+    fn decay_check_detects_growth() {
+        let ts = grid(101, 0.1);
+        let ok = traj(&ts, |_| 0.0, |_| 0.0, |t| (-2.0 * t).exp());
+        let d = decay_check(&ok, 1.5).unwrap();
+        assert!(d.holds(0.0) && d.final_ratio < 1.0);
+        let bad = traj(&ts, |_| 0.0, |_| 0.0, |t| (-t).exp());
+        let d = decay_check(&bad, 1.5).unwrap();
+        assert!(!d.holds(1e-3) && d.final_ratio > 1.0);
+    }
+}
