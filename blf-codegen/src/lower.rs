@@ -573,6 +573,23 @@ mod tests {
     }
 
     #[test]
+    fn non_f64_consts_are_rejected_by_name() {
+        let e = crate::compile(
+            quote!(),
+            quote! {
+                mod m {
+                    const N: usize = 3;
+                    fn f1(x1: f64) -> f64 { N * x1 }
+                    fn g1(_x1: f64) -> f64 { 1.0 }
+                }
+            },
+        )
+        .err()
+        .expect("rejected");
+        assert!(e.to_string().contains("`N` is not an `f64` const"), "{e}");
+    }
+
+    #[test]
     fn all_errors_of_one_phase_are_reported() {
         let e = crate::compile(
             quote!(),

@@ -9,7 +9,7 @@ mod plant {
         return a + b;
     }
     fn g1(x1: f64) -> f64 { 1.0f32 as f64 + y + N as f64 + x1 }
-    fn f2(x1: f64, _x2: f64) -> f64 { N * x1 }
+    fn f2(x1: f64, _x2: f64) -> f64 { x1 % 2.0 }
     fn g2(_x1: f64, x2: f64) -> f64 { x2 == 1.0 }
 }
 
