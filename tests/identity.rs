@@ -1,5 +1,6 @@
-//! The closed-loop identity V̇n = −κ1·κ̃1·r(z1)² − Σ κi·zi², checked by
-//! differentiating the generated Vn numerically along the closed loop, for
+//! The closed-loop identity V̇n = −W1(z1) − Σ κi·zi² (W1 = κ1·κ̃1·r(z1)² for
+//! the unified law, each law's own W1 otherwise), checked by differentiating
+//! the generated Vn numerically along the closed loop, for every law and
 //! orders 1..=6 on plants with nontrivial f_i and g_i.
 
 mod common;
@@ -7,7 +8,9 @@ mod common;
 use blf_runtime::prelude::*;
 use common::check_identity;
 
-#[blf_controller]
+// With p = 8 at order 1, V̇1 = −κ1·z1^14 is far below the rounding noise
+// of a numerical derivative of V1 ≈ z1^8/8: p = 2 keeps the check meaningful.
+#[blf_controller(laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal))]
 pub mod order1 {
     pub fn f1(x1: f64) -> f64 {
         x1.sin() + x1.powi(3) / 3.0
@@ -17,7 +20,7 @@ pub mod order1 {
     }
 }
 
-#[blf_controller]
+#[blf_controller(laws(unified, tee2009(p = 8), sblf, quadratic, tan, universal))]
 pub mod order2 {
     pub fn f1(x1: f64) -> f64 {
         x1.exp() - 1.0
@@ -33,7 +36,7 @@ pub mod order2 {
     }
 }
 
-#[blf_controller]
+#[blf_controller(laws(unified, tee2009(p = 8), sblf, quadratic, tan, universal))]
 pub mod order3 {
     const A: f64 = 0.5;
     const P: f64 = 1.5;
@@ -58,7 +61,7 @@ pub mod order3 {
     }
 }
 
-#[blf_controller]
+#[blf_controller(laws(unified, tee2009(p = 8), sblf, quadratic, tan, universal))]
 pub mod order4 {
     pub fn f1(x1: f64) -> f64 {
         (2.0 + x1 * x1).ln() - f64::sinh(x1)
@@ -86,7 +89,7 @@ pub mod order4 {
     }
 }
 
-#[blf_controller]
+#[blf_controller(laws(unified, tee2009(p = 8), sblf, quadratic, tan, universal))]
 pub mod order5 {
     const C: f64 = 0.1;
     pub fn f1(x1: f64) -> f64 {
@@ -121,7 +124,7 @@ pub mod order5 {
     }
 }
 
-#[blf_controller]
+#[blf_controller(laws(unified, tee2009(p = 8), sblf, quadratic, tan, universal))]
 pub mod order6 {
     pub fn f1(x1: f64) -> f64 {
         0.2 * x1 * x1
@@ -165,94 +168,123 @@ fn bounds() -> Bounds {
     Bounds::new(0.46, 0.06).unwrap()
 }
 
+/// Runs the identity for every law of a module; returns the worst error per law.
+macro_rules! every_law {
+    ($m:ident, $gains:expr, $bounds:expr, $seed:expr, $points:expr) => {{
+        let (g, b) = ($gains, $bounds);
+        [
+            (
+                "unified",
+                check_identity(&$m::Plant, &$m::Unified::new(g, b), b, $seed, $points),
+            ),
+            (
+                "tee2009",
+                check_identity(&$m::Plant, &$m::Tee2009::new(g, b), b, $seed + 1, $points),
+            ),
+            (
+                "sblf",
+                check_identity(
+                    &$m::Plant,
+                    &$m::Sblf::new(g, b),
+                    sblf_bounds(b),
+                    $seed + 2,
+                    $points,
+                ),
+            ),
+            (
+                "quadratic",
+                check_identity(&$m::Plant, &$m::Quadratic::new(g, b), b, $seed + 3, $points),
+            ),
+            (
+                "tan",
+                check_identity(&$m::Plant, &$m::Tan::new(g, b), b, $seed + 4, $points),
+            ),
+            (
+                "universal",
+                check_identity(&$m::Plant, &$m::Universal::new(g, b), b, $seed + 5, $points),
+            ),
+        ]
+    }};
+}
+
+/// Sblf's barrier is (−k, k), k = min(ka, kb): sample inside it.
+fn sblf_bounds(b: Bounds) -> Bounds {
+    let k = b.ka().min(b.kb());
+    Bounds::new(k, k).unwrap()
+}
+
 #[test]
 fn identity_order_1() {
-    let law = order1::Unified::new(Gains::new([1.3]).unwrap(), bounds());
-    check_identity(&order1::Plant, &law, bounds(), 1, 200);
+    every_law!(order1, Gains::new([1.3]).unwrap(), bounds(), 1, 100);
 }
 
 #[test]
 fn identity_order_2() {
-    let law = order2::Unified::new(Gains::new([1.0, 2.0]).unwrap(), bounds());
-    check_identity(&order2::Plant, &law, bounds(), 2, 200);
+    every_law!(order2, Gains::new([1.0, 2.0]).unwrap(), bounds(), 20, 100);
 }
 
 #[test]
 fn identity_order_3() {
-    let b = Bounds::new(0.21, 0.61).unwrap();
-    let law = order3::Unified::new(Gains::new([1.0, 0.5, 2.0]).unwrap(), b);
-    check_identity(&order3::Plant, &law, b, 3, 200);
+    every_law!(
+        order3,
+        Gains::new([1.0, 0.5, 2.0]).unwrap(),
+        Bounds::new(0.21, 0.61).unwrap(),
+        30,
+        100
+    );
 }
 
 #[test]
 fn identity_order_4() {
-    let law = order4::Unified::new(Gains::new([1.0, 1.5, 2.0, 0.7]).unwrap(), bounds());
-    check_identity(&order4::Plant, &law, bounds(), 4, 200);
+    every_law!(
+        order4,
+        Gains::new([1.0, 1.5, 2.0, 0.7]).unwrap(),
+        bounds(),
+        40,
+        100
+    );
 }
 
 #[test]
 fn identity_order_5() {
-    let law = order5::Unified::new(Gains::uniform(1.0).unwrap(), bounds());
-    check_identity(&order5::Plant, &law, bounds(), 5, 200);
+    every_law!(order5, Gains::uniform(1.0).unwrap(), bounds(), 50, 100);
 }
 
 #[test]
 fn identity_order_6() {
-    let b = Bounds::new(0.3, 0.3).unwrap();
-    let law = order6::Unified::new(Gains::new([2.0, 1.0, 1.0, 3.0, 1.0, 0.5]).unwrap(), b);
-    check_identity(&order6::Plant, &law, b, 6, 200);
+    every_law!(
+        order6,
+        Gains::new([2.0, 1.0, 1.0, 3.0, 1.0, 0.5]).unwrap(),
+        Bounds::new(0.3, 0.3).unwrap(),
+        60,
+        100
+    );
 }
 
-/// Worst relative error per order, printed with `--nocapture`.
+/// Worst relative error per order and law, printed with `--nocapture`.
 #[test]
 fn identity_report() {
     let b = bounds();
-    let worst = [
-        check_identity(
-            &order1::Plant,
-            &order1::Unified::new(Gains::uniform(1.0).unwrap(), b),
-            b,
-            11,
-            100,
-        ),
-        check_identity(
-            &order2::Plant,
-            &order2::Unified::new(Gains::uniform(1.0).unwrap(), b),
-            b,
-            12,
-            100,
-        ),
-        check_identity(
-            &order3::Plant,
-            &order3::Unified::new(Gains::uniform(1.0).unwrap(), b),
-            b,
-            13,
-            100,
-        ),
-        check_identity(
-            &order4::Plant,
-            &order4::Unified::new(Gains::uniform(1.0).unwrap(), b),
-            b,
-            14,
-            100,
-        ),
-        check_identity(
-            &order5::Plant,
-            &order5::Unified::new(Gains::uniform(1.0).unwrap(), b),
-            b,
-            15,
-            100,
-        ),
-        check_identity(
-            &order6::Plant,
-            &order6::Unified::new(Gains::uniform(1.0).unwrap(), b),
-            b,
-            16,
-            100,
-        ),
+    let g1 = Gains::uniform(1.0).unwrap();
+    let rows = [
+        every_law!(order1, Gains::uniform(1.0).unwrap(), b, 11, 50),
+        every_law!(order2, Gains::uniform(1.0).unwrap(), b, 12, 50),
+        every_law!(order3, Gains::uniform(1.0).unwrap(), b, 13, 50),
+        every_law!(order4, Gains::uniform(1.0).unwrap(), b, 14, 50),
+        every_law!(order5, g1, b, 15, 50),
+        every_law!(order6, Gains::uniform(1.0).unwrap(), b, 16, 50),
     ];
-    let shown: Vec<String> = worst.iter().map(|e| format!("{e:.1e}")).collect();
-    println!("worst relative error of the closed-loop identity, orders 1..=6: {shown:?}");
+    for (n, row) in rows.iter().enumerate() {
+        let shown: Vec<String> = row
+            .iter()
+            .map(|(law, e)| format!("{law} {e:.1e}"))
+            .collect();
+        println!(
+            "order {}: worst relative error of the closed-loop identity: {}",
+            n + 1,
+            shown.join(", ")
+        );
+    }
 }
 
 /// A wrong law must fail the check: the check is not vacuous.

@@ -2,25 +2,12 @@
 //! two solvers agree, the barrier holds, the theory's guarantees hold.
 
 use blf_runtime::metrics::{Certificate, Metrics, decay_check, settling_time};
+mod common;
+
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, sine};
 use blf_runtime::sim::{Settings, SimError, simulate};
-
-#[blf_controller]
-mod ex1 {
-    pub fn f1(x1: f64) -> f64 {
-        0.1 * x1 * x1
-    }
-    pub fn g1(_x1: f64) -> f64 {
-        1.0
-    }
-    pub fn f2(x1: f64, x2: f64) -> f64 {
-        0.1 * x1 * x2 - 0.2 * x1
-    }
-    pub fn g2(x1: f64, _x2: f64) -> f64 {
-        1.0 + x1.powi(2)
-    }
-}
+use common::ex1;
 
 #[test]
 fn dormand_prince_and_rk4_agree_on_example_1() {

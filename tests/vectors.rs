@@ -1,26 +1,13 @@
 //! The generated unified laws against the reference vectors (computed
 //! independently with a CAS at 60 digits; copied from shared/vectors).
 
+mod common;
+
 use blf_runtime::prelude::*;
+use common::ex1;
 use serde_json::Value;
 
-#[blf_controller]
-mod ex1 {
-    pub fn f1(x1: f64) -> f64 {
-        0.1 * x1 * x1
-    }
-    pub fn g1(_x1: f64) -> f64 {
-        1.0
-    }
-    pub fn f2(x1: f64, x2: f64) -> f64 {
-        0.1 * x1 * x2 - 0.2 * x1
-    }
-    pub fn g2(x1: f64, _x2: f64) -> f64 {
-        1.0 + x1.powi(2)
-    }
-}
-
-#[blf_controller]
+#[blf_controller(laws(unified, tee2009(p = 4)))]
 mod ex2 {
     pub fn f1(x1: f64) -> f64 {
         x1 * x1 * (1.0 - x1)
@@ -64,12 +51,19 @@ fn close(what: &str, point: usize, got: f64, want: f64) {
     );
 }
 
-fn check<const N: usize>(file: &str, law: &dyn Controller<N>) -> usize {
+/// Checks every point of `file`; with `skip_below`, points with |z1| under
+/// it are skipped (Tee with p = n: u jumps at z1 = 0). Returns the count checked.
+fn check<const N: usize>(file: &str, law: &dyn Controller<N>, skip_below: f64) -> usize {
     let data = load(file);
-    assert_eq!(data["design"]["type"], "unified");
     let points = data["points"].as_array().expect("points");
     assert_eq!(points.len(), 50);
+    let mut checked = 0;
     for (k, p) in points.iter().enumerate() {
+        let z_ref: [f64; N] = floats(&p["z"]);
+        if z_ref[0].abs() < skip_below {
+            continue;
+        }
+        checked += 1;
         let x: [f64; N] = floats(&p["x"]);
         let yd = p["yd"].as_array().expect("yd");
         let derivs: [f64; N] = std::array::from_fn(|i| yd[i + 1].as_f64().expect("number"));
@@ -87,8 +81,11 @@ fn check<const N: usize>(file: &str, law: &dyn Controller<N>) -> usize {
         assert_eq!(out.u, out.alpha[N - 1]);
         close("V", k, out.v, p["V"].as_f64().expect("V"));
         close("Vdot", k, out.v_dot, p["Vdot"].as_f64().expect("Vdot"));
+        if let Some(q) = p["q"].as_f64() {
+            assert_eq!(q == 1.0, out.z[0] > 0.0, "point {k}: switch q");
+        }
     }
-    points.len()
+    checked
 }
 
 #[test]
@@ -103,7 +100,8 @@ fn example_1_unified_matches_reference_vectors() {
     .unwrap();
     let law = ex1::Unified::new(Gains::new(kappa).unwrap(), bounds);
     assert_eq!(law.kappa_tilde(), data["design"]["kt1"].as_f64().unwrap());
-    assert_eq!(check("ex1_unified.json", &law), 50);
+    assert_eq!(data["design"]["type"], "unified");
+    assert_eq!(check("ex1_unified.json", &law, 0.0), 50);
 }
 
 #[test]
@@ -119,7 +117,49 @@ fn example_2_unified_matches_reference_vectors() {
     .unwrap();
     let law = ex2::Unified::new(Gains::new(kappa).unwrap(), bounds);
     assert!((law.kappa_tilde() - data["design"]["kt1"].as_f64().unwrap()).abs() < 1e-14);
-    assert_eq!(check("ex2_unified.json", &law), 50);
+    assert_eq!(data["design"]["type"], "unified");
+    assert_eq!(check("ex2_unified.json", &law, 0.0), 50);
+}
+
+fn bounds_of(data: &Value) -> Bounds {
+    let sys = &data["system"];
+    Bounds::new(
+        sys["ka_float"].as_f64().unwrap(),
+        sys["kb_float"].as_f64().unwrap(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn example_1_tee2009_p2_matches_reference_vectors() {
+    let data = load("ex1_tee_p2.json");
+    assert_eq!(
+        (
+            data["design"]["type"].as_str(),
+            data["design"]["p"].as_u64()
+        ),
+        (Some("tee2009"), Some(2))
+    );
+    let kappa: [f64; 2] = floats(&data["design"]["kappa"]);
+    let law = ex1::Tee2009::new(Gains::new(kappa).unwrap(), bounds_of(&data));
+    // p = n: u jumps at z1 = 0, so points with |z1| < 1e-6 are skipped.
+    let checked = check("ex1_tee_p2.json", &law, 1e-6);
+    assert!(checked >= 45, "only {checked} points checked");
+}
+
+#[test]
+fn example_2_tee2009_p4_matches_reference_vectors() {
+    let data = load("ex2_tee_p4.json");
+    assert_eq!(
+        (
+            data["design"]["type"].as_str(),
+            data["design"]["p"].as_u64()
+        ),
+        (Some("tee2009"), Some(4))
+    );
+    let kappa: [f64; 3] = floats(&data["design"]["kappa"]);
+    let law = ex2::Tee2009::new(Gains::new(kappa).unwrap(), bounds_of(&data));
+    assert_eq!(check("ex2_tee_p4.json", &law, 0.0), 50);
 }
 
 #[test]

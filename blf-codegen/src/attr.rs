@@ -1,13 +1,65 @@
-//! The arguments of `#[blf_controller(...)]`.
+//! The arguments of `#[blf_controller(...)]`:
+//! `laws(unified, unified(kappa_tilde = tight), tee2009(p = 4), sblf, quadratic, tan, universal)`.
 
+use proc_macro2::Span;
 use syn::parse::{ParseStream, Parser};
-use syn::{Ident, Token};
+use syn::{Ident, LitInt, Token};
+
+use crate::errors::Errors;
+
+/// κ̃1 of the unified law.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum KappaTilde {
+    /// The paper's max(ka, kb)²/min(ka, kb).
+    Paper,
+    /// (ka + kb)/4, which keeps the same guarantee (DESIGN.md).
+    Tight,
+}
 
 /// A backstepping law the macro can generate.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub enum Law {
     /// The paper's unified asymmetric BLF, struct `Unified`.
-    Unified,
+    Unified(KappaTilde),
+    /// Tee, Ge & Tay 2009 switched asymmetric log BLF of even order p, struct `Tee2009`.
+    Tee2009 {
+        p: u32,
+        /// Span of `p`'s value, for the `p < N` check.
+        span: Span,
+    },
+    /// Symmetric log BLF with k = min(ka, kb), struct `Sblf`.
+    Sblf,
+    /// Plain backstepping, V1 = z1²/2, struct `Quadratic`.
+    Quadratic,
+    /// Tangent-type BLF (kb for z1 > 0, ka otherwise), struct `Tan`.
+    Tan,
+    /// Jin's universal barrier, struct `Universal`.
+    Universal,
+}
+
+/// Equality ignores spans.
+impl PartialEq for Law {
+    fn eq(&self, other: &Law) -> bool {
+        match (self, other) {
+            (Law::Unified(a), Law::Unified(b)) => a == b,
+            (Law::Tee2009 { p: a, .. }, Law::Tee2009 { p: b, .. }) => a == b,
+            _ => self.struct_name() == other.struct_name(),
+        }
+    }
+}
+
+impl Law {
+    /// The generated struct's name.
+    pub fn struct_name(&self) -> &'static str {
+        match self {
+            Law::Unified(_) => "Unified",
+            Law::Tee2009 { .. } => "Tee2009",
+            Law::Sblf => "Sblf",
+            Law::Quadratic => "Quadratic",
+            Law::Tan => "Tan",
+            Law::Universal => "Universal",
+        }
+    }
 }
 
 /// Parsed attribute arguments.
@@ -16,30 +68,142 @@ pub struct Args {
     pub laws: Vec<Law>,
 }
 
-const USAGE: &str = "#[blf_controller] takes no argument or `laws(unified)`";
+const USAGE: &str = "#[blf_controller] takes no argument or `laws(...)`, e.g. `laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal)`";
+const LAWS: &str = "`unified`, `unified(kappa_tilde = tight)`, `tee2009(p = 4)`, `sblf`, `quadratic`, `tan`, `universal`";
 
-/// Parses `laws(unified, ...)`; no argument means `laws(unified)`.
+/// `key = value` inside a law's parentheses.
+fn key_value(content: ParseStream) -> syn::Result<Vec<(Ident, proc_macro2::TokenTree)>> {
+    let mut out = Vec::new();
+    while !content.is_empty() {
+        let key: Ident = content.parse()?;
+        content.parse::<Token![=]>()?;
+        let value: proc_macro2::TokenTree = content.parse()?;
+        out.push((key, value));
+        if content.is_empty() {
+            break;
+        }
+        content.parse::<Token![,]>()?;
+    }
+    Ok(out)
+}
+
+fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<Law>> {
+    let name: Ident = input.parse()?;
+    let args = if input.peek(syn::token::Paren) {
+        let content;
+        syn::parenthesized!(content in input);
+        Some(key_value(&content)?)
+    } else {
+        None
+    };
+    let law = match (name.to_string().as_str(), args) {
+        ("unified", None) => Law::Unified(KappaTilde::Paper),
+        ("unified", Some(args)) => {
+            let mut kt = KappaTilde::Paper;
+            for (key, value) in args {
+                match (key.to_string().as_str(), value.to_string().as_str()) {
+                    ("kappa_tilde", "tight") => kt = KappaTilde::Tight,
+                    ("kappa_tilde", "paper") => kt = KappaTilde::Paper,
+                    ("kappa_tilde", _) => errors.push_spanned(
+                        &value,
+                        "`kappa_tilde` is `tight` ((ka+kb)/4) or `paper` (max²/min)",
+                    ),
+                    _ => errors.push_spanned(
+                        &key,
+                        format!(
+                            "unknown argument `{key}` of `unified`; it takes `kappa_tilde = tight`"
+                        ),
+                    ),
+                }
+            }
+            Law::Unified(kt)
+        }
+        ("tee2009", None) => {
+            errors.push_spanned(
+                &name,
+                "`tee2009` needs its even order p ≥ n, e.g. `tee2009(p = 4)`",
+            );
+            return Ok(None);
+        }
+        ("tee2009", Some(args)) => {
+            let mut p = None;
+            for (key, value) in args {
+                if key != "p" {
+                    errors.push_spanned(
+                        &key,
+                        format!(
+                            "unknown argument `{key}` of `tee2009`; it takes `p = <even integer>`"
+                        ),
+                    );
+                    continue;
+                }
+                let lit = syn::parse2::<LitInt>(value.clone().into())
+                    .ok()
+                    .and_then(|l| l.base10_parse::<u32>().ok());
+                match lit {
+                    Some(v) if v >= 2 && v % 2 == 0 => p = Some((v, value.span())),
+                    Some(v) => errors.push_spanned(&value, format!("`p = {v}` is not an even integer ≥ 2: the Tee 2009 barrier needs z1^p ≥ 0")),
+                    None => errors.push_spanned(&value, "`p` must be an even integer literal, e.g. `p = 4`"),
+                }
+            }
+            match p {
+                Some((p, span)) => Law::Tee2009 { p, span },
+                None => {
+                    if errors.is_empty() {
+                        errors.push_spanned(&name, "`tee2009` needs `p = <even integer ≥ n>`");
+                    }
+                    return Ok(None);
+                }
+            }
+        }
+        (n @ ("sblf" | "quadratic" | "tan" | "universal"), Some(_)) => {
+            errors.push_spanned(&name, format!("`{n}` takes no arguments"));
+            return Ok(None);
+        }
+        ("sblf", None) => Law::Sblf,
+        ("quadratic", None) => Law::Quadratic,
+        ("tan", None) => Law::Tan,
+        ("universal", None) => Law::Universal,
+        (other, _) => {
+            errors.push_spanned(
+                &name,
+                format!("unknown law `{other}`; available laws: {LAWS}"),
+            );
+            return Ok(None);
+        }
+    };
+    Ok(Some(law))
+}
+
+/// Parses the attribute; no argument means `laws(unified)`.
 pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
     let parser = |input: ParseStream| -> syn::Result<Args> {
-        let mut laws = Vec::new();
-        let mut errors = crate::errors::Errors::default();
+        let mut laws: Vec<Law> = Vec::new();
+        let mut errors = Errors::default();
         while !input.is_empty() {
             let key: Ident = input.parse()?;
             if key == "laws" {
                 let content;
                 syn::parenthesized!(content in input);
-                let names = content.parse_terminated(Ident::parse_any_ident, Token![,])?;
-                for name in names {
-                    if name == "unified" {
-                        if !laws.contains(&Law::Unified) {
-                            laws.push(Law::Unified);
+                while !content.is_empty() {
+                    let start = content.span();
+                    if let Some(law) = parse_law(&content, &mut errors)? {
+                        if laws.iter().any(|l| l.struct_name() == law.struct_name()) {
+                            errors.push(syn::Error::new(
+                                start,
+                                format!(
+                                    "`{}` is listed twice (one struct per law)",
+                                    law.struct_name()
+                                ),
+                            ));
+                        } else {
+                            laws.push(law);
                         }
-                    } else {
-                        errors.push_spanned(
-                            &name,
-                            format!("unknown law `{name}`; available laws: `unified`"),
-                        );
                     }
+                    if content.is_empty() {
+                        break;
+                    }
+                    content.parse::<Token![,]>()?;
                 }
             } else {
                 // Skip whatever value follows so the error stays on the key.
@@ -53,22 +217,12 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
             }
             input.parse::<Token![,]>()?;
         }
-        if laws.is_empty() {
-            laws.push(Law::Unified);
+        if laws.is_empty() && errors.is_empty() {
+            laws.push(Law::Unified(KappaTilde::Paper));
         }
         errors.finish(Args { laws })
     };
     parser.parse2(tokens)
-}
-
-trait ParseAnyIdent {
-    fn parse_any_ident(input: ParseStream) -> syn::Result<Ident>;
-}
-
-impl ParseAnyIdent for Ident {
-    fn parse_any_ident(input: ParseStream) -> syn::Result<Ident> {
-        input.parse()
-    }
 }
 
 #[cfg(test)]
@@ -76,17 +230,60 @@ mod tests {
     use super::*;
     use quote::quote;
 
+    fn messages(e: syn::Error) -> Vec<String> {
+        e.into_iter().map(|e| e.to_string()).collect()
+    }
+
     #[test]
-    fn defaults_and_errors() {
-        assert_eq!(parse(quote!()).unwrap().laws, vec![Law::Unified]);
+    fn defaults_and_every_law() {
         assert_eq!(
-            parse(quote!(laws(unified))).unwrap().laws,
-            vec![Law::Unified]
+            parse(quote!()).unwrap().laws,
+            vec![Law::Unified(KappaTilde::Paper)]
         );
-        let e = parse(quote!(laws(foo), bar = 3)).unwrap_err();
-        let messages: Vec<String> = e.into_iter().map(|e| e.to_string()).collect();
-        assert_eq!(messages.len(), 2, "{messages:?}");
-        assert!(messages[0].contains("unknown law `foo`"));
-        assert!(messages[1].contains("unknown argument `bar`"));
+        let all = parse(quote!(laws(
+            unified(kappa_tilde = tight),
+            tee2009(p = 4),
+            sblf,
+            quadratic,
+            tan,
+            universal
+        )))
+        .unwrap();
+        let names: Vec<_> = all.laws.iter().map(Law::struct_name).collect();
+        assert_eq!(
+            names,
+            [
+                "Unified",
+                "Tee2009",
+                "Sblf",
+                "Quadratic",
+                "Tan",
+                "Universal"
+            ]
+        );
+        assert_eq!(all.laws[0], Law::Unified(KappaTilde::Tight));
+        assert!(matches!(all.laws[1], Law::Tee2009 { p: 4, .. }));
+    }
+
+    #[test]
+    fn errors_are_collected() {
+        let m = messages(
+            parse(quote!(
+                laws(foo, tee2009, tee2009(p = 3), tee2009(p = x), sblf(k = 1)),
+                bar = 3
+            ))
+            .unwrap_err(),
+        );
+        assert_eq!(m.len(), 6, "{m:#?}");
+        assert!(m[0].contains("unknown law `foo`"));
+        assert!(m[1].contains("needs its even order"));
+        assert!(m[2].contains("not an even integer"));
+        assert!(m[3].contains("even integer literal"));
+        assert!(m[4].contains("takes no arguments"));
+        assert!(m[5].contains("unknown argument `bar`"));
+        let m = messages(parse(quote!(laws(sblf, sblf))).unwrap_err());
+        assert!(m[0].contains("listed twice"));
+        let m = messages(parse(quote!(laws(unified(kappa_tilde = loose)))).unwrap_err());
+        assert!(m[0].contains("`tight`"));
     }
 }

@@ -150,6 +150,11 @@ fn outer_derivative(g: &mut Graph, f: Func, a: Id, this: Id) -> Id {
             let d = g.add(one, a2);
             g.div(one, d)
         }
+        Func::Ln1p => {
+            let one = g.num(1.0);
+            let d = g.add(one, a);
+            g.div(one, d)
+        }
         Func::Phi => {
             // φ′(x) = x / (1 + x)
             let one = g.num(1.0);
@@ -228,6 +233,7 @@ mod tests {
                 }),
             ),
             ("phi", Box::new(|g, x, _| g.call(Func::Phi, x))),
+            ("ln_1p", Box::new(|g, x, _| g.call(Func::Ln1p, x))),
             (
                 "div",
                 Box::new(|g, x, y| {

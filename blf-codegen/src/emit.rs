@@ -256,6 +256,8 @@ impl<'a> Emitter<'a> {
             Var::Ka => quote!(ka),
             Var::Kb => quote!(kb),
             Var::KappaTilde => quote!(kappa_tilde),
+            Var::KMin => quote!(k),
+            Var::KSwitch => quote!(kq),
             Var::Const(i) => {
                 let name = &self.consts[i];
                 quote!(self::#name)
@@ -286,12 +288,12 @@ fn children(node: Node) -> impl Iterator<Item = Id> {
 }
 
 /// Names of the law's outputs, in the order that wins for shared nodes.
-pub fn output_names(law: &Law) -> Vec<(Id, Ident)> {
+pub fn output_names(law: &Law, slope: &str) -> Vec<(Id, Ident)> {
     let mut named = vec![(law.z[0], format_ident!("z1"))];
     for (i, &g) in law.g.iter().enumerate() {
         named.push((g, format_ident!("g{}", i + 1)));
     }
-    named.push((law.r, format_ident!("r1")));
+    named.push((law.r, format_ident!("{}", slope)));
     for i in 0..law.alpha.len() {
         named.push((law.alpha[i], format_ident!("alpha{}", i + 1)));
         if i + 1 < law.z.len() {

@@ -3,6 +3,7 @@
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
+use crate::attr::{KappaTilde, Law as LawKind};
 use crate::design::Law;
 use crate::emit::{Cost, Emitter, output_names};
 use crate::expr::Graph;
@@ -11,7 +12,8 @@ use crate::expr::Graph;
 pub struct Plan<'a> {
     pub order: usize,
     pub graph: &'a Graph,
-    pub law: &'a Law,
+    /// The laws to generate, in the attribute's order.
+    pub laws: &'a [(LawKind, Law)],
     pub consts: &'a [Ident],
     pub f_fns: Vec<Ident>,
     pub g_fns: Vec<Ident>,
@@ -21,11 +23,145 @@ fn idents(prefix: &str, range: std::ops::RangeInclusive<usize>) -> Vec<Ident> {
     range.map(|i| format_ident!("{}{}", prefix, i)).collect()
 }
 
-/// The body of `control` for the unified law, and its cost.
-fn control_body(plan: &Plan<'_>) -> (TokenStream, Cost) {
+/// The law-specific parts of a generated struct.
+struct Shape {
+    /// The extra field computed in `new` (κ̃1 or k), with its doc.
+    field: Option<(Ident, TokenStream, &'static str)>,
+    /// Whether z1 is checked against (−ka, kb), (−k, k) or not at all.
+    barrier: Barrier,
+    /// Whether the law switches on the sign of z1.
+    switched: bool,
+    /// The name of ∂V1/∂z1 in the generated code.
+    slope: &'static str,
+    doc: String,
+}
+
+enum Barrier {
+    Asymmetric,
+    Symmetric,
+    None,
+}
+
+fn shape(kind: LawKind, order: usize) -> Shape {
+    let common = "Steps i ≥ 2 are shared by every law: z₂ = x₂ − α₁, α₂ = (−f₂ − g₁·∂V₁/∂z₁ − κ₂·z₂ + α̇₁)/g₂, \
+                  αᵢ = (−fᵢ − gᵢ₋₁·zᵢ₋₁ − κᵢ·zᵢ + α̇ᵢ₋₁)/gᵢ, u = αₙ, Vₙ = V₁ + Σᵢ₌₂ zᵢ²/2; \
+                  α̇ is the exact Lie derivative along the plant, generated at compile time.";
+    match kind {
+        LawKind::Unified(kt) => {
+            let (value, text) = match kt {
+                KappaTilde::Paper => (
+                    quote!(bounds.kappa_tilde_paper()),
+                    "κ̃₁ = max(ka, kb)²/min(ka, kb) (the paper's)",
+                ),
+                KappaTilde::Tight => (
+                    quote!((bounds.ka() + bounds.kb()) / 4.0),
+                    "κ̃₁ = (ka + kb)/4 (`kappa_tilde = tight`: the same guarantee V̇ₙ ≤ −k̃·Vₙ with far less effort, see DESIGN.md)",
+                ),
+            };
+            Shape {
+                field: Some((format_ident!("kappa_tilde"), value, "κ̃₁ of step 1.")),
+                barrier: Barrier::Asymmetric,
+                switched: false,
+                slope: "r1",
+                doc: format!(
+                    "The paper's unified asymmetric barrier-Lyapunov backstepping law (smooth, no switching).\n\n\
+                     * V₁(z₁) = ka·ln(ka/(ka+z₁)) + kb·ln(kb/(kb−z₁)) on (−ka, kb)\n\
+                     * ∂V₁/∂z₁ = r(z₁) = (ka+kb)·z₁/((ka+z₁)(kb−z₁))\n\
+                     * α₁ damping d₁ = κ₁·κ̃₁·r(z₁), with {text}\n\
+                     * cross term entering α₂: g₁·r(z₁)\n\
+                     * V̇ₙ = −κ₁·κ̃₁·r(z₁)² − Σᵢ₌₂ κᵢ·zᵢ²\n\n{common}"
+                ),
+            }
+        }
+        LawKind::Tee2009 { p, .. } => Shape {
+            field: None,
+            barrier: Barrier::Asymmetric,
+            switched: true,
+            slope: "dv1",
+            doc: format!(
+                "Tee, Ge & Tay (2009) switched asymmetric log barrier of order p = {p}, the paper's comparison law.\n\n\
+                 With q = 1 for z₁ > 0 and 0 otherwise, k_q = q·kb + (1−q)·ka (piecewise constant, derivative 0):\n\n\
+                 * V₁(z₁) = (1/p)·ln(k_q^p/(k_q^p − z₁^p))\n\
+                 * ∂V₁/∂z₁ = z₁^(p−1)/(k_q^p − z₁^p)\n\
+                 * α₁ damping d₁ = κ₁·(k_q^p − z₁^p)·z₁^(p−1)\n\
+                 * cross term entering α₂: g₁·z₁^(p−1)/(k_q^p − z₁^p)\n\
+                 * V̇ₙ = −κ₁·z₁^(2p−2) − Σᵢ₌₂ κᵢ·zᵢ²\n\n\
+                 α₁ is only C^(p−2) at z₁ = 0 while u contains its (n−1)-th derivative, so with p = n (= {order} here \
+                 when p = {order}) u jumps when z₁ crosses 0; choose an even p ≥ n + 1 for a continuous u. The law \
+                 reports z₁ as its switching function so the simulator stops on each switch.\n\n{common}"
+            ),
+        },
+        LawKind::Sblf => Shape {
+            field: Some((
+                format_ident!("k"),
+                quote!(bounds.ka().min(bounds.kb())),
+                "k = min(ka, kb).",
+            )),
+            barrier: Barrier::Symmetric,
+            switched: false,
+            slope: "dv1",
+            doc: format!(
+                "Symmetric log barrier (Tee 2009 SBLF) with k = min(ka, kb).\n\n\
+                 * V₁(z₁) = ½·ln(k²/(k² − z₁²)) on (−k, k)\n\
+                 * ∂V₁/∂z₁ = z₁/(k² − z₁²)\n\
+                 * α₁ damping d₁ = κ₁·(k² − z₁²)·z₁\n\
+                 * cross term entering α₂: g₁·z₁/(k² − z₁²)\n\
+                 * V̇ₙ = −κ₁·z₁² − Σᵢ₌₂ κᵢ·zᵢ²\n\n{common}"
+            ),
+        },
+        LawKind::Quadratic => Shape {
+            field: None,
+            barrier: Barrier::None,
+            switched: false,
+            slope: "dv1",
+            doc: format!(
+                "Plain backstepping with a quadratic V₁: no constraint (the textbook baseline); `control` accepts any z₁.\n\n\
+                 * V₁(z₁) = z₁²/2\n\
+                 * ∂V₁/∂z₁ = z₁\n\
+                 * α₁ damping d₁ = κ₁·z₁\n\
+                 * cross term entering α₂: g₁·z₁\n\
+                 * V̇ₙ = −κ₁·z₁² − Σᵢ₌₂ κᵢ·zᵢ²\n\n{common}"
+            ),
+        },
+        LawKind::Tan => Shape {
+            field: None,
+            barrier: Barrier::Asymmetric,
+            switched: true,
+            slope: "dv1",
+            doc: format!(
+                "Tangent-type barrier, asymmetric: k_q = kb for z₁ > 0, ka otherwise (symmetric when ka = kb).\n\n\
+                 With θ = π·z₁²/(2k_q²):\n\n\
+                 * V₁(z₁) = (k_q²/π)·tan θ on (−ka, kb)\n\
+                 * ∂V₁/∂z₁ = z₁/cos²θ\n\
+                 * α₁ damping d₁ = κ₁·z₁·cos²θ, so that V̇₁ = −κ₁·z₁² + cross term\n\
+                 * cross term entering α₂: g₁·z₁/cos²θ\n\
+                 * V̇ₙ = −κ₁·z₁² − Σᵢ₌₂ κᵢ·zᵢ²\n\n\
+                 The switch of k_q changes only terms of order z₁⁵ and up; the law reports z₁ as its switching \
+                 function so the simulator stops on each switch.\n\n{common}"
+            ),
+        },
+        LawKind::Universal => Shape {
+            field: None,
+            barrier: Barrier::Asymmetric,
+            switched: false,
+            slope: "dv1",
+            doc: format!(
+                "Jin's universal barrier: smooth and asymmetric without switching.\n\n\
+                 * s(z₁) = ka·kb·z₁/((ka+z₁)(kb−z₁)), s′(z₁) = ka·kb·(ka·kb + z₁²)/((ka+z₁)²(kb−z₁)²)\n\
+                 * V₁(z₁) = s²/2 on (−ka, kb)\n\
+                 * ∂V₁/∂z₁ = s·s′\n\
+                 * α₁ damping d₁ = κ₁·s/s′, so that V̇₁ = −κ₁·s² + cross term\n\
+                 * cross term entering α₂: g₁·s·s′\n\
+                 * V̇ₙ = −κ₁·s(z₁)² − Σᵢ₌₂ κᵢ·zᵢ²\n\n{common}"
+            ),
+        },
+    }
+}
+
+/// The body of `control` for one law, and its cost.
+fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost) {
     let n = plan.order;
-    let law = plan.law;
-    let named = output_names(law);
+    let named = output_names(law, shape.slope);
     let mut roots: Vec<_> = named.iter().map(|(id, _)| *id).collect();
     roots.dedup();
     let mut em = Emitter::new(plan.graph, plan.consts, &roots, &named);
@@ -38,6 +174,28 @@ fn control_body(plan: &Plan<'_>) -> (TokenStream, Cost) {
 
     let z1_bind = em.bindings(&[law.z[0]]);
     let z1 = em.value(law.z[0]);
+    let barrier_check = match shape.barrier {
+        Barrier::Asymmetric => quote! {
+            if !(-ka < #z1 && #z1 < kb) {
+                return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1, ka, kb });
+            }
+        },
+        Barrier::Symmetric => quote! {
+            if !(-k < #z1 && #z1 < k) {
+                return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1, ka: k, kb: k });
+            }
+        },
+        Barrier::None => quote! {},
+    };
+    let switch = if shape.switched {
+        quote! { let kq = if #z1 > 0.0 { kb } else { ka }; }
+    } else {
+        quote! {}
+    };
+    let field = match &shape.field {
+        Some((name, _, _)) => quote! { let #name = self.#name; },
+        None => quote! {},
+    };
     let g_bind = em.bindings(&law.g);
     let g_checks: Vec<TokenStream> = law
         .g
@@ -64,6 +222,9 @@ fn control_body(plan: &Plan<'_>) -> (TokenStream, Cost) {
             }
         });
     };
+    if matches!(shape.barrier, Barrier::None) {
+        check(law.z[0], "z1".into());
+    }
     for i in 0..n {
         check(
             law.alpha[i],
@@ -104,11 +265,10 @@ fn control_body(plan: &Plan<'_>) -> (TokenStream, Cost) {
         let [#(#kappa),*] = *self.gains.as_array();
         let ka = self.bounds.ka();
         let kb = self.bounds.kb();
-        let kappa_tilde = self.kappa_tilde;
+        #field
         #z1_bind
-        if !(-ka < #z1 && #z1 < kb) {
-            return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1, ka, kb });
-        }
+        #barrier_check
+        #switch
         #g_bind
         #(#g_checks)*
         #rest
@@ -124,99 +284,82 @@ fn control_body(plan: &Plan<'_>) -> (TokenStream, Cost) {
     (body, em.cost)
 }
 
-/// The items appended to the module.
-pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Cost) {
+fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     let n = Literal::usize_unsuffixed(plan.order);
-    let order = plan.order;
-    let x = idents("x", 1..=order);
-    let f_calls: Vec<TokenStream> = (0..order)
-        .map(|i| {
-            let f = &plan.f_fns[i];
-            let args = &x[..=i];
-            quote!(self::#f(#(#args),*))
-        })
-        .collect();
-    let g_calls: Vec<TokenStream> = (0..order)
-        .map(|i| {
-            let g = &plan.g_fns[i];
-            let args = &x[..=i];
-            quote!(self::#g(#(#args),*))
-        })
-        .collect();
-    // The law inlines f_i and g_i symbolically; this keeps the functions
-    // "used" (no dead-code warnings when `Plant` is not) and pins their types.
-    let fn_types: Vec<TokenStream> = (0..order)
-        .map(|i| {
-            let args = vec![quote!(f64); i + 1];
-            let (f, g) = (&plan.f_fns[i], &plan.g_fns[i]);
-            quote! {
-                let _: fn(#(#args),*) -> f64 = self::#f;
-                let _: fn(#(#args),*) -> f64 = self::#g;
-            }
-        })
-        .collect();
-    let (body, cost) = control_body(plan);
+    let shape = shape(kind, plan.order);
+    let (body, cost) = control_body(plan, law, &shape);
     let Cost {
         add,
         mul,
         div,
         call,
     } = cost;
-    let order_doc = format!(
-        "Order n = {order} of the plant: the number of states, inferred from f1..f{order} and g1..g{order}."
-    );
+    let name = format_ident!("{}", kind.struct_name());
+    let doc = &shape.doc;
     let cost_doc = format!(
-        "Operation counts of `Unified::control` as generated: {add} add/sub/neg, {mul} mul, {div} div, {call} calls ({} in all).",
+        "Operation counts of `{name}::control` as generated: {add} add/sub/neg, {mul} mul, {div} div, {call} calls ({} in all).",
         cost.total()
     );
-    let items = quote! {
-        #[doc = #order_doc]
-        pub const ORDER: usize = #n;
-
-        const _: () = {
-            #(#fn_types)*
-        };
-
-        #[doc = #cost_doc]
-        pub const COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #add, mul: #mul, div: #div, call: #call };
-
-        /// The plant of this module, ẋᵢ = fᵢ + gᵢ·xᵢ₊₁, ẋₙ = fₙ + gₙ·u, evaluated
-        /// through the functions written above.
-        #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-        pub struct Plant;
-
-        impl ::blf_runtime::StrictFeedback<#n> for Plant {
-            fn f(&self, x: &[f64; #n]) -> [f64; #n] {
-                let [#(#x),*] = *x;
-                [#(#f_calls),*]
+    let (field_decl, field_init, field_get) = match &shape.field {
+        Some((f, value, fdoc)) => (
+            quote! { #f: f64, },
+            quote! { #f: #value, },
+            quote! {
+                #[doc = #fdoc]
+                pub fn #f(&self) -> f64 {
+                    self.#f
+                }
+            },
+        ),
+        None => (quote! {}, quote! {}, quote! {}),
+    };
+    let unified_extra = match kind {
+        LawKind::Unified(_) => quote! {
+            /// The law with a κ̃₁ of your choice; V̇ₙ ≤ −k̃·Vₙ holds for any κ̃₁ ≥ (ka + kb)/4.
+            pub fn with_kappa_tilde(
+                gains: ::blf_runtime::Gains<#n>,
+                bounds: ::blf_runtime::Bounds,
+                kappa_tilde: f64,
+            ) -> ::core::result::Result<Self, ::blf_runtime::ParamError> {
+                if !kappa_tilde.is_finite() {
+                    return ::core::result::Result::Err(::blf_runtime::ParamError::NonFinite { name: "kappa_tilde", value: kappa_tilde });
+                }
+                if !(kappa_tilde > 0.0) {
+                    return ::core::result::Result::Err(::blf_runtime::ParamError::NotPositive { name: "kappa_tilde", value: kappa_tilde });
+                }
+                ::core::result::Result::Ok(#name { gains, bounds, kappa_tilde })
             }
-
-            fn g(&self, x: &[f64; #n]) -> [f64; #n] {
-                let [#(#x),*] = *x;
-                [#(#g_calls),*]
+        },
+        _ => quote! {},
+    };
+    let switching = if shape.switched {
+        quote! {
+            fn switching_function(&self, x: &[f64; #n], r: &::blf_runtime::Reference<#n>) -> ::core::option::Option<f64> {
+                ::core::option::Option::Some(x[0] - r.yd())
             }
         }
-
-        /// The unified asymmetric barrier-Lyapunov backstepping law for this
-        /// plant (closed form, generated at compile time).
-        ///
-        /// V₁(z₁) = ka·ln(ka/(ka+z₁)) + kb·ln(kb/(kb−z₁)), r = V₁′(z₁),
-        /// α₁ = (−f₁ − κ₁·κ̃₁·r + y_d′)/g₁, α₂ = (−f₂ − g₁·r − κ₂·z₂ + α̇₁)/g₂,
-        /// αᵢ = (−fᵢ − gᵢ₋₁·zᵢ₋₁ − κᵢ·zᵢ + α̇ᵢ₋₁)/gᵢ, u = αₙ, with
-        /// κ̃₁ = max(ka, kb)²/min(ka, kb). Along the closed loop
-        /// V̇ₙ = −κ₁·κ̃₁·r² − Σᵢ₌₂ κᵢ·zᵢ².
+    } else {
+        quote! {}
+    };
+    let items = quote! {
+        #[doc = #doc]
         #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct Unified {
+        pub struct #name {
             gains: ::blf_runtime::Gains<#n>,
             bounds: ::blf_runtime::Bounds,
-            kappa_tilde: f64,
+            #field_decl
         }
 
-        impl Unified {
-            /// The law with gains κ₁..κₙ and barrier bounds (ka, kb); κ̃₁ is computed here, once.
+        impl #name {
+            #[doc = #cost_doc]
+            pub const COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #add, mul: #mul, div: #div, call: #call };
+
+            /// The law with gains κ₁..κₙ and barrier bounds (ka, kb).
             pub fn new(gains: ::blf_runtime::Gains<#n>, bounds: ::blf_runtime::Bounds) -> Self {
-                Unified { gains, bounds, kappa_tilde: bounds.kappa_tilde_paper() }
+                #name { gains, bounds, #field_init }
             }
+
+            #unified_extra
 
             /// The gains κ₁..κₙ.
             pub fn gains(&self) -> &::blf_runtime::Gains<#n> {
@@ -228,13 +371,10 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Cost) {
                 &self.bounds
             }
 
-            /// κ̃₁ = max(ka, kb)²/min(ka, kb).
-            pub fn kappa_tilde(&self) -> f64 {
-                self.kappa_tilde
-            }
+            #field_get
         }
 
-        impl ::blf_runtime::Controller<#n> for Unified {
+        impl ::blf_runtime::Controller<#n> for #name {
             #[allow(
                 clippy::excessive_precision,
                 clippy::approx_constant,
@@ -254,9 +394,86 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Cost) {
             ) -> ::core::result::Result<::blf_runtime::Output<#n>, ::blf_runtime::ControlError> {
                 #body
             }
+
+            #switching
         }
     };
     (items, cost)
+}
+
+/// The items appended to the module, and the cost of each law's `control`.
+pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
+    let n = Literal::usize_unsuffixed(plan.order);
+    let order = plan.order;
+    let x = idents("x", 1..=order);
+    let call = |fns: &[Ident], i: usize| {
+        let f = &fns[i];
+        let args = &x[..=i];
+        quote!(self::#f(#(#args),*))
+    };
+    let f_calls: Vec<TokenStream> = (0..order).map(|i| call(&plan.f_fns, i)).collect();
+    let g_calls: Vec<TokenStream> = (0..order).map(|i| call(&plan.g_fns, i)).collect();
+    // The law inlines f_i and g_i symbolically; this keeps the functions
+    // "used" (no dead-code warnings when `Plant` is not) and pins their types.
+    let fn_types: Vec<TokenStream> = (0..order)
+        .map(|i| {
+            let args = vec![quote!(f64); i + 1];
+            let (f, g) = (&plan.f_fns[i], &plan.g_fns[i]);
+            quote! {
+                let _: fn(#(#args),*) -> f64 = self::#f;
+                let _: fn(#(#args),*) -> f64 = self::#g;
+            }
+        })
+        .collect();
+    let mut laws = TokenStream::new();
+    let mut costs = Vec::new();
+    for (kind, law) in plan.laws {
+        let (items, cost) = law_items(plan, *kind, law);
+        laws.extend(items);
+        costs.push(cost);
+    }
+    let first = plan
+        .laws
+        .iter()
+        .position(|(k, _)| matches!(k, LawKind::Unified(_)))
+        .unwrap_or(0);
+    let main = format_ident!("{}", plan.laws[first].0.struct_name());
+    let order_doc = format!(
+        "Order n = {order} of the plant: the number of states, inferred from f1..f{order} and g1..g{order}."
+    );
+    let cost_doc =
+        format!("Operation counts of `{main}::control` (each law also has its own `COST`).");
+    let items = quote! {
+        #[doc = #order_doc]
+        pub const ORDER: usize = #n;
+
+        const _: () = {
+            #(#fn_types)*
+        };
+
+        #[doc = #cost_doc]
+        pub const COST: ::blf_runtime::Cost = #main::COST;
+
+        /// The plant of this module, ẋᵢ = fᵢ + gᵢ·xᵢ₊₁, ẋₙ = fₙ + gₙ·u, evaluated
+        /// through the functions written above.
+        #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+        pub struct Plant;
+
+        impl ::blf_runtime::StrictFeedback<#n> for Plant {
+            fn f(&self, x: &[f64; #n]) -> [f64; #n] {
+                let [#(#x),*] = *x;
+                [#(#f_calls),*]
+            }
+
+            fn g(&self, x: &[f64; #n]) -> [f64; #n] {
+                let [#(#x),*] = *x;
+                [#(#g_calls),*]
+            }
+        }
+
+        #laws
+    };
+    (items, costs)
 }
 
 /// The user's module with the generated items appended.

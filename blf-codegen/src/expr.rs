@@ -38,6 +38,10 @@ pub enum Var {
     Kb,
     /// κ̃1, computed once when the law is built.
     KappaTilde,
+    /// k = min(ka, kb) of the symmetric barrier, computed once.
+    KMin,
+    /// The switched bound kb for z1 > 0, ka otherwise (piecewise constant).
+    KSwitch,
     /// A named `const` of the plant module (index into the module's constants).
     Const(usize),
 }
@@ -65,6 +69,8 @@ pub enum Func {
     Atan,
     /// φ(x) = x − ln(1 + x), the accurate building block of the unified barrier.
     Phi,
+    /// ln(1 + x), accurate near 0 (log barriers).
+    Ln1p,
 }
 
 impl Func {
@@ -83,6 +89,7 @@ impl Func {
             Func::Tanh => "tanh",
             Func::Atan => "atan",
             Func::Phi => "phi",
+            Func::Ln1p => "ln_1p",
         }
     }
 
@@ -101,6 +108,7 @@ impl Func {
             Func::Tanh => x.tanh(),
             Func::Atan => x.atan(),
             Func::Phi => x - x.ln_1p(),
+            Func::Ln1p => x.ln_1p(),
         }
     }
 }

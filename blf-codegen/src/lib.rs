@@ -42,16 +42,21 @@ use quote::quote;
 
 pub use emit::Cost;
 
-/// A compiled plant: the IR graph, the law's nodes and the generated code.
+/// A compiled plant: the IR graph, each law's nodes and cost, and the
+/// generated code.
 pub struct Compiled {
     pub order: usize,
     pub graph: expr::Graph,
+    /// The laws in the attribute's order, with the cost of each `control`.
+    pub laws: Vec<(attr::Law, design::Law, Cost)>,
+    /// The first law's nodes (the unified law by default).
     pub law: design::Law,
+    /// The first law's cost.
     pub cost: Cost,
     pub tokens: TokenStream,
 }
 
-/// Runs every stage; returns the designed law and the expanded module.
+/// Runs every stage; returns the designed laws and the expanded module.
 pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
     // Attribute and module errors are independent: report both.
     let args = attr::parse(attr);
@@ -64,28 +69,54 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
         }
         (Err(e), _) | (_, Err(e)) => return Err(e),
     };
-    // `unified` is the only law so far (and the default).
-    debug_assert_eq!(args.laws, [attr::Law::Unified]);
     let model = check::check(&ast)?;
+    let mut errors = errors::Errors::default();
+    for law in &args.laws {
+        if let attr::Law::Tee2009 { p, span } = law
+            && (*p as usize) < model.order
+        {
+            errors.push(syn::Error::new(
+                *span,
+                format!(
+                    "`p = {p}` is below the plant's order {}: Tee 2009 needs an even p ≥ n (and p ≥ n + 1 for a continuous u)",
+                    model.order
+                ),
+            ));
+        }
+    }
+    errors.finish(())?;
     let consts = ast.consts();
     let mut graph = expr::Graph::new();
     let (f, g) = lower::lower(&model, &consts, &mut graph)?;
-    let law = design::unified(&mut graph, &f, &g);
+    let mut lie = design::Lie::new(&mut graph, &f, &g);
+    let designed: Vec<(attr::Law, design::Law)> = args
+        .laws
+        .iter()
+        .map(|&kind| (kind, design::backstep(&mut graph, &mut lie, kind, &f, &g)))
+        .collect();
     let const_names: Vec<proc_macro2::Ident> = consts.iter().map(|c| c.ident.clone()).collect();
     let plan = expand::Plan {
         order: model.order,
         graph: &graph,
-        law: &law,
+        laws: &designed,
         consts: &const_names,
         f_fns: model.f.iter().map(|f| f.item.sig.ident.clone()).collect(),
         g_fns: model.g.iter().map(|g| g.item.sig.ident.clone()).collect(),
     };
-    let (items, cost) = expand::generated_items(&plan);
+    let (items, costs) = expand::generated_items(&plan);
     let tokens = expand::module_with(&ast.module, items)?;
     let order = model.order;
+    let laws: Vec<(attr::Law, design::Law, Cost)> = designed
+        .into_iter()
+        .zip(costs)
+        .map(|((k, l), c)| (k, l, c))
+        .collect();
+    let (_, first, cost) = &laws[0];
+    let (law, cost) = (first.clone(), *cost);
     Ok(Compiled {
         order,
         graph,
+        laws,
         law,
         cost,
         tokens,

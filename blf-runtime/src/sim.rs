@@ -255,12 +255,23 @@ impl fmt::Display for SimError {
 impl std::error::Error for SimError {}
 
 /// A run that stopped early: the error and everything sampled before it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct SimFailure<const N: usize> {
     /// Why the run stopped.
     pub error: SimError,
     /// The samples up to the failure.
     pub trajectory: Trajectory<N>,
+}
+
+/// Brief: the error and how much was kept, not every sample.
+impl<const N: usize> fmt::Debug for SimFailure<N> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("SimFailure")
+            .field("error", &self.error)
+            .field("samples", &self.trajectory.len())
+            .field("last_t", &self.trajectory.t.last())
+            .finish()
+    }
 }
 
 impl<const N: usize> fmt::Display for SimFailure<N> {
@@ -554,7 +565,9 @@ where
 /// Steps across a switching surface from a point just before it: explicit
 /// Euler steps of growing length ε until the switching function changes
 /// sign. The error is ε·|jump of ẋ|, with ε about the distance to the
-/// surface over its approach speed (1e-12 or less in practice).
+/// surface over its approach speed (1e-12 or less in practice). ε is capped
+/// at 1e-9·max(1, t): a trajectory that only grazes the surface (or creeps
+/// along it) is not crossed, and `None` tells the caller to step on.
 fn cross<const N: usize, P, C, S>(
     sys: &ClosedLoop<'_, P, C, S>,
     t: f64,
@@ -562,27 +575,27 @@ fn cross<const N: usize, P, C, S>(
     sign0: bool,
     room: f64,
     settings: &Settings,
-) -> Result<(f64, V<N>), SimError>
+) -> Result<Option<(f64, V<N>)>, SimError>
 where
     P: StrictFeedback<N>,
     C: Controller<N>,
     S: Signal,
 {
     let dx = sys.rhs(t, &x).map_err(|e| collapse(t, 0.0, e))?;
+    let cap = room.min(1e-9 * t.abs().max(1.0));
     let mut eps = settings.h_min.max(1e-15 * t.abs().max(1.0));
-    while eps < room {
+    while eps <= cap {
         let xe = x + dx * eps;
         let past = match sys.switching(t + eps, &xe) {
             Some(v) => v == 0.0 || (v < 0.0) != sign0,
             None => true,
         };
         if past {
-            return Ok((t + eps, xe));
+            return Ok(Some((t + eps, xe)));
         }
         eps *= 2.0;
     }
-    // Not reached within the room left: stay (the surface was grazed).
-    Ok((t, x))
+    Ok(None)
 }
 
 fn rk4<const N: usize, P, C, S>(
@@ -599,6 +612,7 @@ where
 {
     let mut t = 0.0;
     let mut steps = 0usize;
+    let mut graze = false;
     for t_sample in settings.sample_times().skip(1) {
         // Steps that divide the interval exactly, so samples fall on steps.
         let n_sub = ((t_sample - t) / step).ceil().max(1.0);
@@ -620,13 +634,18 @@ where
             };
             let s0 = sys.switching(t, &x);
             let s1 = sys.switching(t + h, &next);
-            if crosses(s0, s1) {
+            if crosses(s0, s1) && !graze {
                 // Up to the switch with every stage on the old side, then across it.
                 let negative = s0.unwrap_or(0.0) < 0.0;
-                (t, x) = approach(sys, t, x, negative, h);
-                (t, x) = cross(sys, t, x, negative, t_sample - t, settings)?;
+                let (ta, xa) = approach(sys, t, x, negative, h);
+                match cross(sys, ta, xa, negative, t_sample - ta, settings)? {
+                    Some((tc, xc)) => (t, x) = (tc, xc),
+                    // Grazing: take the next step as it comes.
+                    None => (t, x, graze) = (ta, xa, true),
+                }
                 continue;
             }
+            graze = false;
             x = next;
             t = if h == target - t { target } else { t + h };
         }
@@ -804,6 +823,8 @@ where
     let mut samples = settings.sample_times().skip(1).peekable();
     let mut steps = 0usize;
     let mut last_error: Option<ControlError> = None;
+    // After a surface was grazed (not crossed), the next step is taken as is.
+    let mut graze = false;
     while t < t_end {
         steps += 1;
         if steps > settings.max_steps {
@@ -845,7 +866,8 @@ where
         let s0 = sys.switching(t, &y);
         let s1 = sys.switching(t + h_try, &step.y);
         let mut switch = None;
-        let step = if crosses(s0, s1) {
+        let graze_now = std::mem::replace(&mut graze, false);
+        let step = if crosses(s0, s1) && !graze_now {
             let negative = s0.unwrap_or(0.0) < 0.0;
             let (mut lo, mut hi) = (0.0, 1.0);
             for _ in 0..60 {
@@ -877,7 +899,10 @@ where
                 None => {
                     // The switch is right at the start: approach and cross it from here.
                     (t, y) = approach(sys, t, y, negative, h_try);
-                    (t, y) = cross(sys, t, y, negative, t_end - t, settings)?;
+                    match cross(sys, t, y, negative, t_end - t, settings)? {
+                        Some((tc, yc)) => (t, y) = (tc, yc),
+                        None => graze = true,
+                    }
                     k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
                     record_up_to(sys, t, &y, &mut samples, traj)?;
                     continue;
@@ -917,7 +942,10 @@ where
                 negative,
                 (h_try - step.dense.h).max(settings.h_min),
             );
-            (t, y) = cross(sys, t, y, negative, t_end - t, settings)?;
+            match cross(sys, t, y, negative, t_end - t, settings)? {
+                Some((tc, yc)) => (t, y) = (tc, yc),
+                None => graze = true,
+            }
             // FSAL's k7 is on the old branch: start the new segment afresh.
             k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
             record_up_to(sys, t, &y, &mut samples, traj)?;

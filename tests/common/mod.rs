@@ -5,6 +5,23 @@
 
 use blf_runtime::prelude::*;
 
+/// The paper's example 1 with every law (shared by the test crates).
+#[blf_controller(laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal))]
+pub mod ex1 {
+    pub fn f1(x1: f64) -> f64 {
+        0.1 * x1 * x1
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(x1: f64, x2: f64) -> f64 {
+        0.1 * x1 * x2 - 0.2 * x1
+    }
+    pub fn g2(x1: f64, _x2: f64) -> f64 {
+        1.0 + x1.powi(2)
+    }
+}
+
 /// SplitMix64: deterministic, no dependency.
 pub struct Rng(pub u64);
 
@@ -87,6 +104,8 @@ pub fn identity_error<const N: usize>(
     // state moves so far that the law fails (cosh overflowing in g_i), the
     // evaluation is NaN and the step shrinks tenfold.
     let z1_speed = (dx[0] - yd[0]).abs().max(1e-300);
+    // Switched laws (Tee 2009, tan) change branch at z1 = 0: stay on one side.
+    let margin = margin.min(z1.abs());
     let mut h = (0.1 * margin / z1_speed).min(1e-3);
     let v_at = |s: f64| {
         let xs: [f64; N] = std::array::from_fn(|i| x[i] + s * dx[i]);

@@ -1,0 +1,196 @@
+//! Relations the theory fixes between the laws generated from one plant.
+
+mod common;
+
+use blf_runtime::prelude::*;
+use blf_runtime::signal::{Signal, constant, sine};
+use blf_runtime::sim::{Settings, SimError, simulate};
+use common::ex1;
+
+#[blf_controller(laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal))]
+mod first {
+    pub fn f1(x1: f64) -> f64 {
+        x1.sin()
+    }
+    pub fn g1(x1: f64) -> f64 {
+        2.0 + x1.cos()
+    }
+}
+
+#[blf_controller(laws(unified(kappa_tilde = tight)))]
+mod tight_only {
+    pub fn f1(x1: f64) -> f64 {
+        0.1 * x1 * x1
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+}
+
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * a.abs().max(b.abs()).max(1e-300)
+}
+
+#[test]
+fn sblf_is_tee_p2_when_symmetric() {
+    let b = Bounds::new(0.3, 0.3).unwrap();
+    let g = Gains::new([1.5, 0.7]).unwrap();
+    let (s, t) = (ex1::Sblf::new(g, b), ex1::Tee2009::new(g, b));
+    let mut rng = common::Rng(7);
+    for _ in 0..200 {
+        let x = [rng.uniform(-0.25, 0.25), rng.uniform(-2.0, 2.0)];
+        let r = Reference::new(
+            rng.uniform(-0.02, 0.02),
+            [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
+        );
+        let (a, c) = (s.control(&x, &r).unwrap(), t.control(&x, &r).unwrap());
+        assert!(
+            close(a.u, c.u, 1e-12) && close(a.v, c.v, 1e-12) && close(a.v_dot, c.v_dot, 1e-12),
+            "{a:?} vs {c:?}"
+        );
+    }
+}
+
+#[test]
+fn unified_barrier_is_2k_times_the_symmetric_one() {
+    // Order 1: v = V1 only. With ka = kb = k, V1 = k·ln(k²/(k² − z²)) = 2k·(½·ln(k²/(k² − z²))).
+    let k = 0.4;
+    let b = Bounds::new(k, k).unwrap();
+    let g = Gains::new([1.0]).unwrap();
+    let (u, s) = (first::Unified::new(g, b), first::Sblf::new(g, b));
+    for z in [-0.39, -0.2, -1e-3, 1e-9, 0.05, 0.3, 0.399] {
+        let r = Reference::new(0.1, [0.2]);
+        let (a, c) = (
+            u.control(&[0.1 + z], &r).unwrap(),
+            s.control(&[0.1 + z], &r).unwrap(),
+        );
+        assert!(
+            close(a.v, 2.0 * k * c.v, 1e-12),
+            "z = {z}: {} vs {}",
+            a.v,
+            2.0 * k * c.v
+        );
+    }
+}
+
+#[test]
+fn tan_and_universal_tend_to_quadratic_as_the_bounds_grow() {
+    let g = Gains::new([1.0, 2.0]).unwrap();
+    let x = [0.3, -0.4];
+    let r = Reference::new(0.1, [0.2, -0.1]);
+    let mut last = [f64::INFINITY; 2];
+    for k in [1e1, 1e2, 1e3, 1e4] {
+        let b = Bounds::new(k, k).unwrap();
+        let q = ex1::Quadratic::new(g, b).control(&x, &r).unwrap();
+        let t = ex1::Tan::new(g, b).control(&x, &r).unwrap();
+        let u = ex1::Universal::new(g, b).control(&x, &r).unwrap();
+        let d = [(t.u - q.u).abs() / q.u.abs(), (u.u - q.u).abs() / q.u.abs()];
+        assert!(
+            d[0] < last[0] && d[1] < last[1],
+            "k = {k}: {d:?} not below {last:?}"
+        );
+        last = d;
+    }
+    assert!(last[0] < 1e-10 && last[1] < 1e-6, "{last:?}");
+}
+
+#[test]
+fn quadratic_accepts_any_z1_and_sblf_uses_the_smaller_bound() {
+    let b = Bounds::new(0.46, 0.06).unwrap();
+    let g = Gains::new([1.0, 1.0]).unwrap();
+    let r = Reference::new(0.2, [0.3, 0.0]);
+    assert!(ex1::Quadratic::new(g, b).control(&[5.0, 0.0], &r).is_ok());
+    // z1 = −0.1: inside (−ka, kb) but outside (−k, k) with k = 0.06.
+    assert!(ex1::Unified::new(g, b).control(&[0.1, 0.0], &r).is_ok());
+    assert!(matches!(
+        ex1::Sblf::new(g, b).control(&[0.1, 0.0], &r),
+        Err(ControlError::OutsideBarrier { ka, kb, .. }) if ka == 0.06 && kb == 0.06
+    ));
+    assert_eq!(ex1::Sblf::new(g, b).k(), 0.06);
+}
+
+#[test]
+fn tight_kappa_tilde_is_smaller_and_keeps_the_decay() {
+    let b = Bounds::new(0.46, 0.06).unwrap();
+    let g = Gains::new([1.0]).unwrap();
+    let law = tight_only::Unified::new(g, b);
+    assert!((law.kappa_tilde() - 0.13).abs() < 1e-15);
+    assert!(
+        (ex1::Unified::new(Gains::new([1.0, 1.0]).unwrap(), b).kappa_tilde() - 0.46 * 0.46 / 0.06)
+            .abs()
+            < 1e-12
+    );
+    // V̇1 ≤ −k̃·V1 with k̃ = κ1 holds for the tight κ̃1 on the whole barrier.
+    for i in 1..1000 {
+        let z = -0.46 + 0.52 * f64::from(i) / 1000.0;
+        let out = law
+            .control(&[0.2 + z], &Reference::new(0.2, [0.0]))
+            .unwrap();
+        assert!(
+            out.v_dot <= -out.v * (1.0 - 1e-12),
+            "z = {z}: {} > {}",
+            out.v_dot,
+            -out.v
+        );
+    }
+    assert!(matches!(
+        ex1::Unified::with_kappa_tilde(Gains::new([1.0, 1.0]).unwrap(), b, -1.0),
+        Err(ParamError::NotPositive {
+            name: "kappa_tilde",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn constrained_laws_keep_the_barrier_and_quadratic_does_not() {
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let b = yd.bounds_for(0.56).unwrap();
+    let g = Gains::new([2.0, 2.0]).unwrap();
+    let s = Settings::new(20.0, 0.01)
+        .unwrap()
+        .dormand_prince(1e-10, 1e-12)
+        .unwrap();
+    let inside =
+        |run: &blf_runtime::Trajectory<2>, lo: f64, hi: f64| run.z1().all(|z| -lo < z && z < hi);
+    for x1 in [-0.2, -0.08, 0.12, 0.24] {
+        let x0 = [x1, 1.5];
+        let run = simulate(&ex1::Plant, &ex1::Unified::new(g, b), &yd, x0, &s).unwrap();
+        assert!(inside(&run, b.ka(), b.kb()), "unified, x1(0) = {x1}");
+        let run = simulate(
+            &ex1::Plant,
+            &ex1::Unified::with_kappa_tilde(g, b, 0.13).unwrap(),
+            &yd,
+            x0,
+            &s,
+        )
+        .unwrap();
+        assert!(inside(&run, b.ka(), b.kb()), "unified tight, x1(0) = {x1}");
+        let run = simulate(&ex1::Plant, &ex1::Tee2009::new(g, b), &yd, x0, &s).unwrap();
+        assert!(inside(&run, b.ka(), b.kb()), "tee2009, x1(0) = {x1}");
+        let run = simulate(&ex1::Plant, &ex1::Tan::new(g, b), &yd, x0, &s).unwrap();
+        assert!(inside(&run, b.ka(), b.kb()), "tan, x1(0) = {x1}");
+        let run = simulate(&ex1::Plant, &ex1::Universal::new(g, b), &yd, x0, &s).unwrap();
+        assert!(inside(&run, b.ka(), b.kb()), "universal, x1(0) = {x1}");
+    }
+    // Sblf's barrier is (−0.06, 0.06): only initial states inside it.
+    let run = simulate(&ex1::Plant, &ex1::Sblf::new(g, b), &yd, [0.24, 1.5], &s).unwrap();
+    assert!(inside(&run, 0.06, 0.06), "sblf");
+    // Plain backstepping from x1(0) = 0.24 (z1(0) = 0.04 < kb): x2(0) = 1.5 pushes
+    // y over the constraint.
+    let run = simulate(
+        &ex1::Plant,
+        &ex1::Quadratic::new(g, b),
+        &yd,
+        [0.24, 1.5],
+        &s,
+    )
+    .unwrap();
+    let worst = run.z1().fold(f64::NEG_INFINITY, f64::max);
+    assert!(worst > b.kb(), "quadratic stayed inside: max z1 = {worst}");
+    assert!(
+        run.y().any(|y| y.abs() >= 0.56),
+        "|y| < ky held for quadratic"
+    );
+    let _ = SimError::TooManySteps { t: 0.0 };
+}
