@@ -1,0 +1,188 @@
+//! The paper's numerical cases (Section V) and the metrics reported for
+//! them: shared by `cargo run --release --example paper` and its test.
+
+use blf_runtime::metrics::{Certificate, Metrics, decay_check, settling_time};
+use blf_runtime::prelude::*;
+use blf_runtime::signal::{Signal, constant, cosine, sine};
+use blf_runtime::sim::{Settings, simulate};
+use blf_runtime::Trajectory;
+
+/// Example 1: ẋ1 = 0.1x1² + x2, ẋ2 = 0.1x1x2 − 0.2x1 + (1 + x1²)u.
+#[blf_controller(laws(unified, tee2009(p = 2)))]
+pub mod ex1 {
+    pub fn f1(x1: f64) -> f64 {
+        0.1 * x1 * x1
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(x1: f64, x2: f64) -> f64 {
+        0.1 * x1 * x2 - 0.2 * x1
+    }
+    pub fn g2(x1: f64, _x2: f64) -> f64 {
+        1.0 + x1.powi(2)
+    }
+}
+
+/// Example 2: ẋ1 = x1²(1 − x1) + x2, ẋ2 = x3, ẋ3 = u.
+#[blf_controller(laws(unified, tee2009(p = 4)))]
+pub mod ex2 {
+    pub fn f1(x1: f64) -> f64 {
+        x1 * x1 * (1.0 - x1)
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(_x1: f64, _x2: f64) -> f64 {
+        0.0
+    }
+    pub fn g2(_x1: f64, _x2: f64) -> f64 {
+        1.0
+    }
+    pub fn f3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
+        0.0
+    }
+    pub fn g3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
+        1.0
+    }
+}
+
+/// Which law a case runs.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Design {
+    /// The unified ABLF with the paper's κ̃1 = max²/min.
+    Unified,
+    /// The unified ABLF with κ̃1 = (ka + kb)/4.
+    UnifiedTight,
+    /// Tee, Ge & Tay 2009 (p = 2 for example 1, 4 for example 2).
+    Tee2009,
+}
+
+impl Design {
+    pub fn name(self) -> &'static str {
+        match self {
+            Design::Unified => "unified",
+            Design::UnifiedTight => "unified_tight",
+            Design::Tee2009 => "tee2009",
+        }
+    }
+}
+
+/// One simulated case with what is reported about it.
+#[derive(Clone, Debug)]
+pub struct Outcome<const N: usize> {
+    pub id: String,
+    pub design: Design,
+    pub x0: [f64; N],
+    pub kappa: [f64; N],
+    pub bounds: Bounds,
+    pub ky: f64,
+    pub metrics: Metrics,
+    pub settle: [Option<f64>; 3],
+    pub certificate: Certificate,
+    /// max relative increase of Vn(t)·e^(k̃t) between samples (≤ 0: never grew).
+    pub decay_increase: f64,
+    pub trajectory: Trajectory<N>,
+}
+
+impl<const N: usize> Outcome<N> {
+    /// |y| ≥ ky or z1 on/over a barrier at some sample.
+    pub fn violated(&self) -> bool {
+        !self.metrics.constraint_held(self.ky) || !self.metrics.inside_barrier()
+    }
+}
+
+/// The settling fractions reported.
+pub const FRACTIONS: [f64; 3] = [1e-2, 1e-3, 1e-4];
+
+/// The horizon and the solver settings of every case: Dormand–Prince at
+/// rtol 1e-10, atol 1e-12, sampled every `dt`. The reported figures have 4
+/// to 6 significant digits; at these tolerances example 1 (a) agrees with an
+/// independent SciPy DOP853 run at rtol 1e-13 to 9 digits.
+pub fn settings(dt: f64) -> Settings {
+    Settings::new(20.0, dt)
+        .and_then(|s| s.dormand_prince(1e-10, 1e-12))
+        .expect("valid settings")
+}
+
+fn run<const N: usize, P, C, S>(
+    id: String,
+    design: Design,
+    plant: &P,
+    law: &C,
+    yd: &S,
+    x0: [f64; N],
+    kappa: [f64; N],
+    bounds: Bounds,
+    ky: f64,
+    dt: f64,
+) -> Result<Outcome<N>, String>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
+    let trajectory = simulate(plant, law, yd, x0, &settings(dt)).map_err(|f| format!("{id} ({}): {f}", design.name()))?;
+    let metrics = Metrics::of(&trajectory, &bounds).ok_or_else(|| format!("{id}: empty run"))?;
+    let gains = Gains::new(kappa).map_err(|e| e.to_string())?;
+    let certificate = Certificate::new(&gains, &bounds, trajectory.out[0].v);
+    let decay_increase = decay_check(&trajectory, certificate.k_tilde).map_or(f64::NAN, |d| d.max_relative_increase);
+    let settle = FRACTIONS.map(|f| settling_time(&trajectory, f));
+    Ok(Outcome { id, design, x0, kappa, bounds, ky, metrics, settle, certificate, decay_increase, trajectory })
+}
+
+/// y_d of example 1: 0.2 + 0.3 sin t.
+pub fn yd1() -> impl Signal + Copy {
+    constant(0.2) + sine(0.3, 1.0, 0.0)
+}
+
+/// y_d of example 2: −0.2 + 0.3 sin t − 0.5 cos t.
+pub fn yd2() -> impl Signal + Copy {
+    constant(-0.2) + sine(0.3, 1.0, 0.0) - cosine(0.5, 1.0, 0.0)
+}
+
+/// Example 1, one case with one design.
+pub fn ex1_case(id: &str, design: Design, x0: [f64; 2], kappa: [f64; 2], bounds: Bounds, dt: f64) -> Result<Outcome<2>, String> {
+    let gains = Gains::new(kappa).map_err(|e| e.to_string())?;
+    let yd = yd1();
+    let id = id.to_string();
+    match design {
+        Design::Unified => run(id, design, &ex1::Plant, &ex1::Unified::new(gains, bounds), &yd, x0, kappa, bounds, 0.56, dt),
+        Design::UnifiedTight => {
+            let law = ex1::Unified::with_kappa_tilde(gains, bounds, (bounds.ka() + bounds.kb()) / 4.0).map_err(|e| e.to_string())?;
+            run(id, design, &ex1::Plant, &law, &yd, x0, kappa, bounds, 0.56, dt)
+        }
+        Design::Tee2009 => run(id, design, &ex1::Plant, &ex1::Tee2009::new(gains, bounds), &yd, x0, kappa, bounds, 0.56, dt),
+    }
+}
+
+/// Example 2, one case with one design.
+pub fn ex2_case(id: &str, design: Design, x0: [f64; 3], kappa: [f64; 3], dt: f64) -> Result<Outcome<3>, String> {
+    let bounds = ex2_bounds();
+    let gains = Gains::new(kappa).map_err(|e| e.to_string())?;
+    let yd = yd2();
+    let id = id.to_string();
+    match design {
+        Design::Unified => run(id, design, &ex2::Plant, &ex2::Unified::new(gains, bounds), &yd, x0, kappa, bounds, 1.0, dt),
+        Design::UnifiedTight => {
+            let law = ex2::Unified::with_kappa_tilde(gains, bounds, (bounds.ka() + bounds.kb()) / 4.0).map_err(|e| e.to_string())?;
+            run(id, design, &ex2::Plant, &law, &yd, x0, kappa, bounds, 1.0, dt)
+        }
+        Design::Tee2009 => run(id, design, &ex2::Plant, &ex2::Tee2009::new(gains, bounds), &yd, x0, kappa, bounds, 1.0, dt),
+    }
+}
+
+/// Example 1's bounds: ky = 0.56 with y_d ∈ [−0.1, 0.5].
+pub fn ex1_bounds() -> Bounds {
+    Bounds::new(0.46, 0.06).expect("valid")
+}
+
+/// Example 1's symmetric case (c).
+pub fn ex1c_bounds() -> Bounds {
+    Bounds::new(0.06, 0.06).expect("valid")
+}
+
+/// Example 2's bounds as the paper states them: ky = 1, Y_lb = 0.79, Y_ub = 0.39.
+pub fn ex2_bounds() -> Bounds {
+    Bounds::from_output(1.0, 0.79, 0.39).expect("valid")
+}
