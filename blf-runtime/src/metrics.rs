@@ -177,39 +177,48 @@ impl Certificate {
 /// Result of the a-posteriori decay check.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DecayCheck {
-    /// The largest relative increase of W(t) = Vn(t)·e^(k̃t) between
-    /// samples, max over k of (W_(k+1) − W_k)/W_0 (≤ 0 when W never grew).
+    /// The largest relative growth of W(t) = Vn(t)·e^(k̃t) from one sample
+    /// to the next, max over k of (W_(k+1) − W_k)/W_k (≤ 0 when W never grew).
     pub max_relative_increase: f64,
-    /// W at the last sample over W(0) (≤ 1 by the theory).
+    /// W at the last checked sample over W(0) (≤ 1 by the theory).
     pub final_ratio: f64,
+    /// The last sample time checked: samples count while Vn ≥ 1e-12·Vn(0);
+    /// below that Vn is dominated by the solver's absolute error, which
+    /// e^(k̃t) amplifies without bound.
+    pub t_checked: f64,
 }
 
 impl DecayCheck {
-    /// Whether W never grew by more than `tolerance`·W(0).
+    /// Whether W never grew by more than `tolerance` (relative) between samples.
     pub fn holds(&self, tolerance: f64) -> bool {
         self.max_relative_increase <= tolerance
     }
 }
 
-/// Checks Vn(t)·e^(k̃t) along `traj`; `None` for an empty run or Vn(0) = 0.
+/// Checks Vn(t)·e^(k̃t) along `traj` (see [`DecayCheck`]); `None` for an
+/// empty run or Vn(0) = 0.
 pub fn decay_check<const N: usize>(traj: &Trajectory<N>, k_tilde: f64) -> Option<DecayCheck> {
-    let w: Vec<f64> = traj
+    let v0 = traj.out.first()?.v;
+    if v0 <= 0.0 || !v0.is_finite() {
+        return None;
+    }
+    let floor = 1e-12 * v0;
+    let w: Vec<(f64, f64)> = traj
         .t
         .iter()
         .zip(&traj.out)
-        .map(|(t, o)| o.v * (k_tilde * t).exp())
+        .take_while(|(_, o)| o.v >= floor)
+        .map(|(t, o)| (*t, o.v * (k_tilde * t).exp()))
         .collect();
-    let w0 = *w.first()?;
-    if w0 <= 0.0 || !w0.is_finite() {
-        return None;
-    }
     let max_relative_increase = w
         .windows(2)
-        .map(|p| (p[1] - p[0]) / w0)
+        .map(|p| (p[1].1 - p[0].1) / p[0].1)
         .fold(f64::NEG_INFINITY, f64::max);
+    let (t_checked, w_last) = *w.last()?;
     Some(DecayCheck {
         max_relative_increase,
-        final_ratio: w[w.len() - 1] / w0,
+        final_ratio: w_last / w[0].1,
+        t_checked,
     })
 }
 
@@ -318,6 +327,22 @@ mod tests {
         let ok = traj(&ts, |_| 0.0, |_| 0.0, |t| (-2.0 * t).exp());
         let d = decay_check(&ok, 1.5).unwrap();
         assert!(d.holds(0.0) && d.final_ratio < 1.0);
+        assert!((d.t_checked - 10.0).abs() < 1e-12);
+        // Below 1e-12·V(0) samples are not checked.
+        let fast = traj(
+            &ts,
+            |_| 0.0,
+            |_| 0.0,
+            |t| {
+                if t < 5.0 {
+                    (-10.0 * t).exp()
+                } else {
+                    1e-30 * (t - 4.0)
+                }
+            },
+        );
+        let d = decay_check(&fast, 1.5).unwrap();
+        assert!(d.holds(0.0) && d.t_checked < 2.8, "{d:?}");
         let bad = traj(&ts, |_| 0.0, |_| 0.0, |t| (-t).exp());
         let d = decay_check(&bad, 1.5).unwrap();
         assert!(!d.holds(1e-3) && d.final_ratio > 1.0);

@@ -1,11 +1,11 @@
 //! The paper's numerical cases (Section V) and the metrics reported for
 //! them: shared by `cargo run --release --example paper` and its test.
 
+use blf_runtime::Trajectory;
 use blf_runtime::metrics::{Certificate, Metrics, decay_check, settling_time};
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, cosine, sine};
 use blf_runtime::sim::{Settings, simulate};
-use blf_runtime::Trajectory;
 
 /// Example 1: ẋ1 = 0.1x1² + x2, ẋ2 = 0.1x1x2 − 0.2x1 + (1 + x1²)u.
 #[blf_controller(laws(unified, tee2009(p = 2)))]
@@ -82,10 +82,22 @@ pub struct Outcome<const N: usize> {
     pub certificate: Certificate,
     /// max relative increase of Vn(t)·e^(k̃t) between samples (≤ 0: never grew).
     pub decay_increase: f64,
+    /// Up to when the decay was checked (while Vn ≥ 1e-12·Vn(0)).
+    pub decay_checked_to: f64,
     pub trajectory: Trajectory<N>,
 }
 
 impl<const N: usize> Outcome<N> {
+    /// The certificate applies to the unified law only.
+    pub fn certificate(&self) -> Option<&Certificate> {
+        (self.design != Design::Tee2009).then_some(&self.certificate)
+    }
+
+    /// Settling is undefined when z1(0) = 0.
+    pub fn settling_defined(&self) -> bool {
+        self.trajectory.out[0].z[0] != 0.0
+    }
+
     /// |y| ≥ ky or z1 on/over a barrier at some sample.
     pub fn violated(&self) -> bool {
         !self.metrics.constraint_held(self.ky) || !self.metrics.inside_barrier()
@@ -105,30 +117,59 @@ pub fn settings(dt: f64) -> Settings {
         .expect("valid settings")
 }
 
-fn run<const N: usize, P, C, S>(
+/// What a case runs, apart from the law.
+struct Spec<const N: usize> {
     id: String,
     design: Design,
-    plant: &P,
-    law: &C,
-    yd: &S,
     x0: [f64; N],
     kappa: [f64; N],
     bounds: Bounds,
     ky: f64,
     dt: f64,
+}
+
+fn run<const N: usize, P, C, S>(
+    spec: Spec<N>,
+    plant: &P,
+    law: &C,
+    yd: &S,
 ) -> Result<Outcome<N>, String>
 where
     P: StrictFeedback<N>,
     C: Controller<N>,
     S: Signal,
 {
-    let trajectory = simulate(plant, law, yd, x0, &settings(dt)).map_err(|f| format!("{id} ({}): {f}", design.name()))?;
+    let Spec {
+        id,
+        design,
+        x0,
+        kappa,
+        bounds,
+        ky,
+        dt,
+    } = spec;
+    let trajectory = simulate(plant, law, yd, x0, &settings(dt))
+        .map_err(|f| format!("{id} ({}): {f}", design.name()))?;
     let metrics = Metrics::of(&trajectory, &bounds).ok_or_else(|| format!("{id}: empty run"))?;
     let gains = Gains::new(kappa).map_err(|e| e.to_string())?;
     let certificate = Certificate::new(&gains, &bounds, trajectory.out[0].v);
-    let decay_increase = decay_check(&trajectory, certificate.k_tilde).map_or(f64::NAN, |d| d.max_relative_increase);
+    let (decay_increase, decay_checked_to) = decay_check(&trajectory, certificate.k_tilde)
+        .map_or((f64::NAN, 0.0), |d| (d.max_relative_increase, d.t_checked));
     let settle = FRACTIONS.map(|f| settling_time(&trajectory, f));
-    Ok(Outcome { id, design, x0, kappa, bounds, ky, metrics, settle, certificate, decay_increase, trajectory })
+    Ok(Outcome {
+        id,
+        design,
+        x0,
+        kappa,
+        bounds,
+        ky,
+        metrics,
+        settle,
+        certificate,
+        decay_increase,
+        decay_checked_to,
+        trajectory,
+    })
 }
 
 /// y_d of example 1: 0.2 + 0.3 sin t.
@@ -142,33 +183,66 @@ pub fn yd2() -> impl Signal + Copy {
 }
 
 /// Example 1, one case with one design.
-pub fn ex1_case(id: &str, design: Design, x0: [f64; 2], kappa: [f64; 2], bounds: Bounds, dt: f64) -> Result<Outcome<2>, String> {
+pub fn ex1_case(
+    id: &str,
+    design: Design,
+    x0: [f64; 2],
+    kappa: [f64; 2],
+    bounds: Bounds,
+    dt: f64,
+) -> Result<Outcome<2>, String> {
     let gains = Gains::new(kappa).map_err(|e| e.to_string())?;
     let yd = yd1();
-    let id = id.to_string();
+    let spec = Spec {
+        id: id.to_string(),
+        design,
+        x0,
+        kappa,
+        bounds,
+        ky: 0.56,
+        dt,
+    };
     match design {
-        Design::Unified => run(id, design, &ex1::Plant, &ex1::Unified::new(gains, bounds), &yd, x0, kappa, bounds, 0.56, dt),
+        Design::Unified => run(spec, &ex1::Plant, &ex1::Unified::new(gains, bounds), &yd),
         Design::UnifiedTight => {
-            let law = ex1::Unified::with_kappa_tilde(gains, bounds, (bounds.ka() + bounds.kb()) / 4.0).map_err(|e| e.to_string())?;
-            run(id, design, &ex1::Plant, &law, &yd, x0, kappa, bounds, 0.56, dt)
+            let law =
+                ex1::Unified::with_kappa_tilde(gains, bounds, (bounds.ka() + bounds.kb()) / 4.0)
+                    .map_err(|e| e.to_string())?;
+            run(spec, &ex1::Plant, &law, &yd)
         }
-        Design::Tee2009 => run(id, design, &ex1::Plant, &ex1::Tee2009::new(gains, bounds), &yd, x0, kappa, bounds, 0.56, dt),
+        Design::Tee2009 => run(spec, &ex1::Plant, &ex1::Tee2009::new(gains, bounds), &yd),
     }
 }
 
 /// Example 2, one case with one design.
-pub fn ex2_case(id: &str, design: Design, x0: [f64; 3], kappa: [f64; 3], dt: f64) -> Result<Outcome<3>, String> {
+pub fn ex2_case(
+    id: &str,
+    design: Design,
+    x0: [f64; 3],
+    kappa: [f64; 3],
+    dt: f64,
+) -> Result<Outcome<3>, String> {
     let bounds = ex2_bounds();
     let gains = Gains::new(kappa).map_err(|e| e.to_string())?;
     let yd = yd2();
-    let id = id.to_string();
+    let spec = Spec {
+        id: id.to_string(),
+        design,
+        x0,
+        kappa,
+        bounds,
+        ky: 1.0,
+        dt,
+    };
     match design {
-        Design::Unified => run(id, design, &ex2::Plant, &ex2::Unified::new(gains, bounds), &yd, x0, kappa, bounds, 1.0, dt),
+        Design::Unified => run(spec, &ex2::Plant, &ex2::Unified::new(gains, bounds), &yd),
         Design::UnifiedTight => {
-            let law = ex2::Unified::with_kappa_tilde(gains, bounds, (bounds.ka() + bounds.kb()) / 4.0).map_err(|e| e.to_string())?;
-            run(id, design, &ex2::Plant, &law, &yd, x0, kappa, bounds, 1.0, dt)
+            let law =
+                ex2::Unified::with_kappa_tilde(gains, bounds, (bounds.ka() + bounds.kb()) / 4.0)
+                    .map_err(|e| e.to_string())?;
+            run(spec, &ex2::Plant, &law, &yd)
         }
-        Design::Tee2009 => run(id, design, &ex2::Plant, &ex2::Tee2009::new(gains, bounds), &yd, x0, kappa, bounds, 1.0, dt),
+        Design::Tee2009 => run(spec, &ex2::Plant, &ex2::Tee2009::new(gains, bounds), &yd),
     }
 }
 
