@@ -14,7 +14,8 @@
 //! Text is set in DejaVu Sans, bundled and registered with plotters on
 //! first use, so nothing depends on the fonts of the system. Curves use the
 //! Okabe–Ito colour-blind-safe palette, at least 2 px wide on PNG; PNGs are
-//! rendered at three times their size and filtered down (anti-aliasing).
+//! rendered at up to three times their size and filtered down
+//! (anti-aliasing).
 //! SVG text names `DejaVu Sans` first in its font list, which the layout
 //! is measured with.
 //!
@@ -1399,6 +1400,22 @@ fn layout(
 fn x_axis(lo: f64, hi: f64, pw: f64, m: &Metrics) -> Result<Axis, PlotError> {
     let mut target = ((pw / (5.5 * m.tick)).round() as usize).clamp(3, 10);
     loop {
+        // An end within 1 % of a round tick (a run to 9.99995 s) is taken
+        // to that tick.
+        let (mut lo, mut hi) = (lo, hi);
+        let (ticks, _) = nice_ticks(lo, hi, target);
+        if let (Some(&a), Some(&b)) = (ticks.first(), ticks.get(1)) {
+            let step = b - a;
+            let span = hi - lo;
+            let next = ticks[ticks.len() - 1] + step;
+            if next - hi < 0.01 * span {
+                hi = next;
+            }
+            let prev = a - step;
+            if lo - prev < 0.01 * span {
+                lo = prev;
+            }
+        }
         let (ticks, labels) = nice_ticks(lo, hi, target);
         // Labels must not touch: widest label plus one em per tick step.
         let spacing = if ticks.len() > 1 {
@@ -1941,13 +1958,9 @@ fn legend_row(
     Ok(())
 }
 
+/// A legend's sample of `line`, from x0 to x1 at height y.
 fn sample(sc: &mut Scene, line: &Line, x0: f64, x1: f64, y: f64, m: &Metrics) {
-    let dash = if line.dashed {
-        // Centre the dashes in the sample.
-        Some(m.dash)
-    } else {
-        None
-    };
+    let dash = line.dashed.then_some(m.dash);
     sc.path(vec![(x0, y), (x1, y)], line.color, m.line, dash);
 }
 
@@ -1995,8 +2008,15 @@ impl Format {
     }
 }
 
-/// Supersampling of PNGs.
-const PNG_SCALE: u32 = 3;
+/// Supersampling of PNGs: 3 × 3, or less for large images, so that the
+/// buffer stays below about 128 MB.
+fn png_scale(w: u32, h: u32) -> u32 {
+    let px = u64::from(w) * u64::from(h) * 3;
+    [3u32, 2]
+        .into_iter()
+        .find(|&s| px * u64::from(s * s) <= 128 << 20)
+        .unwrap_or(1)
+}
 /// Resolution of SVG coordinates: 1/4 px.
 const SVG_SCALE: u32 = 4;
 
@@ -2059,9 +2079,9 @@ fn render_svg(sc: &Scene, w: u32, h: u32) -> Result<String, PlotError> {
     ))
 }
 
-/// Renders at `PNG_SCALE` times the size and filters down: RGB bytes.
+/// Renders at [`png_scale`] times the size and filters down: RGB bytes.
 fn render_rgb(sc: &Scene, w: u32, h: u32) -> Result<Vec<u8>, PlotError> {
-    let s = PNG_SCALE;
+    let s = png_scale(w, h);
     let (bw, bh) = (w * s, h * s);
     let mut big = vec![255u8; 3 * bw as usize * bh as usize];
     {
@@ -2328,6 +2348,11 @@ mod tests {
             (640, 480)
         );
         plot_lines(&curves, &opts, "x", "V", dir.join("v.SVG")).unwrap();
+        plot_lines(&curves, &opts, "x", "V", dir.join("upper.PNG")).unwrap();
+        assert_eq!(
+            png_size(&std::fs::read(dir.join("upper.PNG")).unwrap()),
+            (640, 480)
+        );
         let svg = std::fs::read_to_string(dir.join("v.SVG")).unwrap();
         assert!(svg.contains("Asymmetry") && svg.contains("V(x)") && svg.contains("V(−x)"));
         std::fs::remove_dir_all(&dir).unwrap();
@@ -2527,6 +2552,14 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn supersampling_is_bounded() {
+        assert_eq!(png_scale(1000, 600), 3);
+        assert_eq!(png_scale(2000, 1200), 3);
+        assert_eq!(png_scale(4000, 3000), 1);
+        assert!(png_scale(8192, 8192) == 1);
     }
 
     #[test]

@@ -250,7 +250,7 @@ fn section3(out: &Path, report: &mut String) -> Res<()> {
             "x̃ = −{k}: Γ2 = {gamma2:.4}, β2 ≥ V on S ≈ ({:.3}, {:.3}) ∋ x̃",
             x[lo], x[hi]
         ));
-        curves.push(Curve::new(format!("β2, x̃ = −{k}"), x.clone(), beta));
+        curves.push(Curve::new(format!("β2 built at x = −{k}"), x.clone(), beta));
     }
     let vclip: Vec<f64> = curves[0].y.iter().map(|v| v.min(8.0)).collect();
     curves[0].y = vclip;
