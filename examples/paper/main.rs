@@ -388,7 +388,13 @@ fn section5_figures(out: &Path, o1: &[Outcome<2>], o2: &[Outcome<3>]) -> Res<()>
         let s = series(o1, "ex1c_", design, |o| format!("x1(0) = {}", o.x0[0]));
         let t = format!("Example 1 (c), {name}: z1(t), ka = kb = 0.06, κ = (2, 2)");
         both(out, &format!("ex1c_{name}_z1"), |p| {
-            plot_tracking_error(&s, &PlotOptions::new(t.clone()).bounds(&ex1c_bounds()), p)
+            plot_tracking_error(
+                &s,
+                &PlotOptions::new(t.clone())
+                    .bounds(&ex1c_bounds())
+                    .t_max(if design == Design::Unified { 5.0 } else { 20.0 }),
+                p,
+            )
         })?;
         let s = series(o2, "ex2_-", design, |o| format!("x1(0) = {}", o.x0[0]));
         let s: Vec<Series<'_, 3>> = s.into_iter().collect();
