@@ -64,7 +64,7 @@ fn main() {
     let plants: Vec<(String, String)> = [("ex1".to_string(), ex1()), ("ex2".to_string(), ex2())]
         .into_iter()
         .chain(
-            [2, 3, 4, 6, 8, 10]
+            [2, 3, 4, 6, 8, 10, 12]
                 .into_iter()
                 .map(|n| (format!("family{n}"), family(n))),
         )
@@ -72,7 +72,7 @@ fn main() {
     if let Some(pos) = args.iter().position(|a| a == "--print") {
         let name = args.get(pos + 1).map(String::as_str).unwrap_or("ex2");
         let Some((_, src)) = plants.iter().find(|(n, _)| n == name) else {
-            eprintln!("unknown plant {name}; one of: ex1, ex2, family2..family10");
+            eprintln!("unknown plant {name}; one of: ex1, ex2, family2..family12");
             std::process::exit(2);
         };
         let code = match blf_codegen::try_expand(TokenStream::new(), tokens(src)) {
@@ -93,7 +93,11 @@ fn main() {
         let input = tokens(src);
         let mut times = Vec::new();
         let mut last = None;
-        let runs = if name == "family10" { 3 } else { 11 };
+        let runs = if name == "family10" || name == "family12" {
+            5
+        } else {
+            11
+        };
         for _ in 0..runs {
             let start = Instant::now();
             let compiled =

@@ -14,20 +14,33 @@
 /// assert!((phi(x) / (x * x / 2.0) - 1.0).abs() < 1e-9);
 /// assert!((phi(1.0) - (1.0 - 2f64.ln())).abs() < 1e-16);
 /// ```
+#[inline]
 pub fn phi(x: f64) -> f64 {
-    if x.abs() < 0.5 {
+    // 1/(2k+1), k = 1..=10.
+    const C: [f64; 10] = [
+        1.0 / 3.0,
+        1.0 / 5.0,
+        1.0 / 7.0,
+        1.0 / 9.0,
+        1.0 / 11.0,
+        1.0 / 13.0,
+        1.0 / 15.0,
+        1.0 / 17.0,
+        1.0 / 19.0,
+        1.0 / 21.0,
+    ];
+    if x.abs() < 0.25 {
         // ln(1+x) = 2·atanh(s), s = x/(2+x), so φ(x) = x²/(2+x) − 2·Σ_{k≥1} s^(2k+1)/(2k+1);
-        // |s| ≤ 1/3 here, so 20 terms reach below 1e-17 relative.
+        // |s| < 1/7 here, so ten terms reach below 1e-17 relative.
         let s = x / (2.0 + x);
         let s2 = s * s;
-        let mut series = 0.0;
-        let mut k = 20;
-        while k >= 1 {
-            series = series * s2 + 1.0 / (2 * k + 1) as f64;
-            k -= 1;
+        let mut series = C[9];
+        for &c in C[..9].iter().rev() {
+            series = series * s2 + c;
         }
         x * x / (2.0 + x) - 2.0 * s * s2 * series
     } else {
+        // Here φ(x) ≥ 0.026·|x|: the subtraction loses at most a factor 10.
         x - crate::math::ln_1p(x)
     }
 }
@@ -56,7 +69,16 @@ mod tests {
 
     #[test]
     fn phi_matches_both_branches_at_the_switch() {
-        for &x in &[0.4999999f64, -0.4999999, 0.3, -0.3, 0.01, -0.01] {
+        for &x in &[
+            0.2499999f64,
+            -0.2499999,
+            0.25,
+            -0.25,
+            0.3,
+            -0.3,
+            0.01,
+            -0.01,
+        ] {
             let direct = x - x.ln_1p();
             assert!(
                 (phi(x) - direct).abs() <= 1e-15 * direct.abs().max(1e-3),

@@ -1,0 +1,258 @@
+//! Evaluation time of the generated `control` (ns per call over 4096
+//! admissible inputs) for the paper's examples and the benchmark family at
+//! n = 4, 6, 8.
+//!
+//! `cargo bench --bench eval`
+
+// The family functions take every state by position, used or not.
+#![allow(clippy::too_many_arguments, unused_variables)]
+
+use blf_runtime::prelude::*;
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+
+#[blf_controller]
+pub mod ex1 {
+    pub fn f1(x1: f64) -> f64 {
+        0.1 * x1 * x1
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(x1: f64, x2: f64) -> f64 {
+        0.1 * x1 * x2 - 0.2 * x1
+    }
+    pub fn g2(x1: f64, _x2: f64) -> f64 {
+        1.0 + x1.powi(2)
+    }
+}
+
+#[blf_controller]
+pub mod ex2 {
+    pub fn f1(x1: f64) -> f64 {
+        x1 * x1 * (1.0 - x1)
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(_x1: f64, _x2: f64) -> f64 {
+        0.0
+    }
+    pub fn g2(_x1: f64, _x2: f64) -> f64 {
+        1.0
+    }
+    pub fn f3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
+        0.0
+    }
+    pub fn g3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
+        1.0
+    }
+}
+
+#[blf_controller]
+pub mod family4 {
+    pub fn f1(x1: f64) -> f64 {
+        0.1 * x1 * x1
+    }
+    pub fn g1(x1: f64) -> f64 {
+        1.0 + x1 * x1 / 2.0
+    }
+    pub fn f2(x1: f64, x2: f64) -> f64 {
+        0.1 * x2 * x1 + x1.sin()
+    }
+    pub fn g2(x1: f64, x2: f64) -> f64 {
+        1.0 + x1 * x1 / 3.0
+    }
+    pub fn f3(x1: f64, x2: f64, x3: f64) -> f64 {
+        0.1 * x3 * x1 + x2.sin()
+    }
+    pub fn g3(x1: f64, x2: f64, x3: f64) -> f64 {
+        1.0 + x1 * x1 / 4.0
+    }
+    pub fn f4(x1: f64, x2: f64, x3: f64, x4: f64) -> f64 {
+        0.1 * x4 * x1 + x3.sin()
+    }
+    pub fn g4(x1: f64, x2: f64, x3: f64, x4: f64) -> f64 {
+        1.0 + x1 * x1 / 5.0
+    }
+}
+#[blf_controller]
+pub mod family6 {
+    pub fn f1(x1: f64) -> f64 {
+        0.1 * x1 * x1
+    }
+    pub fn g1(x1: f64) -> f64 {
+        1.0 + x1 * x1 / 2.0
+    }
+    pub fn f2(x1: f64, x2: f64) -> f64 {
+        0.1 * x2 * x1 + x1.sin()
+    }
+    pub fn g2(x1: f64, x2: f64) -> f64 {
+        1.0 + x1 * x1 / 3.0
+    }
+    pub fn f3(x1: f64, x2: f64, x3: f64) -> f64 {
+        0.1 * x3 * x1 + x2.sin()
+    }
+    pub fn g3(x1: f64, x2: f64, x3: f64) -> f64 {
+        1.0 + x1 * x1 / 4.0
+    }
+    pub fn f4(x1: f64, x2: f64, x3: f64, x4: f64) -> f64 {
+        0.1 * x4 * x1 + x3.sin()
+    }
+    pub fn g4(x1: f64, x2: f64, x3: f64, x4: f64) -> f64 {
+        1.0 + x1 * x1 / 5.0
+    }
+    pub fn f5(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64) -> f64 {
+        0.1 * x5 * x1 + x4.sin()
+    }
+    pub fn g5(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64) -> f64 {
+        1.0 + x1 * x1 / 6.0
+    }
+    pub fn f6(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64, x6: f64) -> f64 {
+        0.1 * x6 * x1 + x5.sin()
+    }
+    pub fn g6(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64, x6: f64) -> f64 {
+        1.0 + x1 * x1 / 7.0
+    }
+}
+#[blf_controller]
+pub mod family8 {
+    pub fn f1(x1: f64) -> f64 {
+        0.1 * x1 * x1
+    }
+    pub fn g1(x1: f64) -> f64 {
+        1.0 + x1 * x1 / 2.0
+    }
+    pub fn f2(x1: f64, x2: f64) -> f64 {
+        0.1 * x2 * x1 + x1.sin()
+    }
+    pub fn g2(x1: f64, x2: f64) -> f64 {
+        1.0 + x1 * x1 / 3.0
+    }
+    pub fn f3(x1: f64, x2: f64, x3: f64) -> f64 {
+        0.1 * x3 * x1 + x2.sin()
+    }
+    pub fn g3(x1: f64, x2: f64, x3: f64) -> f64 {
+        1.0 + x1 * x1 / 4.0
+    }
+    pub fn f4(x1: f64, x2: f64, x3: f64, x4: f64) -> f64 {
+        0.1 * x4 * x1 + x3.sin()
+    }
+    pub fn g4(x1: f64, x2: f64, x3: f64, x4: f64) -> f64 {
+        1.0 + x1 * x1 / 5.0
+    }
+    pub fn f5(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64) -> f64 {
+        0.1 * x5 * x1 + x4.sin()
+    }
+    pub fn g5(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64) -> f64 {
+        1.0 + x1 * x1 / 6.0
+    }
+    pub fn f6(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64, x6: f64) -> f64 {
+        0.1 * x6 * x1 + x5.sin()
+    }
+    pub fn g6(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64, x6: f64) -> f64 {
+        1.0 + x1 * x1 / 7.0
+    }
+    pub fn f7(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64, x6: f64, x7: f64) -> f64 {
+        0.1 * x7 * x1 + x6.sin()
+    }
+    pub fn g7(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64, x6: f64, x7: f64) -> f64 {
+        1.0 + x1 * x1 / 8.0
+    }
+    pub fn f8(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64, x6: f64, x7: f64, x8: f64) -> f64 {
+        0.1 * x8 * x1 + x7.sin()
+    }
+    pub fn g8(x1: f64, x2: f64, x3: f64, x4: f64, x5: f64, x6: f64, x7: f64, x8: f64) -> f64 {
+        1.0 + x1 * x1 / 9.0
+    }
+}
+
+/// SplitMix64, so the inputs are the same on every run.
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// 4096 admissible inputs: z1 inside 0.9·(−ka, kb), other states in (−1, 1).
+fn inputs<const N: usize>(b: &Bounds) -> Vec<([f64; N], Reference<N>)> {
+    let mut rng = Rng(42);
+    (0..4096)
+        .map(|_| {
+            let yd = rng.uniform(-0.1, 0.1);
+            let z1 = rng.uniform(-0.9 * b.ka(), 0.9 * b.kb());
+            let x = std::array::from_fn(|i| {
+                if i == 0 {
+                    yd + z1
+                } else {
+                    rng.uniform(-1.0, 1.0)
+                }
+            });
+            (
+                x,
+                Reference::new(yd, std::array::from_fn(|_| rng.uniform(-1.0, 1.0))),
+            )
+        })
+        .collect()
+}
+
+fn bench_law<const N: usize>(c: &mut Criterion, name: &str, law: &impl Controller<N>, b: &Bounds) {
+    let data = inputs::<N>(b);
+    let mut group = c.benchmark_group("eval");
+    group.throughput(Throughput::Elements(data.len() as u64));
+    group.bench_function(name, |bench| {
+        bench.iter(|| {
+            let mut acc = 0.0;
+            for (x, r) in &data {
+                if let Ok(out) = law.control(black_box(x), black_box(r)) {
+                    acc += out.u;
+                }
+            }
+            acc
+        })
+    });
+    group.finish();
+}
+
+fn eval(c: &mut Criterion) {
+    let b1 = Bounds::new(0.46, 0.06).unwrap();
+    let b2 = Bounds::new(0.21, 0.61).unwrap();
+    bench_law(
+        c,
+        "ex1",
+        &ex1::Unified::new(Gains::uniform(1.0).unwrap(), b1),
+        &b1,
+    );
+    bench_law(
+        c,
+        "ex2",
+        &ex2::Unified::new(Gains::uniform(1.0).unwrap(), b2),
+        &b2,
+    );
+    bench_law(
+        c,
+        "family4",
+        &family4::Unified::new(Gains::uniform(1.0).unwrap(), b1),
+        &b1,
+    );
+    bench_law(
+        c,
+        "family6",
+        &family6::Unified::new(Gains::uniform(1.0).unwrap(), b1),
+        &b1,
+    );
+    bench_law(
+        c,
+        "family8",
+        &family8::Unified::new(Gains::uniform(1.0).unwrap(), b1),
+        &b1,
+    );
+}
+
+criterion_group!(benches, eval);
+criterion_main!(benches);
