@@ -88,6 +88,83 @@ fn overflow_is_an_error_not_a_nan() {
     }
 }
 
+/// Random and extreme inputs to every law of the paper's example 1,
+/// including points within 1e-15 of the barrier: `Ok` with finite fields,
+/// or a typed error; never a panic.
+#[test]
+fn every_law_never_returns_a_nan() {
+    let b = Bounds::new(0.46, 0.06).unwrap();
+    let g = Gains::new([1.0, 2.0]).unwrap();
+    let laws: Vec<(&str, Box<dyn Controller<2>>)> = vec![
+        ("unified", Box::new(common::ex1::Unified::new(g, b))),
+        ("tee2009", Box::new(common::ex1::Tee2009::new(g, b))),
+        ("sblf", Box::new(common::ex1::Sblf::new(g, b))),
+        ("quadratic", Box::new(common::ex1::Quadratic::new(g, b))),
+        ("tan", Box::new(common::ex1::Tan::new(g, b))),
+        ("universal", Box::new(common::ex1::Universal::new(g, b))),
+    ];
+    let yd = 0.1;
+    let specials = [
+        0.0,
+        -0.0,
+        5e-324,
+        -5e-324,
+        1e-310,
+        1e300,
+        -1e300,
+        f64::MAX,
+        f64::MIN,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        yd + 0.06 - 1e-15,
+        yd - 0.46 + 1e-15,
+        yd + 0.06,
+        yd - 0.46,
+        yd + 0.06 - 1e-16,
+        yd + 0.06 + 1e-15,
+    ];
+    let mut rng = common::Rng(2024);
+    for (name, law) in &laws {
+        let mut ok = 0;
+        for k in 0..20_000 {
+            let pick = |rng: &mut common::Rng, scale: f64| {
+                if k % 2 == 0 {
+                    specials[(rng.next_u64() % specials.len() as u64) as usize]
+                } else {
+                    rng.uniform(-scale, scale)
+                }
+            };
+            let x = [
+                if k % 4 == 1 {
+                    yd + rng.uniform(-0.46, 0.06)
+                } else {
+                    pick(&mut rng, 1.0)
+                },
+                pick(&mut rng, 3.0),
+            ];
+            let r = Reference::new(yd, [pick(&mut rng, 1.0), pick(&mut rng, 1.0)]);
+            if let Ok(out) = law.control(&x, &r) {
+                ok += 1;
+                let all = [
+                    out.u,
+                    out.v,
+                    out.v_dot,
+                    out.z[0],
+                    out.z[1],
+                    out.alpha[0],
+                    out.alpha[1],
+                ];
+                assert!(
+                    all.iter().all(|v| v.is_finite()),
+                    "{name}: x = {x:?}, r = {r:?}: {out:?}"
+                );
+            }
+        }
+        assert!(ok > 1000, "{name}: only {ok} admissible points");
+    }
+}
+
 /// Random and extreme inputs: `Ok` with finite fields, or a typed error.
 #[test]
 fn never_a_nan_in_ok() {

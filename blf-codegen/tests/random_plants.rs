@@ -1,0 +1,439 @@
+//! Random strict-feedback plants (orders 1..=6) against an oracle that
+//! shares no code with the differentiator, and the compiler against random
+//! and hostile input.
+//!
+//! * The oracle: each random f_i, g_i is evaluated directly from its own
+//!   expression tree (not through the IR) and the closed-loop identity
+//!   V̇n = v_dot is checked by Ridders' extrapolation of finite differences
+//!   of the law's Vn along that directly evaluated vector field. A wrong
+//!   derivative anywhere changes V̇n at order 1.
+//! * Fuzzing: random token streams and random (valid-grammar) bodies must
+//!   give tokens or a `syn::Error`, never a panic, in well under a second.
+//!
+//! Seeded and bounded so that CI runs the same cases every time.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::time::{Duration, Instant};
+
+use blf_codegen::attr::Law as LawKind;
+use blf_codegen::expr::{Graph, Var};
+use proc_macro2::TokenStream;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+/// A random smooth expression over x1..x_i.
+#[derive(Clone, Debug)]
+enum E {
+    Num(f64),
+    X(usize),
+    Add(Box<E>, Box<E>),
+    Sub(Box<E>, Box<E>),
+    Mul(Box<E>, Box<E>),
+    /// a / (2 + b²): no pole.
+    SafeDiv(Box<E>, Box<E>),
+    Sin(Box<E>),
+    Cos(Box<E>),
+    Tanh(Box<E>),
+    Atan(Box<E>),
+    /// exp(0.3·a)
+    Exp(Box<E>),
+    /// sqrt(1 + a²)
+    Sqrt(Box<E>),
+    Powi(Box<E>, i32),
+}
+
+impl E {
+    fn eval(&self, x: &[f64]) -> f64 {
+        match self {
+            E::Num(v) => *v,
+            E::X(k) => x[k - 1],
+            E::Add(a, b) => a.eval(x) + b.eval(x),
+            E::Sub(a, b) => a.eval(x) - b.eval(x),
+            E::Mul(a, b) => a.eval(x) * b.eval(x),
+            E::SafeDiv(a, b) => a.eval(x) / (2.0 + b.eval(x).powi(2)),
+            E::Sin(a) => a.eval(x).sin(),
+            E::Cos(a) => a.eval(x).cos(),
+            E::Tanh(a) => a.eval(x).tanh(),
+            E::Atan(a) => a.eval(x).atan(),
+            E::Exp(a) => (0.3 * a.eval(x)).exp(),
+            E::Sqrt(a) => (1.0 + a.eval(x).powi(2)).sqrt(),
+            E::Powi(a, k) => a.eval(x).powi(*k),
+        }
+    }
+
+    fn source(&self) -> String {
+        match self {
+            // Parenthesised: `-0.7.powi(2)` is −(0.7²) in Rust.
+            E::Num(v) => format!("({v:?})"),
+            E::X(k) => format!("x{k}"),
+            E::Add(a, b) => format!("({} + {})", a.source(), b.source()),
+            E::Sub(a, b) => format!("({} - {})", a.source(), b.source()),
+            E::Mul(a, b) => format!("({} * {})", a.source(), b.source()),
+            E::SafeDiv(a, b) => format!("({} / (2.0 + {}.powi(2)))", a.source(), b.source()),
+            E::Sin(a) => format!("{}.sin()", a.source()),
+            E::Cos(a) => format!("f64::cos({})", a.source()),
+            E::Tanh(a) => format!("{}.tanh()", a.source()),
+            E::Atan(a) => format!("{}.atan()", a.source()),
+            E::Exp(a) => format!("(0.3 * {}).exp()", a.source()),
+            E::Sqrt(a) => format!("(1.0 + {} * {}).sqrt()", a.source(), a.source()),
+            E::Powi(a, k) => format!("{}.powi({k})", a.source()),
+        }
+    }
+}
+
+fn expr(i: usize) -> impl Strategy<Value = E> {
+    let leaf = prop_oneof![
+        (-2.0f64..2.0).prop_map(|v| E::Num((v * 100.0).round() / 100.0)),
+        (1..=i).prop_map(E::X),
+    ];
+    leaf.prop_recursive(3, 12, 2, |inner| {
+        prop_oneof![
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| E::Add(a.into(), b.into())),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| E::Sub(a.into(), b.into())),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| E::Mul(a.into(), b.into())),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| E::SafeDiv(a.into(), b.into())),
+            inner.clone().prop_map(|a| E::Sin(a.into())),
+            inner.clone().prop_map(|a| E::Cos(a.into())),
+            inner.clone().prop_map(|a| E::Tanh(a.into())),
+            inner.clone().prop_map(|a| E::Atan(a.into())),
+            inner.clone().prop_map(|a| E::Exp(a.into())),
+            inner.clone().prop_map(|a| E::Sqrt(a.into())),
+            (inner, 2..=3i32).prop_map(|(a, k)| E::Powi(a.into(), k)),
+        ]
+    })
+}
+
+/// g_i kept away from zero: 1.5 + sin(e), exp(0.3·e) or 1 + e².
+fn gain(i: usize) -> impl Strategy<Value = E> {
+    (expr(i), 0..3u8).prop_map(|(e, kind)| match kind {
+        0 => E::Add(E::Num(1.5).into(), E::Sin(e.into()).into()),
+        1 => E::Exp(e.into()),
+        _ => E::Add(E::Num(1.0).into(), E::Powi(e.into(), 2).into()),
+    })
+}
+
+#[derive(Clone, Debug)]
+struct Plant {
+    f: Vec<E>,
+    g: Vec<E>,
+}
+
+impl Plant {
+    fn source(&self) -> String {
+        let mut s = String::from("mod random {\n");
+        for i in 1..=self.f.len() {
+            let params: Vec<String> = (1..=i).map(|k| format!("x{k}: f64")).collect();
+            let params = params.join(", ");
+            s += &format!(
+                "fn f{i}({params}) -> f64 {{ {} }}\n",
+                self.f[i - 1].source()
+            );
+            s += &format!(
+                "fn g{i}({params}) -> f64 {{ {} }}\n",
+                self.g[i - 1].source()
+            );
+        }
+        s + "}"
+    }
+
+    fn vector_field(&self, x: &[f64], u: f64) -> Vec<f64> {
+        let n = self.f.len();
+        (0..n)
+            .map(|i| {
+                let next = if i + 1 < n { x[i + 1] } else { u };
+                self.f[i].eval(&x[..=i]) + self.g[i].eval(&x[..=i]) * next
+            })
+            .collect()
+    }
+}
+
+fn plant() -> impl Strategy<Value = Plant> {
+    (1..=6usize).prop_flat_map(|n| {
+        let f: Vec<_> = (1..=n).map(|i| expr(i).boxed()).collect();
+        let g: Vec<_> = (1..=n).map(|i| gain(i).boxed()).collect();
+        (f, g).prop_map(|(f, g)| Plant { f, g })
+    })
+}
+
+/// The law's u, v, v_dot at a point, through the IR interpreter.
+struct Point {
+    x: Vec<f64>,
+    yd: Vec<f64>,
+}
+
+fn evaluate(
+    graph: &Graph,
+    law: &blf_codegen::design::Law,
+    kind: LawKind,
+    p: &Point,
+    kappa: &[f64],
+    ka: f64,
+    kb: f64,
+) -> (f64, f64, f64) {
+    let z1 = p.x[0] - p.yd[0];
+    let env = |v: Var| match v {
+        Var::X(k) => p.x[k - 1],
+        Var::Yd(m) => p.yd[m],
+        Var::Kappa(i) => kappa[i - 1],
+        Var::Ka => ka,
+        Var::Kb => kb,
+        Var::KappaTilde => ka.max(kb).powi(2) / ka.min(kb),
+        Var::KMin => ka.min(kb),
+        Var::KSwitch => {
+            if z1 > 0.0 {
+                kb
+            } else {
+                ka
+            }
+        }
+        Var::Const(_) => unreachable!("random plants have no consts"),
+    };
+    let last = [*law.alpha.last().unwrap(), law.v, law.v_dot]
+        .into_iter()
+        .max()
+        .unwrap();
+    let values = graph.eval_all(last, &env);
+    let _ = kind;
+    (
+        values[law.alpha.last().unwrap().index()],
+        values[law.v.index()],
+        values[law.v_dot.index()],
+    )
+}
+
+fn ridders(f: impl Fn(f64) -> f64, h0: f64) -> f64 {
+    const CON: f64 = 1.4;
+    let mut a = [[0.0f64; 10]; 10];
+    let mut h = h0;
+    a[0][0] = (f(h) - f(-h)) / (2.0 * h);
+    let (mut best, mut err) = (a[0][0], f64::INFINITY);
+    for i in 1..10 {
+        h /= CON;
+        a[0][i] = (f(h) - f(-h)) / (2.0 * h);
+        let mut fac = CON * CON;
+        for j in 1..=i {
+            a[j][i] = (a[j - 1][i] * fac - a[j - 1][i - 1]) / (fac - 1.0);
+            fac *= CON * CON;
+            let e = (a[j][i] - a[j - 1][i])
+                .abs()
+                .max((a[j][i] - a[j - 1][i - 1]).abs());
+            if e <= err {
+                err = e;
+                best = a[j][i];
+            }
+        }
+        if (a[i][i] - a[i - 1][i - 1]).abs() >= 2.0 * err {
+            break;
+        }
+    }
+    best
+}
+
+const LAWS: &str = "laws(unified, tee2009(p = 8), sblf, quadratic, tan, universal)";
+
+#[test]
+fn random_plants_satisfy_the_closed_loop_identity() {
+    let config = Config {
+        cases: 48,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let point = (
+        proptest::collection::vec(-0.8f64..0.8, 6),
+        proptest::collection::vec(-1.0f64..1.0, 7),
+        -0.6f64..0.6,
+    );
+    let checked = std::cell::Cell::new(0usize);
+    let result = runner.run(&(plant(), point), |(plant, (xs, yds, frac))| {
+        let n = plant.f.len();
+        let attr: TokenStream = LAWS.parse().unwrap();
+        let compiled = blf_codegen::compile(attr, plant.source().parse().unwrap())
+            .map_err(|e| TestCaseError::fail(format!("rejected: {e}\n{}", plant.source())))?;
+        // Lowering agrees with the direct evaluation of f_i, g_i.
+        let x: Vec<f64> = xs[..n].to_vec();
+        for (i, (law_f, law_g)) in compiled.law.f.iter().zip(&compiled.law.g).enumerate() {
+            let env = |v: Var| if let Var::X(k) = v { x[k - 1] } else { 0.0 };
+            let (f_ir, g_ir) = (compiled.graph.eval(*law_f, &env), compiled.graph.eval(*law_g, &env));
+            let (f_d, g_d) = (plant.f[i].eval(&x[..=i]), plant.g[i].eval(&x[..=i]));
+            prop_assert!((f_ir - f_d).abs() <= 1e-12 * f_d.abs().max(1.0), "f{}: {f_ir} vs {f_d}", i + 1);
+            prop_assert!((g_ir - g_d).abs() <= 1e-12 * g_d.abs().max(1.0), "g{}: {g_ir} vs {g_d}", i + 1);
+        }
+        let (ka, kb) = (0.4, 0.3);
+        let kappa = vec![1.0; n];
+        for (kind, law, _) in &compiled.laws {
+            let (lo, hi) = if matches!(kind, LawKind::Sblf) { (0.3, 0.3) } else { (ka, kb) };
+            let yd0 = 0.05;
+            let z1 = if frac < 0.0 { frac * lo } else { frac * hi };
+            if z1.abs() < 1e-3 {
+                continue;
+            }
+            let mut x = x.clone();
+            x[0] = yd0 + z1;
+            let mut yd = vec![yd0];
+            yd.extend_from_slice(&yds[..n]);
+            let p = Point { x: x.clone(), yd: yd.clone() };
+            let (u, v, v_dot) = evaluate(&compiled.graph, law, *kind, &p, &kappa, ka, kb);
+            if !(u.is_finite() && v.is_finite() && v_dot.is_finite()) || v_dot.abs() < 1e-8 || u.abs() > 1e6 {
+                // Overflowing or degenerate corners say nothing about the derivative.
+                continue;
+            }
+            let dx = plant.vector_field(&x, u);
+            let margin = (z1 + lo).min(hi - z1).min(z1.abs());
+            let h0 = (0.1 * margin / (dx[0] - yd[1]).abs().max(1e-12)).min(1e-3);
+            let v_at = |s: f64| {
+                let xs: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + s * d).collect();
+                let ys: Vec<f64> = (0..=n).map(|m| if m < n { yd[m] + s * yd[m + 1] } else { yd[m] }).collect();
+                evaluate(&compiled.graph, law, *kind, &Point { x: xs, yd: ys }, &kappa, ka, kb).1
+            };
+            let fd = ridders(v_at, h0);
+            let rel = (fd - v_dot).abs() / v_dot.abs();
+            prop_assert!(rel < 1e-6, "{kind:?}, n = {n}: V̇ by finite differences {fd} vs v_dot {v_dot} (rel {rel:e})\n{}", plant.source());
+            checked.set(checked.get() + 1);
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    let checked = checked.get();
+    assert!(checked > 100, "only {checked} identity checks ran");
+    println!("closed-loop identity checked {checked} times on 48 random plants");
+}
+
+/// Tokens from a small vocabulary, including every construct the parser
+/// rejects and some it accepts.
+fn token_soup() -> impl Strategy<Value = String> {
+    let atom = prop_oneof![
+        Just("x1"),
+        Just("x2"),
+        Just("x3"),
+        Just("f64"),
+        Just("1.0"),
+        Just("2"),
+        Just("-"),
+        Just("+"),
+        Just("*"),
+        Just("/"),
+        Just("%"),
+        Just("."),
+        Just(","),
+        Just(";"),
+        Just("sin"),
+        Just("powi"),
+        Just("powf"),
+        Just("abs"),
+        Just("let"),
+        Just("="),
+        Just("if"),
+        Just("else"),
+        Just("match"),
+        Just("fn"),
+        Just("mod"),
+        Just("f1"),
+        Just("g1"),
+        Just("f2"),
+        Just("g2"),
+        Just("->"),
+        Just(":"),
+        Just("::"),
+        Just("return"),
+        Just("as"),
+        Just("const"),
+        Just("A"),
+        Just("1e400"),
+        Just("0.0f32"),
+        Just("self"),
+        Just("_"),
+        Just("'a'"),
+    ];
+    proptest::collection::vec(
+        prop_oneof![
+            4 => atom.prop_map(str::to_string),
+            1 => proptest::collection::vec(any::<u8>().prop_map(|b| ["x1", "1.5", "+", "*", ","][b as usize % 5]), 0..6)
+                .prop_map(|v| format!("({})", v.join(" "))),
+            1 => proptest::collection::vec(any::<u8>().prop_map(|b| ["x1", "2.0", "-", ";", "let s = x1;"][b as usize % 5]), 0..6)
+                .prop_map(|v| format!("{{{}}}", v.join(" "))),
+        ],
+        0..40,
+    )
+    .prop_map(|v| v.join(" "))
+}
+
+fn expand_checked(attr: &str, item: &str) -> Result<(), TestCaseError> {
+    let (Ok(attr_tokens), Ok(item_tokens)) =
+        (attr.parse::<TokenStream>(), item.parse::<TokenStream>())
+    else {
+        return Ok(()); // not even tokens: nothing reaches the macro
+    };
+    let start = Instant::now();
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        blf_codegen::expand(attr_tokens, item_tokens)
+    }));
+    let took = start.elapsed();
+    prop_assert!(outcome.is_ok(), "the compiler panicked on: {item}");
+    prop_assert!(took < Duration::from_secs(1), "expansion took {took:?}");
+    Ok(())
+}
+
+#[test]
+fn hostile_token_streams_never_panic() {
+    let config = Config {
+        cases: 600,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let result = runner.run(
+        &(token_soup(), token_soup(), token_soup()),
+        |(attr, body, whole)| {
+            // A random body inside a well-formed plant, a random attribute, a random item.
+            expand_checked(
+                "",
+                &format!(
+                    "mod m {{ fn f1(x1: f64) -> f64 {{ {body} }} fn g1(x1: f64) -> f64 {{ 1.0 }} }}"
+                ),
+            )?;
+            expand_checked(
+                &attr,
+                "mod m { fn f1(x1: f64) -> f64 { x1 } fn g1(_x1: f64) -> f64 { 1.0 } }",
+            )?;
+            expand_checked("", &whole)?;
+            expand_checked("", &format!("mod m {{ {whole} }}"))
+        },
+    );
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
+
+#[test]
+fn valid_random_bodies_expand_quickly() {
+    let config = Config {
+        cases: 200,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let result = runner.run(&(expr(2), expr(2), gain(1), gain(2)), |(f1, f2, g1, g2)| {
+        let src = format!(
+            "mod m {{ fn f1(x1: f64) -> f64 {{ {} }} fn g1(x1: f64) -> f64 {{ {} }} fn f2(x1: f64, x2: f64) -> f64 {{ {} }} fn g2(x1: f64, x2: f64) -> f64 {{ {} }} }}",
+            // f1 over x1 only: map x2 to x1 in the source.
+            f1.source().replace("x2", "x1"),
+            g1.source(),
+            f2.source(),
+            g2.source()
+        );
+        let start = Instant::now();
+        let out = catch_unwind(AssertUnwindSafe(|| blf_codegen::try_expand(LAWS.parse().unwrap(), src.parse().unwrap())));
+        prop_assert!(matches!(out, Ok(Ok(_))), "valid plant rejected or panicked: {src}");
+        prop_assert!(start.elapsed() < Duration::from_secs(1), "slow expansion: {src}");
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
