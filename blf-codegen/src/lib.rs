@@ -36,6 +36,7 @@ pub mod expand;
 pub mod expr;
 pub mod lower;
 pub mod parse;
+pub mod portable;
 
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -104,7 +105,17 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
         g_fns: model.g.iter().map(|g| g.item.sig.ident.clone()).collect(),
     };
     let (items, costs) = expand::generated_items(&plan);
-    let tokens = expand::module_with(&ast.module, items)?;
+    let mut module = ast.module.clone();
+    if let Some((_, content)) = &mut module.content {
+        for item in content.iter_mut() {
+            if let syn::Item::Fn(f) = item
+                && parse::plant_fn_name(&f.sig.ident).is_some()
+            {
+                portable::rewrite(f);
+            }
+        }
+    }
+    let tokens = expand::module_with(&module, items)?;
     let order = model.order;
     let laws: Vec<(attr::Law, design::Law, Cost)> = designed
         .into_iter()

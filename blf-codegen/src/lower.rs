@@ -225,10 +225,7 @@ impl Lowerer<'_, '_> {
         }
         let segments: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
         let tail = segments.iter().map(String::as_str).collect::<Vec<_>>();
-        let is_consts = matches!(
-            tail.as_slice(),
-            ["f64", "consts", _] | ["std" | "core", "f64", "consts", _]
-        );
+        let is_consts = matches!(tail.as_slice(), ["std" | "core", "f64", "consts", _]);
         if is_consts
             && path.segments.iter().all(|s| s.arguments.is_none())
             && let Some(v) = tail.last().and_then(|n| float_const(n))

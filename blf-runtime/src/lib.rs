@@ -22,6 +22,8 @@
 //! # Ok::<(), blf_runtime::Error>(())
 //! ```
 
+#![cfg_attr(not(feature = "std"), no_std)]
+
 pub mod barrier;
 #[cfg(feature = "sim")]
 pub mod csv;

@@ -1,0 +1,42 @@
+//! A firmware-style crate: `#![no_std]`, no allocator, a generated law.
+
+#![no_std]
+#![deny(unsafe_code)]
+
+use blf_runtime::prelude::*;
+
+#[blf_controller(laws(unified, tee2009(p = 4), universal))]
+pub mod pendulum {
+    //! A strict-feedback plant with transcendental terms.
+    const G: f64 = 9.81;
+    pub fn f1(_x1: f64) -> f64 {
+        0.0
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(x1: f64, x2: f64) -> f64 {
+        -G * x1.sin() - 0.1 * x2
+            + f64::tanh(x2).powi(3)
+            + (1.0 + x1 * x1).sqrt() * core::f64::consts::PI
+    }
+    pub fn g2(x1: f64, _x2: f64) -> f64 {
+        2.0 + x1.cos()
+    }
+}
+
+/// One control step, as a firmware loop would call it: no allocation, no
+/// panic, a typed error instead of a NaN.
+pub fn step(x: &[f64; 2], yd: f64, yd_dot: f64, yd_ddot: f64) -> Result<f64, ControlError> {
+    let gains = match Gains::new([2.0, 2.0]) {
+        Ok(g) => g,
+        Err(_) => return Err(ControlError::NonFiniteResult { quantity: "gains" }),
+    };
+    let bounds = match Bounds::new(0.3, 0.2) {
+        Ok(b) => b,
+        Err(_) => return Err(ControlError::NonFiniteResult { quantity: "bounds" }),
+    };
+    let law = pendulum::Unified::new(gains, bounds);
+    law.control(x, &Reference::new(yd, [yd_dot, yd_ddot]))
+        .map(|out| out.u)
+}
