@@ -371,6 +371,21 @@ pub const fn constant(c: f64) -> Constant {
     Constant(c)
 }
 
+fn finite(name: &'static str, value: f64) -> Result<f64, ParamError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ParamError::NonFinite { name, value })
+    }
+}
+
+impl Constant {
+    /// `c`, checked finite.
+    pub fn new(c: f64) -> Result<Self, ParamError> {
+        Ok(Constant(finite("constant", c)?))
+    }
+}
+
 impl Signal for Constant {
     fn derivative(&self, _t: f64, k: usize) -> f64 {
         if k == 0 { self.0 } else { 0.0 }
@@ -389,6 +404,28 @@ pub struct Sine {
     pub omega: f64,
     /// φ, in rad.
     pub phase: f64,
+}
+
+impl Sine {
+    /// A·sin(ωt + φ), every parameter checked finite.
+    pub fn new(amplitude: f64, omega: f64, phase: f64) -> Result<Self, ParamError> {
+        Ok(sine(
+            finite("amplitude", amplitude)?,
+            finite("omega", omega)?,
+            finite("phase", phase)?,
+        ))
+    }
+}
+
+impl Cosine {
+    /// A·cos(ωt + φ), every parameter checked finite.
+    pub fn new(amplitude: f64, omega: f64, phase: f64) -> Result<Self, ParamError> {
+        Ok(cosine(
+            finite("amplitude", amplitude)?,
+            finite("omega", omega)?,
+            finite("phase", phase)?,
+        ))
+    }
 }
 
 /// y_d(t) = amplitude·sin(omega·t + phase).
@@ -493,6 +530,15 @@ impl Polynomial {
         }
     }
 
+    /// Σ c_i·tⁱ with every coefficient checked finite.
+    pub fn try_new(coeffs: impl Into<Vec<f64>>) -> Result<Self, ParamError> {
+        let coeffs = coeffs.into();
+        for &c in &coeffs {
+            finite("polynomial coefficient", c)?;
+        }
+        Ok(Polynomial { coeffs })
+    }
+
     /// The degree, trailing zero coefficients ignored (0 for the zero polynomial).
     pub fn degree(&self) -> usize {
         self.coeffs.iter().rposition(|&c| c != 0.0).unwrap_or(0)
@@ -580,6 +626,14 @@ impl<S> Scaled<S> {
     pub const fn new(gain: f64, signal: S) -> Self {
         Scaled { gain, signal }
     }
+
+    /// `gain`·`signal` with the gain checked finite.
+    pub fn try_new(gain: f64, signal: S) -> Result<Self, ParamError> {
+        Ok(Scaled {
+            gain: finite("gain", gain)?,
+            signal,
+        })
+    }
 }
 
 impl<S: Signal> Signal for Scaled<S> {
@@ -620,7 +674,7 @@ pub struct FromFn<F> {
 /// // y_d = 0.1 e^{-t}: y_d^(k) = 0.1 (-1)^k e^{-t}, within [0, 0.1] for t ≥ 0
 /// let yd = from_fn(|t: f64, k| if k % 2 == 0 { 0.1 } else { -0.1 } * (-t).exp());
 /// assert!(yd.bounds_for(0.5).is_err());
-/// let yd = yd.with_range(0.0, 0.1);
+/// let yd = yd.with_range(0.0, 0.1)?;
 /// let b = yd.bounds_for(0.5)?;
 /// assert!((b.ka() - 0.5).abs() < 1e-15 && (b.kb() - 0.4).abs() < 1e-15);
 /// assert_eq!(yd.derivative(0.0, 1), -0.1);
@@ -636,20 +690,24 @@ impl<F: Fn(f64, usize) -> f64> FromFn<F> {
         FromFn { f, range: None }
     }
 
-    /// The same signal with the promise lo ≤ y_d(t) ≤ hi for all t ≥ 0.
-    ///
-    /// # Panics
-    ///
-    /// If `lo <= hi` does not hold (including when either is NaN).
-    pub fn with_range(self, lo: f64, hi: f64) -> Self {
-        assert!(
-            lo <= hi,
-            "FromFn::with_range: need lo <= hi, got ({lo}, {hi})"
-        );
-        FromFn {
+    /// The same signal with the promise lo ≤ y_d(t) ≤ hi for all t ≥ 0;
+    /// both finite with lo ≤ hi, or a [`ParamError`] naming the bad end.
+    pub fn with_range(self, lo: f64, hi: f64) -> Result<Self, ParamError> {
+        for (name, value) in [("range lo", lo), ("range hi", hi)] {
+            if !value.is_finite() {
+                return Err(ParamError::NonFinite { name, value });
+            }
+        }
+        if lo > hi {
+            return Err(ParamError::NotPositive {
+                name: "range width hi - lo",
+                value: hi - lo,
+            });
+        }
+        Ok(FromFn {
             f: self.f,
             range: Some((lo, hi)),
-        }
+        })
     }
 }
 
@@ -938,7 +996,7 @@ mod tests {
             assert_eq!(f.derivative(t, 3), -8.0 * (-2.0 * t).exp());
         }
         check_finite_differences(&f, "from_fn");
-        let text = format!("{:?}", f.with_range(0.0, 1.0));
+        let text = format!("{:?}", f.with_range(0.0, 1.0).unwrap());
         assert!(
             text.contains("FromFn") && text.contains("(0.0, 1.0)"),
             "{text}"
@@ -1043,7 +1101,9 @@ mod tests {
         assert!(close(b.kb(), 1.0 - (r - 0.2), 1e-14), "kb = {}", b.kb());
         assert!((b.ka() - 0.2169).abs() < 1e-4 && (b.kb() - 0.6169).abs() < 1e-4);
         // Adding the parts' ranges instead gives y_d ∈ [-1, 0.6] and ka = 0.
-        let naive = from_fn(|t, k| ex2().derivative(t, k)).with_range(-1.0, 0.6);
+        let naive = from_fn(|t, k| ex2().derivative(t, k))
+            .with_range(-1.0, 0.6)
+            .unwrap();
         assert!(matches!(
             naive.bounds_for(1.0),
             Err(ParamError::NotPositive {
@@ -1092,7 +1152,9 @@ mod tests {
         assert_range((-ex1()).range(), -0.5, 0.1);
         assert_range((-0.5 * constant(3.0)).range(), -1.5, -1.5);
         // Without harmonics: the range of a closure signal.
-        let f = from_fn(|t: f64, _| t.sin().abs()).with_range(0.0, 1.0);
+        let f = from_fn(|t: f64, _| t.sin().abs())
+            .with_range(0.0, 1.0)
+            .unwrap();
         assert_range((f * -3.0).range(), -3.0, 0.0);
         assert_range((f * 3.0).range(), 0.0, 3.0);
         let b = (-ex1()).bounds_for(1.0).unwrap();
@@ -1111,7 +1173,7 @@ mod tests {
                 ..
             })
         ));
-        let g = f.with_range(-0.1, 0.1);
+        let g = f.with_range(-0.1, 0.1).unwrap();
         assert_range(g.range(), -0.1, 0.1);
         let b = g.bounds_for(0.5).unwrap();
         assert!(close(b.ka(), 0.4, 1e-14) && close(b.kb(), 0.4, 1e-14));
@@ -1121,9 +1183,69 @@ mod tests {
     }
 
     #[test]
-    #[should_panic(expected = "lo <= hi")]
-    fn from_fn_rejects_reversed_range() {
-        let _ = from_fn(|_, _| 0.0).with_range(1.0, 0.0);
+    fn from_fn_rejects_bad_ranges() {
+        assert!(matches!(
+            from_fn(|_, _| 0.0).with_range(1.0, 0.0),
+            Err(ParamError::NotPositive {
+                name: "range width hi - lo",
+                ..
+            })
+        ));
+        assert!(matches!(
+            from_fn(|_, _| 0.0).with_range(f64::NAN, 0.0),
+            Err(ParamError::NonFinite {
+                name: "range lo",
+                ..
+            })
+        ));
+        assert!(matches!(
+            from_fn(|_, _| 0.0).with_range(0.0, f64::INFINITY),
+            Err(ParamError::NonFinite {
+                name: "range hi",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn checked_constructors_name_the_parameter() {
+        assert!(matches!(
+            Constant::new(f64::NAN),
+            Err(ParamError::NonFinite {
+                name: "constant",
+                ..
+            })
+        ));
+        assert!(matches!(
+            Sine::new(f64::INFINITY, 1.0, 0.0),
+            Err(ParamError::NonFinite {
+                name: "amplitude",
+                ..
+            })
+        ));
+        assert!(matches!(
+            Sine::new(1.0, f64::NAN, 0.0),
+            Err(ParamError::NonFinite { name: "omega", .. })
+        ));
+        assert!(matches!(
+            Cosine::new(1.0, 1.0, f64::NEG_INFINITY),
+            Err(ParamError::NonFinite { name: "phase", .. })
+        ));
+        assert!(matches!(
+            Polynomial::try_new(vec![1.0, f64::NAN]),
+            Err(ParamError::NonFinite {
+                name: "polynomial coefficient",
+                ..
+            })
+        ));
+        assert!(matches!(
+            Scaled::try_new(f64::NAN, constant(1.0)),
+            Err(ParamError::NonFinite { name: "gain", .. })
+        ));
+        assert_eq!(Sine::new(0.3, 1.0, 0.0), Ok(sine(0.3, 1.0, 0.0)));
+        assert_eq!(Cosine::new(0.5, 1.0, 0.0), Ok(cosine(0.5, 1.0, 0.0)));
+        assert_eq!(Constant::new(0.2), Ok(constant(0.2)));
+        assert!(Polynomial::try_new(vec![1.0, 2.0]).is_ok());
     }
 
     #[test]
