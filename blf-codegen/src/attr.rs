@@ -62,13 +62,49 @@ impl Law {
     }
 }
 
+/// The floating-point type of the plant functions and the generated law.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub enum Scalar {
+    #[default]
+    F64,
+    F32,
+}
+
+impl Scalar {
+    /// `"f64"` or `"f32"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scalar::F64 => "f64",
+            Scalar::F32 => "f32",
+        }
+    }
+
+    /// The type as an identifier.
+    pub fn ident(self) -> Ident {
+        Ident::new(self.name(), Span::call_site())
+    }
+
+    /// The runtime module of its elementary functions.
+    pub fn math(self) -> Ident {
+        Ident::new(
+            if self == Scalar::F32 {
+                "math32"
+            } else {
+                "math"
+            },
+            Span::call_site(),
+        )
+    }
+}
+
 /// Parsed attribute arguments.
 #[derive(Debug)]
 pub struct Args {
     pub laws: Vec<Law>,
+    pub scalar: Scalar,
 }
 
-const USAGE: &str = "#[blf_controller] takes no argument or `laws(...)`, e.g. `laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal)`";
+const USAGE: &str = "#[blf_controller] takes `laws(...)` (e.g. `laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal)`) and `scalar = f64 | f32`";
 const LAWS: &str = "`unified`, `unified(kappa_tilde = tight)`, `tee2009(p = 4)`, `sblf`, `quadratic`, `tan`, `universal`";
 
 /// `key = value` inside a law's parentheses.
@@ -179,10 +215,22 @@ fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<Law>
 pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
     let parser = |input: ParseStream| -> syn::Result<Args> {
         let mut laws: Vec<Law> = Vec::new();
+        let mut scalar = Scalar::F64;
         let mut errors = Errors::default();
         while !input.is_empty() {
             let key: Ident = input.parse()?;
-            if key == "laws" {
+            if key == "scalar" {
+                input.parse::<Token![=]>()?;
+                let ty: Ident = input.parse()?;
+                match ty.to_string().as_str() {
+                    "f64" => scalar = Scalar::F64,
+                    "f32" => scalar = Scalar::F32,
+                    other => errors.push_spanned(
+                        &ty,
+                        format!("`scalar = {other}`: the law is generated in `f64` or `f32`"),
+                    ),
+                }
+            } else if key == "laws" {
                 let content;
                 syn::parenthesized!(content in input);
                 while !content.is_empty() {
@@ -220,7 +268,7 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
         if laws.is_empty() && errors.is_empty() {
             laws.push(Law::Unified(KappaTilde::Paper));
         }
-        errors.finish(Args { laws })
+        errors.finish(Args { laws, scalar })
     };
     parser.parse2(tokens)
 }
@@ -263,6 +311,12 @@ mod tests {
         );
         assert_eq!(all.laws[0], Law::Unified(KappaTilde::Tight));
         assert!(matches!(all.laws[1], Law::Tee2009 { p: 4, .. }));
+        assert_eq!(parse(quote!(scalar = f32)).unwrap().scalar, Scalar::F32);
+        assert_eq!(
+            parse(quote!(laws(sblf), scalar = f64)).unwrap().scalar,
+            Scalar::F64
+        );
+        assert!(parse(quote!(scalar = i32)).is_err());
     }
 
     #[test]

@@ -4,6 +4,7 @@
 use syn::spanned::Spanned;
 use syn::{FnArg, Ident, ItemFn, Pat, ReturnType, Type};
 
+use crate::attr::Scalar;
 use crate::errors::Errors;
 use crate::parse::{Kind, PlantAst};
 
@@ -21,11 +22,11 @@ pub struct Model<'a> {
     pub g: Vec<CheckedFn<'a>>,
 }
 
-fn is_f64(ty: &Type) -> bool {
+fn is_scalar(ty: &Type, scalar: Scalar) -> bool {
     match ty {
-        Type::Path(p) => p.qself.is_none() && p.path.is_ident("f64"),
-        Type::Paren(p) => is_f64(&p.elem),
-        Type::Group(g) => is_f64(&g.elem),
+        Type::Path(p) => p.qself.is_none() && p.path.is_ident(scalar.name()),
+        Type::Paren(p) => is_scalar(&p.elem, scalar),
+        Type::Group(g) => is_scalar(&g.elem, scalar),
         _ => false,
     }
 }
@@ -35,13 +36,15 @@ fn check_signature<'a>(
     item: &'a ItemFn,
     kind: Kind,
     index: usize,
+    scalar: Scalar,
     errors: &mut Errors,
 ) -> Option<CheckedFn<'a>> {
+    let t = scalar.name();
     let sig = &item.sig;
     let name = &sig.ident;
     let before = errors.is_empty();
     let expected = (1..=index)
-        .map(|k| format!("x{k}: f64"))
+        .map(|k| format!("x{k}: {t}"))
         .collect::<Vec<_>>()
         .join(", ");
     let states = if index == 1 {
@@ -52,7 +55,7 @@ fn check_signature<'a>(
     if !sig.generics.params.is_empty() || sig.generics.where_clause.is_some() {
         errors.push_spanned(
             &sig.generics,
-            format!("`{name}` must not be generic: write `fn {name}({expected}) -> f64`"),
+            format!("`{name}` must not be generic: write `fn {name}({expected}) -> {t}`"),
         );
     }
     if let Some(a) = &sig.asyncness {
@@ -63,7 +66,7 @@ fn check_signature<'a>(
     }
     if sig.inputs.len() != index {
         let message = format!(
-            "`{name}` takes {} parameter{} but must take exactly {index}: in strict-feedback form {}{index} depends on {states} only; write `fn {name}({expected}) -> f64`",
+            "`{name}` takes {} parameter{} but must take exactly {index}: in strict-feedback form {}{index} depends on {states} only; write `fn {name}({expected}) -> {t}`",
             sig.inputs.len(),
             if sig.inputs.len() == 1 { "" } else { "s" },
             kind.letter(),
@@ -84,11 +87,11 @@ fn check_signature<'a>(
                 );
             }
             FnArg::Typed(pt) => {
-                if !is_f64(&pt.ty) {
+                if !is_scalar(&pt.ty, scalar) {
                     errors.push_spanned(
                         &pt.ty,
                         format!(
-                            "parameter {} of `{name}` (x{}) must have type `f64`",
+                            "parameter {} of `{name}` (x{}) must have type `{t}`",
                             k + 1,
                             k + 1
                         ),
@@ -114,18 +117,19 @@ fn check_signature<'a>(
         }
     }
     match &sig.output {
-        ReturnType::Type(_, ty) if is_f64(ty) => {}
-        ReturnType::Type(_, ty) => errors.push_spanned(ty, format!("`{name}` must return `f64`")),
+        ReturnType::Type(_, ty) if is_scalar(ty, scalar) => {}
+        ReturnType::Type(_, ty) => errors.push_spanned(ty, format!("`{name}` must return `{t}`")),
         ReturnType::Default => errors.push(syn::Error::new(
             sig.paren_token.span.close(),
-            format!("`{name}` must return `f64`: add `-> f64`"),
+            format!("`{name}` must return `{t}`: add `-> {t}`"),
         )),
     }
     (before && errors.is_empty()).then_some(CheckedFn { item, params })
 }
 
 /// Infers the order and checks every plant function.
-pub fn check(ast: &PlantAst) -> syn::Result<Model<'_>> {
+pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
+    let t = scalar.name();
     let mut errors = Errors::default();
     let module = &ast.module;
     let name = &module.ident;
@@ -165,7 +169,7 @@ pub fn check(ast: &PlantAst) -> syn::Result<Model<'_>> {
             continue;
         }
         *slot = true;
-        if let Some(c) = check_signature(pf.item, pf.kind, pf.index, &mut errors) {
+        if let Some(c) = check_signature(pf.item, pf.kind, pf.index, scalar, &mut errors) {
             match pf.kind {
                 Kind::F => f[pf.index - 1] = Some(c),
                 Kind::G => g[pf.index - 1] = Some(c),
@@ -177,13 +181,13 @@ pub fn check(ast: &PlantAst) -> syn::Result<Model<'_>> {
             if !present {
                 let l = kind.letter();
                 let params = (1..=i)
-                    .map(|k| format!("x{k}: f64"))
+                    .map(|k| format!("x{k}: {t}"))
                     .collect::<Vec<_>>()
                     .join(", ");
                 errors.push(syn::Error::new(
                     name.span(),
                     format!(
-                        "missing `{l}{i}`: a plant of order {order} needs {}; add `fn {l}{i}({params}) -> f64`",
+                        "missing `{l}{i}`: a plant of order {order} needs {}; add `fn {l}{i}({params}) -> {t}`",
                         if order == 1 { "f1 and g1".to_string() } else { format!("f1..f{order} and g1..g{order}") }
                     ),
                 ));

@@ -59,6 +59,10 @@ const MAX_INLINE_DEPTH: usize = 12;
 
 pub struct Emitter<'a> {
     graph: &'a Graph,
+    /// The runtime module of the elementary functions (`math` or `math32`).
+    math: Ident,
+    /// φ in that scalar (`phi` or `phi32`).
+    phi: Ident,
     consts: &'a [Ident],
     names: HashMap<Id, Ident>,
     reachable: Vec<bool>,
@@ -71,7 +75,13 @@ pub struct Emitter<'a> {
 impl<'a> Emitter<'a> {
     /// Prepares to emit everything `roots` need; `named` gives readable
     /// names to outputs (first name wins for a shared node).
-    pub fn new(graph: &'a Graph, consts: &'a [Ident], roots: &[Id], named: &[(Id, Ident)]) -> Self {
+    pub fn new(
+        graph: &'a Graph,
+        consts: &'a [Ident],
+        roots: &[Id],
+        named: &[(Id, Ident)],
+        scalar: crate::attr::Scalar,
+    ) -> Self {
         let n = graph.len();
         let mut reachable = vec![false; n];
         let mut stack: Vec<Id> = roots.to_vec();
@@ -127,8 +137,11 @@ impl<'a> Emitter<'a> {
                 depth[i] = 0;
             }
         }
+        let f32 = scalar == crate::attr::Scalar::F32;
         Emitter {
             graph,
+            math: scalar.math(),
+            phi: format_ident!("{}", if f32 { "phi32" } else { "phi" }),
             consts,
             names,
             reachable,
@@ -230,19 +243,23 @@ impl<'a> Emitter<'a> {
             }
             Node::Powi(a, k) => {
                 let x = self.value(a);
-                (quote!(::blf_runtime::math::powi(#x, #k)), Prec::Atom)
+                let math = &self.math;
+                (quote!(::blf_runtime::#math::powi(#x, #k)), Prec::Atom)
             }
             Node::Powf(a, c) => {
                 let (x, e) = (self.value(a), self.value(c));
-                (quote!(::blf_runtime::math::powf(#x, #e)), Prec::Atom)
+                let math = &self.math;
+                (quote!(::blf_runtime::#math::powf(#x, #e)), Prec::Atom)
             }
             Node::Call(f, a) => {
                 let x = self.value(a);
-                let name = Ident::new(f.name(), Span::call_site());
                 if f == Func::Phi {
-                    (quote!(::blf_runtime::barrier::#name(#x)), Prec::Atom)
+                    let phi = &self.phi;
+                    (quote!(::blf_runtime::barrier::#phi(#x)), Prec::Atom)
                 } else {
-                    (quote!(::blf_runtime::math::#name(#x)), Prec::Atom)
+                    let name = Ident::new(f.name(), Span::call_site());
+                    let math = &self.math;
+                    (quote!(::blf_runtime::#math::#name(#x)), Prec::Atom)
                 }
             }
         }

@@ -11,6 +11,8 @@ use crate::expr::Graph;
 /// Everything the generated items need.
 pub struct Plan<'a> {
     pub order: usize,
+    /// The scalar type of the plant and the law.
+    pub scalar: crate::attr::Scalar,
     pub graph: &'a Graph,
     /// The laws to generate, in the attribute's order.
     pub laws: &'a [(LawKind, Law)],
@@ -94,7 +96,7 @@ fn shape(kind: LawKind, order: usize) -> Shape {
         LawKind::Sblf => Shape {
             field: Some((
                 format_ident!("k"),
-                quote!(bounds.ka().min(bounds.kb())),
+                quote!(bounds.k_min()),
                 "k = min(ka, kb).",
             )),
             barrier: Barrier::Symmetric,
@@ -164,7 +166,7 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost
     let named = output_names(law, shape.slope);
     let mut roots: Vec<_> = named.iter().map(|(id, _)| *id).collect();
     roots.dedup();
-    let mut em = Emitter::new(plan.graph, plan.consts, &roots, &named);
+    let mut em = Emitter::new(plan.graph, plan.consts, &roots, &named, plan.scalar);
 
     let x = idents("x", 1..=n);
     let yd_derivs = idents("yd", 1..=n);
@@ -177,12 +179,12 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost
     let barrier_check = match shape.barrier {
         Barrier::Asymmetric => quote! {
             if !(-ka < #z1 && #z1 < kb) {
-                return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1, ka, kb });
+                return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1: f64::from(z1), ka: f64::from(ka), kb: f64::from(kb) });
             }
         },
         Barrier::Symmetric => quote! {
             if !(-k < #z1 && #z1 < k) {
-                return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1, ka: k, kb: k });
+                return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1: f64::from(z1), ka: f64::from(k), kb: f64::from(k) });
             }
         },
         Barrier::None => quote! {},
@@ -207,7 +209,7 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost
             let index = Literal::usize_unsuffixed(i + 1);
             quote! {
                 if !(#value.is_finite() && #value != 0.0) {
-                    return ::core::result::Result::Err(::blf_runtime::ControlError::SingularInputGain { index: #index, value: #value });
+                    return ::core::result::Result::Err(::blf_runtime::ControlError::SingularInputGain { index: #index, value: f64::from(#value) });
                 }
             }
         })
@@ -251,15 +253,15 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost
         let [#(#yd_derivs),*] = *r.derivatives();
         #(
             if !#x.is_finite() {
-                return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteState { index: #indices, value: #x });
+                return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteState { index: #indices, value: f64::from(#x) });
             }
         )*
         if !yd0.is_finite() {
-            return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteReference { order: 0, value: yd0 });
+            return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteReference { order: 0, value: f64::from(yd0) });
         }
         #(
             if !#yd_derivs.is_finite() {
-                return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteReference { order: #orders, value: #yd_derivs });
+                return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteReference { order: #orders, value: f64::from(#yd_derivs) });
             }
         )*
         let [#(#kappa),*] = *self.gains.as_array();
@@ -286,6 +288,7 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost
 
 fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     let n = Literal::usize_unsuffixed(plan.order);
+    let st = plan.scalar.ident();
     let shape = shape(kind, plan.order);
     let (body, cost) = control_body(plan, law, &shape);
     let Cost {
@@ -302,11 +305,11 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     );
     let (field_decl, field_init, field_get) = match &shape.field {
         Some((f, value, fdoc)) => (
-            quote! { #f: f64, },
+            quote! { #f: #st, },
             quote! { #f: #value, },
             quote! {
                 #[doc = #fdoc]
-                pub fn #f(&self) -> f64 {
+                pub fn #f(&self) -> #st {
                     self.#f
                 }
             },
@@ -317,15 +320,15 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         LawKind::Unified(_) => quote! {
             /// The law with a κ̃₁ of your choice; V̇ₙ ≤ −k̃·Vₙ holds for any κ̃₁ ≥ (ka + kb)/4.
             pub fn with_kappa_tilde(
-                gains: ::blf_runtime::Gains<#n>,
-                bounds: ::blf_runtime::Bounds,
-                kappa_tilde: f64,
+                gains: ::blf_runtime::Gains<#n, #st>,
+                bounds: ::blf_runtime::Bounds<#st>,
+                kappa_tilde: #st,
             ) -> ::core::result::Result<Self, ::blf_runtime::ParamError> {
                 if !kappa_tilde.is_finite() {
-                    return ::core::result::Result::Err(::blf_runtime::ParamError::NonFinite { name: "kappa_tilde", value: kappa_tilde });
+                    return ::core::result::Result::Err(::blf_runtime::ParamError::NonFinite { name: "kappa_tilde", value: f64::from(kappa_tilde) });
                 }
                 if !(kappa_tilde > 0.0) {
-                    return ::core::result::Result::Err(::blf_runtime::ParamError::NotPositive { name: "kappa_tilde", value: kappa_tilde });
+                    return ::core::result::Result::Err(::blf_runtime::ParamError::NotPositive { name: "kappa_tilde", value: f64::from(kappa_tilde) });
                 }
                 ::core::result::Result::Ok(#name { gains, bounds, kappa_tilde })
             }
@@ -334,7 +337,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     };
     let switching = if shape.switched {
         quote! {
-            fn switching_function(&self, x: &[f64; #n], r: &::blf_runtime::Reference<#n>) -> ::core::option::Option<f64> {
+            fn switching_function(&self, x: &[#st; #n], r: &::blf_runtime::Reference<#n, #st>) -> ::core::option::Option<#st> {
                 ::core::option::Option::Some(x[0] - r.yd())
             }
         }
@@ -345,8 +348,8 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         #[doc = #doc]
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
-            gains: ::blf_runtime::Gains<#n>,
-            bounds: ::blf_runtime::Bounds,
+            gains: ::blf_runtime::Gains<#n, #st>,
+            bounds: ::blf_runtime::Bounds<#st>,
             #field_decl
         }
 
@@ -355,26 +358,26 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             pub const COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #add, mul: #mul, div: #div, call: #call };
 
             /// The law with gains κ₁..κₙ and barrier bounds (ka, kb).
-            pub fn new(gains: ::blf_runtime::Gains<#n>, bounds: ::blf_runtime::Bounds) -> Self {
+            pub fn new(gains: ::blf_runtime::Gains<#n, #st>, bounds: ::blf_runtime::Bounds<#st>) -> Self {
                 #name { gains, bounds, #field_init }
             }
 
             #unified_extra
 
             /// The gains κ₁..κₙ.
-            pub fn gains(&self) -> &::blf_runtime::Gains<#n> {
+            pub fn gains(&self) -> &::blf_runtime::Gains<#n, #st> {
                 &self.gains
             }
 
             /// The barrier bounds.
-            pub fn bounds(&self) -> &::blf_runtime::Bounds {
+            pub fn bounds(&self) -> &::blf_runtime::Bounds<#st> {
                 &self.bounds
             }
 
             #field_get
         }
 
-        impl ::blf_runtime::Controller<#n> for #name {
+        impl ::blf_runtime::Controller<#n, #st> for #name {
             #[allow(
                 clippy::excessive_precision,
                 clippy::approx_constant,
@@ -384,14 +387,15 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
                 clippy::unreadable_literal,
                 clippy::suboptimal_flops,
                 clippy::many_single_char_names,
-                clippy::similar_names
+                clippy::similar_names,
+                clippy::useless_conversion
             )]
             #[inline]
             fn control(
                 &self,
-                x: &[f64; #n],
-                r: &::blf_runtime::Reference<#n>,
-            ) -> ::core::result::Result<::blf_runtime::Output<#n>, ::blf_runtime::ControlError> {
+                x: &[#st; #n],
+                r: &::blf_runtime::Reference<#n, #st>,
+            ) -> ::core::result::Result<::blf_runtime::Output<#n, #st>, ::blf_runtime::ControlError> {
                 #body
             }
 
@@ -404,6 +408,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
 /// The items appended to the module, and the cost of each law's `control`.
 pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
     let n = Literal::usize_unsuffixed(plan.order);
+    let st = plan.scalar.ident();
     let order = plan.order;
     let x = idents("x", 1..=order);
     let call = |fns: &[Ident], i: usize| {
@@ -417,11 +422,11 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
     // "used" (no dead-code warnings when `Plant` is not) and pins their types.
     let fn_types: Vec<TokenStream> = (0..order)
         .map(|i| {
-            let args = vec![quote!(f64); i + 1];
+            let args = vec![quote!(#st); i + 1];
             let (f, g) = (&plan.f_fns[i], &plan.g_fns[i]);
             quote! {
-                let _: fn(#(#args),*) -> f64 = self::#f;
-                let _: fn(#(#args),*) -> f64 = self::#g;
+                let _: fn(#(#args),*) -> #st = self::#f;
+                let _: fn(#(#args),*) -> #st = self::#g;
             }
         })
         .collect();
@@ -459,13 +464,13 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
         #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
         pub struct Plant;
 
-        impl ::blf_runtime::StrictFeedback<#n> for Plant {
-            fn f(&self, x: &[f64; #n]) -> [f64; #n] {
+        impl ::blf_runtime::StrictFeedback<#n, #st> for Plant {
+            fn f(&self, x: &[#st; #n]) -> [#st; #n] {
                 let [#(#x),*] = *x;
                 [#(#f_calls),*]
             }
 
-            fn g(&self, x: &[f64; #n]) -> [f64; #n] {
+            fn g(&self, x: &[#st; #n]) -> [#st; #n] {
                 let [#(#x),*] = *x;
                 [#(#g_calls),*]
             }

@@ -70,7 +70,8 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
         }
         (Err(e), _) | (_, Err(e)) => return Err(e),
     };
-    let model = check::check(&ast)?;
+    let scalar = args.scalar;
+    let model = check::check(&ast, scalar)?;
     let mut errors = errors::Errors::default();
     for law in &args.laws {
         if let attr::Law::Tee2009 { p, span } = law
@@ -88,7 +89,7 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
     errors.finish(())?;
     let consts = ast.consts();
     let mut graph = expr::Graph::new();
-    let (f, g) = lower::lower(&model, &consts, &mut graph)?;
+    let (f, g) = lower::lower(&model, &consts, scalar, &mut graph)?;
     let mut lie = design::Lie::new(&mut graph, &f, &g);
     let designed: Vec<(attr::Law, design::Law)> = args
         .laws
@@ -98,6 +99,7 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
     let const_names: Vec<proc_macro2::Ident> = consts.iter().map(|c| c.ident.clone()).collect();
     let plan = expand::Plan {
         order: model.order,
+        scalar,
         graph: &graph,
         laws: &designed,
         consts: &const_names,
@@ -111,7 +113,7 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
             if let syn::Item::Fn(f) = item
                 && parse::plant_fn_name(&f.sig.ident).is_some()
             {
-                portable::rewrite(f);
+                portable::rewrite(f, scalar);
             }
         }
     }

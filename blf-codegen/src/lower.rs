@@ -6,6 +6,7 @@
 use syn::spanned::Spanned;
 use syn::{BinOp, Block, Expr, ExprLit, Ident, Lit, Pat, Stmt, UnOp};
 
+use crate::attr::Scalar;
 use crate::check::{CheckedFn, Model};
 use crate::errors::Errors;
 use crate::expr::{Func, Graph, Id, Var};
@@ -76,6 +77,7 @@ fn func_of(name: &str) -> Option<Func> {
 
 struct Lowerer<'a, 'g> {
     graph: &'g mut Graph,
+    scalar: Scalar,
     consts: &'a [ModuleConst<'a>],
     /// Names in scope, innermost last (parameters, then `let`s).
     scope: Vec<(Ident, Id)>,
@@ -175,13 +177,18 @@ impl Lowerer<'_, '_> {
     }
 
     fn literal(&mut self, lit: &ExprLit) -> Lowered {
+        let t = self.scalar.name();
         let value = match &lit.lit {
-            Lit::Float(f) if matches!(f.suffix(), "" | "f64") => f.base10_parse::<f64>().ok(),
-            Lit::Int(i) if matches!(i.suffix(), "" | "f64") => i.base10_parse::<f64>().ok(),
+            Lit::Float(f) if f.suffix().is_empty() || f.suffix() == t => {
+                f.base10_parse::<f64>().ok()
+            }
+            Lit::Int(i) if i.suffix().is_empty() || i.suffix() == t => i.base10_parse::<f64>().ok(),
             Lit::Float(_) | Lit::Int(_) => {
                 return self.error(
                     lit,
-                    "numeric literals in a plant function must be f64 (no suffix or `f64`)",
+                    format!(
+                        "numeric literals in a plant function must be {t} (no suffix or `{t}`)"
+                    ),
                 );
             }
             _ => return self.error(lit, "only numeric literals are allowed in a plant function"),
@@ -207,12 +214,15 @@ impl Lowerer<'_, '_> {
                 .enumerate()
                 .find(|(_, c)| c.ident == ident)
             {
-                if c.is_f64 {
+                if c.ty.as_deref() == Some(self.scalar.name()) {
                     return Ok(self.graph.var(Var::Const(index)));
                 }
                 return self.error(
                     ident,
-                    format!("`{ident}` is not an `f64` const; plant functions compute in f64"),
+                    format!(
+                        "`{ident}` is not an `{0}` const; plant functions compute in {0}",
+                        self.scalar.name()
+                    ),
                 );
             }
             return self.error(
@@ -225,7 +235,8 @@ impl Lowerer<'_, '_> {
         }
         let segments: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
         let tail = segments.iter().map(String::as_str).collect::<Vec<_>>();
-        let is_consts = matches!(tail.as_slice(), ["std" | "core", "f64", "consts", _]);
+        let is_consts =
+            matches!(tail.as_slice(), ["std" | "core", t, "consts", _] if *t == self.scalar.name());
         if is_consts
             && path.segments.iter().all(|s| s.arguments.is_none())
             && let Some(v) = tail.last().and_then(|n| float_const(n))
@@ -363,7 +374,7 @@ impl Lowerer<'_, '_> {
                 };
                 let segs: Vec<&syn::PathSegment> = p.path.segments.iter().collect();
                 match segs.as_slice() {
-                    [ty, f] if p.qself.is_none() && ty.ident == "f64" && ty.arguments.is_none() => {
+                    [ty, f] if p.qself.is_none() && ty.ident == self.scalar.name() && ty.arguments.is_none() => {
                         let mut args = c.args.iter();
                         let Some(receiver) = args.next() else {
                             return self.error(c, format!("`f64::{}` needs an argument", f.ident));
@@ -405,6 +416,7 @@ impl Lowerer<'_, '_> {
 pub fn lower(
     model: &Model<'_>,
     consts: &[ModuleConst<'_>],
+    scalar: Scalar,
     graph: &mut Graph,
 ) -> syn::Result<(Vec<Id>, Vec<Id>)> {
     let mut errors = Errors::default();
@@ -421,6 +433,7 @@ pub fn lower(
             .collect();
         let mut l = Lowerer {
             graph,
+            scalar,
             consts,
             scope,
             errors,

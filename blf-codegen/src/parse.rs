@@ -29,8 +29,9 @@ pub struct PlantFn<'a> {
 /// A `const` of the module that bodies may use by name.
 pub struct ModuleConst<'a> {
     pub ident: &'a Ident,
-    /// Whether it is declared `: f64` (others are rejected where used).
-    pub is_f64: bool,
+    /// Its type when it is a plain name (`f64`, `f32`, `usize`, …); only the
+    /// law's scalar type is accepted where it is used.
+    pub ty: Option<String>,
 }
 
 /// The annotated module, as parsed.
@@ -80,10 +81,15 @@ impl PlantAst {
         let mut out = Vec::new();
         for item in self.items().unwrap_or(&[]) {
             if let Item::Const(c) = item {
-                let is_f64 = matches!(&*c.ty, syn::Type::Path(p) if p.qself.is_none() && p.path.is_ident("f64"));
+                let ty = match &*c.ty {
+                    syn::Type::Path(p) if p.qself.is_none() => {
+                        p.path.get_ident().map(|i| i.to_string())
+                    }
+                    _ => None,
+                };
                 out.push(ModuleConst {
                     ident: &c.ident,
-                    is_f64,
+                    ty,
                 });
             }
         }

@@ -9,16 +9,23 @@ use proc_macro2::Span;
 use syn::visit_mut::{self, VisitMut};
 use syn::{Expr, ExprCall, ExprPath, Ident, ItemFn, Path, PathSegment, parse_quote};
 
+use crate::attr::Scalar;
+
 const MATH: &[&str] = &[
     "sqrt", "exp", "ln", "log10", "sin", "cos", "tan", "sinh", "cosh", "tanh", "atan", "recip",
     "powi", "powf",
 ];
 
-struct Portable;
+struct Portable {
+    scalar: Scalar,
+}
 
-fn math_path(name: &Ident) -> Expr {
-    let name = Ident::new(&name.to_string(), name.span());
-    parse_quote!(::blf_runtime::math::#name)
+impl Portable {
+    fn math_path(&self, name: &Ident) -> Expr {
+        let name = Ident::new(&name.to_string(), name.span());
+        let math = self.scalar.math();
+        parse_quote!(::blf_runtime::#math::#name)
+    }
 }
 
 impl VisitMut for Portable {
@@ -37,7 +44,7 @@ impl VisitMut for Portable {
                 args.extend(m.args.iter().cloned());
                 Some(Expr::Call(ExprCall {
                     attrs: m.attrs.clone(),
-                    func: Box::new(math_path(&m.method)),
+                    func: Box::new(self.math_path(&m.method)),
                     paren_token: m.paren_token,
                     args,
                 }))
@@ -51,7 +58,7 @@ impl VisitMut for Portable {
                     let name = &p.path.segments[1].ident;
                     MATH.contains(&name.to_string().as_str()).then(|| {
                         let mut c = c.clone();
-                        c.func = Box::new(math_path(name));
+                        c.func = Box::new(self.math_path(name));
                         Expr::Call(c)
                     })
                 }
@@ -81,8 +88,8 @@ impl VisitMut for Portable {
 }
 
 /// Rewrites the body of one plant function in place.
-pub fn rewrite(item: &mut ItemFn) {
-    Portable.visit_block_mut(&mut item.block);
+pub fn rewrite(item: &mut ItemFn, scalar: Scalar) {
+    Portable { scalar }.visit_block_mut(&mut item.block);
 }
 
 #[cfg(test)]
@@ -98,7 +105,7 @@ mod tests {
                 f64::cos(x2).powi(2) + s * x2.powf(1.5) + std::f64::consts::PI + x1.recip()
             }
         };
-        rewrite(&mut f);
+        rewrite(&mut f, Scalar::F64);
         let text = f.block.to_token_stream().to_string().replace(' ', "");
         assert!(text.contains("::blf_runtime::math::sin(x1)"), "{text}");
         assert!(
@@ -110,7 +117,7 @@ mod tests {
         assert!(text.contains("::blf_runtime::math::recip(x1)"), "{text}");
         assert!(!text.contains(".sin("), "{text}");
         let mut g: ItemFn = parse_quote! { fn g1(x1: f64) -> f64 { (1.0 + x1 * x1).sqrt() } };
-        rewrite(&mut g);
+        rewrite(&mut g, Scalar::F64);
         let text = g.block.to_token_stream().to_string().replace(' ', "");
         assert_eq!(text, "{::blf_runtime::math::sqrt(1.0+x1*x1)}");
     }

@@ -45,6 +45,13 @@ pub fn phi(x: f64) -> f64 {
     }
 }
 
+/// φ in `f32`, for laws generated with `scalar = f32`: evaluated in `f64`
+/// and rounded once, so it is correctly rounded but for rare ties.
+#[inline]
+pub fn phi32(x: f32) -> f32 {
+    phi(f64::from(x)) as f32
+}
+
 /// The unified ABLF V1(z1) on (−ka, kb) (NaN outside).
 ///
 /// ```

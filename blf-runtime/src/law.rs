@@ -2,24 +2,25 @@
 
 use crate::error::ControlError;
 use crate::reference::Reference;
+use crate::scalar::Scalar;
 
 /// A strict-feedback plant of order N:
 /// ẋ_i = f_i(x_1..x_i) + g_i(x_1..x_i)·x_(i+1), ẋ_N = f_N(x) + g_N(x)·u.
 ///
 /// `#[blf_controller]` implements it for the generated `Plant` by calling
 /// the user's own f_i and g_i, so the simulator and the law share one model.
-pub trait StrictFeedback<const N: usize> {
+pub trait StrictFeedback<const N: usize, S: Scalar = f64> {
     /// `[f_1(x), …, f_N(x)]`.
-    fn f(&self, x: &[f64; N]) -> [f64; N];
+    fn f(&self, x: &[S; N]) -> [S; N];
 
     /// `[g_1(x), …, g_N(x)]`.
-    fn g(&self, x: &[f64; N]) -> [f64; N];
+    fn g(&self, x: &[S; N]) -> [S; N];
 
     /// The vector field ẋ = F(x, u).
-    fn vector_field(&self, x: &[f64; N], u: f64) -> [f64; N] {
+    fn vector_field(&self, x: &[S; N], u: S) -> [S; N] {
         let f = self.f(x);
         let g = self.g(x);
-        let mut dx = [0.0; N];
+        let mut dx = [S::ZERO; N];
         for i in 0..N {
             let next = if i + 1 < N { x[i + 1] } else { u };
             dx[i] = f[i] + g[i] * next;
@@ -30,29 +31,29 @@ pub trait StrictFeedback<const N: usize> {
 
 /// What a law returns at one point.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Output<const N: usize> {
+pub struct Output<const N: usize, S: Scalar = f64> {
     /// The control input u = α_N.
-    pub u: f64,
+    pub u: S,
     /// The errors z_1 = x_1 − y_d, z_i = x_i − α_(i−1).
-    pub z: [f64; N],
+    pub z: [S; N],
     /// The stabilizing functions α_1..α_N (`alpha[N-1] == u`).
-    pub alpha: [f64; N],
+    pub alpha: [S; N],
     /// The Lyapunov function V_N at this point.
-    pub v: f64,
+    pub v: S,
     /// Its time derivative along the closed loop, in closed form.
-    pub v_dot: f64,
+    pub v_dot: S,
 }
 
-/// A control law of order N.
-pub trait Controller<const N: usize> {
+/// A control law of order N (in `f64`, or `f32` with `scalar = f32`).
+pub trait Controller<const N: usize, S: Scalar = f64> {
     /// Evaluates the law at state `x` and reference `r`.
-    fn control(&self, x: &[f64; N], r: &Reference<N>) -> Result<Output<N>, ControlError>;
+    fn control(&self, x: &[S; N], r: &Reference<N, S>) -> Result<Output<N, S>, ControlError>;
 
     /// For a law that switches (e.g. on the sign of z1), a function whose
     /// sign change marks the switch, so that the simulator can stop exactly
     /// on it instead of stepping blindly across the discontinuity. Smooth
     /// laws return `None` (the default).
-    fn switching_function(&self, x: &[f64; N], r: &Reference<N>) -> Option<f64> {
+    fn switching_function(&self, x: &[S; N], r: &Reference<N, S>) -> Option<S> {
         let _ = (x, r);
         None
     }

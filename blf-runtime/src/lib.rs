@@ -30,12 +30,14 @@ pub mod csv;
 mod error;
 mod law;
 pub mod math;
+pub use math::math32;
 #[cfg(feature = "sim")]
 pub mod metrics;
 mod params;
 #[cfg(feature = "plot")]
 pub mod plot;
 mod reference;
+mod scalar;
 #[cfg(feature = "sim")]
 pub mod signal;
 #[cfg(feature = "sim")]
@@ -48,6 +50,7 @@ pub use error::{ControlError, Error, ParamError};
 pub use law::{Controller, Cost, Output, StrictFeedback};
 pub use params::{Bounds, Gains};
 pub use reference::Reference;
+pub use scalar::Scalar;
 #[cfg(feature = "sim")]
 pub use trajectory::Trajectory;
 
@@ -55,6 +58,6 @@ pub use trajectory::Trajectory;
 pub mod prelude {
     pub use crate::{
         Bounds, ControlError, Controller, Cost, Error, Gains, Output, ParamError, Reference,
-        StrictFeedback, blf_controller,
+        Scalar, StrictFeedback, blf_controller,
     };
 }

@@ -89,6 +89,95 @@ pub fn powf(x: f64, y: f64) -> f64 {
     }
 }
 
+/// The same functions in `f32`, for laws generated with `scalar = f32`.
+pub mod math32 {
+    macro_rules! unary32 {
+        ($($(#[$doc:meta])* $name:ident => $method:ident, $libm:ident;)*) => {$(
+            $(#[$doc])*
+            #[inline(always)]
+            pub fn $name(x: f32) -> f32 {
+                #[cfg(feature = "std")]
+                {
+                    x.$method()
+                }
+                #[cfg(not(feature = "std"))]
+                {
+                    libm::$libm(x)
+                }
+            }
+        )*};
+    }
+
+    unary32! {
+        /// √x.
+        sqrt => sqrt, sqrtf;
+        /// eˣ.
+        exp => exp, expf;
+        /// Natural logarithm.
+        ln => ln, logf;
+        /// Base-10 logarithm.
+        log10 => log10, log10f;
+        /// ln(1 + x), accurate near 0.
+        ln_1p => ln_1p, log1pf;
+        /// Sine.
+        sin => sin, sinf;
+        /// Cosine.
+        cos => cos, cosf;
+        /// Tangent.
+        tan => tan, tanf;
+        /// Hyperbolic sine.
+        sinh => sinh, sinhf;
+        /// Hyperbolic cosine.
+        cosh => cosh, coshf;
+        /// Hyperbolic tangent.
+        tanh => tanh, tanhf;
+        /// Arctangent.
+        atan => atan, atanf;
+    }
+
+    /// 1/x.
+    #[inline(always)]
+    pub fn recip(x: f32) -> f32 {
+        1.0 / x
+    }
+
+    /// xⁿ for an integer n.
+    #[inline(always)]
+    pub fn powi(x: f32, n: i32) -> f32 {
+        #[cfg(feature = "std")]
+        {
+            x.powi(n)
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            let mut base = x;
+            let mut e = n.unsigned_abs();
+            let mut acc = 1.0;
+            while e > 0 {
+                if e & 1 == 1 {
+                    acc *= base;
+                }
+                base *= base;
+                e >>= 1;
+            }
+            if n < 0 { 1.0 / acc } else { acc }
+        }
+    }
+
+    /// xʸ.
+    #[inline(always)]
+    pub fn powf(x: f32, y: f32) -> f32 {
+        #[cfg(feature = "std")]
+        {
+            x.powf(y)
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::powf(x, y)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

@@ -1,56 +1,79 @@
 //! Validated controller parameters: gains κ_i and barrier bounds ka, kb.
 
 use crate::error::ParamError;
+use crate::scalar::Scalar;
 
-/// The backstepping gains κ1..κN, each finite and > 0.
+/// The backstepping gains κ1..κN, each finite and > 0 (in `f64`, or `f32`
+/// for a law generated with `scalar = f32`).
 ///
 /// ```
 /// use blf_runtime::Gains;
 /// let gains = Gains::new([1.0, 2.0])?;
 /// assert_eq!(gains.as_array(), &[1.0, 2.0]);
 /// assert!(Gains::new([1.0, 0.0]).is_err());
+/// let single: Gains<2, f32> = Gains::new_f32([1.0, 2.0])?;
+/// assert_eq!(single.decay_rate(), 1.0f32);
 /// # Ok::<(), blf_runtime::ParamError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gains<const N: usize> {
-    kappa: [f64; N],
+pub struct Gains<const N: usize, S: Scalar = f64> {
+    kappa: [S; N],
 }
 
-impl<const N: usize> Gains<N> {
+impl<const N: usize> Gains<N, f64> {
     /// Checks that every κ_i is finite and > 0.
     pub fn new(kappa: [f64; N]) -> Result<Self, ParamError> {
+        Self::checked(kappa)
+    }
+
+    /// The same gain for every step.
+    pub fn uniform(kappa: f64) -> Result<Self, ParamError> {
+        Self::checked([kappa; N])
+    }
+}
+
+impl<const N: usize> Gains<N, f32> {
+    /// [`Gains::new`] for a law generated with `scalar = f32`.
+    pub fn new_f32(kappa: [f32; N]) -> Result<Self, ParamError> {
+        Self::checked(kappa)
+    }
+
+    /// [`Gains::uniform`] for a law generated with `scalar = f32`.
+    pub fn uniform_f32(kappa: f32) -> Result<Self, ParamError> {
+        Self::checked([kappa; N])
+    }
+}
+
+impl<const N: usize, S: Scalar> Gains<N, S> {
+    /// Checks that every κ_i is finite and > 0, in either scalar type.
+    pub fn checked(kappa: [S; N]) -> Result<Self, ParamError> {
         for (i, &k) in kappa.iter().enumerate() {
-            if !(k.is_finite() && k > 0.0) {
+            if !(k.is_finite() && k > S::ZERO) {
                 return Err(ParamError::Gain {
                     index: i + 1,
-                    value: k,
+                    value: k.to_f64(),
                 });
             }
         }
         Ok(Gains { kappa })
     }
 
-    /// The same gain for every step.
-    pub fn uniform(kappa: f64) -> Result<Self, ParamError> {
-        Self::new([kappa; N])
-    }
-
     /// κ1..κN.
-    pub const fn as_array(&self) -> &[f64; N] {
+    pub const fn as_array(&self) -> &[S; N] {
         &self.kappa
     }
 
     /// min(κ1, 2κ2, …, 2κN): the guaranteed exponential decay rate k̃ of Vn
     /// for the unified law (Theorem 2 of the paper).
-    pub fn decay_rate(&self) -> f64 {
-        let mut rate = f64::INFINITY;
+    pub fn decay_rate(&self) -> S {
+        let mut rate: Option<S> = None;
         for (i, &k) in self.kappa.iter().enumerate() {
-            let r = if i == 0 { k } else { 2.0 * k };
-            if r < rate {
-                rate = r;
+            let r = if i == 0 { k } else { k + k };
+            if rate.is_none_or(|m| r < m) {
+                rate = Some(r);
             }
         }
-        rate
+        rate.unwrap_or(S::ZERO)
     }
 }
 
@@ -65,41 +88,74 @@ impl<const N: usize> Gains<N> {
 /// # Ok::<(), blf_runtime::ParamError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Bounds {
-    ka: f64,
-    kb: f64,
+pub struct Bounds<S: Scalar = f64> {
+    ka: S,
+    kb: S,
 }
 
-fn positive(name: &'static str, value: f64) -> Result<f64, ParamError> {
+fn positive<S: Scalar>(name: &'static str, value: S) -> Result<S, ParamError> {
     if !value.is_finite() {
-        Err(ParamError::NonFinite { name, value })
-    } else if value <= 0.0 {
-        Err(ParamError::NotPositive { name, value })
+        Err(ParamError::NonFinite {
+            name,
+            value: value.to_f64(),
+        })
+    } else if value <= S::ZERO {
+        Err(ParamError::NotPositive {
+            name,
+            value: value.to_f64(),
+        })
     } else {
         Ok(value)
     }
 }
 
-fn finite(name: &'static str, value: f64) -> Result<f64, ParamError> {
+fn finite<S: Scalar>(name: &'static str, value: S) -> Result<S, ParamError> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(ParamError::NonFinite { name, value })
+        Err(ParamError::NonFinite {
+            name,
+            value: value.to_f64(),
+        })
     }
 }
 
-impl Bounds {
+impl Bounds<f64> {
     /// ka, kb directly; both finite and > 0.
     pub fn new(ka: f64, kb: f64) -> Result<Self, ParamError> {
+        Self::checked(ka, kb)
+    }
+
+    /// From the output constraint |y| < ky and the reference range
+    /// −y_lb < y_d < y_ub: ka = ky − y_lb, kb = ky − y_ub.
+    pub fn from_output(ky: f64, y_lb: f64, y_ub: f64) -> Result<Self, ParamError> {
+        Self::checked_from_output(ky, y_lb, y_ub)
+    }
+}
+
+impl Bounds<f32> {
+    /// [`Bounds::new`] for a law generated with `scalar = f32`.
+    pub fn new_f32(ka: f32, kb: f32) -> Result<Self, ParamError> {
+        Self::checked(ka, kb)
+    }
+
+    /// [`Bounds::from_output`] for a law generated with `scalar = f32`.
+    pub fn from_output_f32(ky: f32, y_lb: f32, y_ub: f32) -> Result<Self, ParamError> {
+        Self::checked_from_output(ky, y_lb, y_ub)
+    }
+}
+
+impl<S: Scalar> Bounds<S> {
+    /// ka, kb, both finite and > 0, in either scalar type.
+    pub fn checked(ka: S, kb: S) -> Result<Self, ParamError> {
         Ok(Bounds {
             ka: positive("ka", ka)?,
             kb: positive("kb", kb)?,
         })
     }
 
-    /// From the output constraint |y| < ky and the reference range
-    /// −y_lb < y_d < y_ub: ka = ky − y_lb, kb = ky − y_ub.
-    pub fn from_output(ky: f64, y_lb: f64, y_ub: f64) -> Result<Self, ParamError> {
+    /// [`Bounds::from_output`] in either scalar type.
+    pub fn checked_from_output(ky: S, y_lb: S, y_ub: S) -> Result<Self, ParamError> {
         let ky = positive("ky", ky)?;
         let y_lb = finite("y_lb", y_lb)?;
         let y_ub = finite("y_ub", y_ub)?;
@@ -110,28 +166,33 @@ impl Bounds {
     }
 
     /// Distance from 0 to the lower barrier.
-    pub const fn ka(&self) -> f64 {
+    pub const fn ka(&self) -> S {
         self.ka
     }
 
     /// Distance from 0 to the upper barrier.
-    pub const fn kb(&self) -> f64 {
+    pub const fn kb(&self) -> S {
         self.kb
     }
 
     /// Whether z1 lies strictly inside (−ka, kb).
-    pub fn contains(&self, z1: f64) -> bool {
+    pub fn contains(&self, z1: S) -> bool {
         -self.ka < z1 && z1 < self.kb
     }
 
     /// The paper's κ̃1 = max(ka, kb)² / min(ka, kb).
-    pub fn kappa_tilde_paper(&self) -> f64 {
+    pub fn kappa_tilde_paper(&self) -> S {
         let (lo, hi) = if self.ka < self.kb {
             (self.ka, self.kb)
         } else {
             (self.kb, self.ka)
         };
         hi * hi / lo
+    }
+
+    /// min(ka, kb): the bound of the symmetric barrier.
+    pub fn k_min(&self) -> S {
+        if self.ka < self.kb { self.ka } else { self.kb }
     }
 }
 
@@ -159,6 +220,30 @@ mod tests {
         ));
         assert_eq!(Gains::new([1.0, 3.0]).map(|g| g.decay_rate()), Ok(1.0));
         assert_eq!(Gains::new([1.0, 0.25]).map(|g| g.decay_rate()), Ok(0.5));
+    }
+
+    #[test]
+    fn f32_constructors_validate_too() {
+        assert!(matches!(
+            Gains::new_f32([1.0, f32::NAN]),
+            Err(ParamError::Gain { index: 2, .. })
+        ));
+        assert!(
+            matches!(Bounds::new_f32(0.5, -1.0), Err(ParamError::NotPositive { name: "kb", value }) if value == -1.0)
+        );
+        assert!(matches!(
+            Bounds::from_output_f32(1.0, 1.5, 0.0),
+            Err(ParamError::NotPositive {
+                name: "ka = ky - y_lb",
+                ..
+            })
+        ));
+        let b = Bounds::new_f32(0.46, 0.06).unwrap();
+        assert!((b.kappa_tilde_paper() - 0.46f32 * 0.46 / 0.06).abs() < 1e-5);
+        assert_eq!(
+            Gains::uniform_f32(2.0).map(|g: Gains<3, f32>| g.decay_rate()),
+            Ok(2.0)
+        );
     }
 
     #[test]

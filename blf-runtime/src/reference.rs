@@ -1,5 +1,7 @@
 //! The reference y_d(t) at one instant, with its first N derivatives.
 
+use crate::scalar::Scalar;
+
 /// y_d and its derivatives y_d′ … y_d⁽ᴺ⁾ at one instant.
 ///
 /// A law of order N needs all of them: α_k depends on y_d … y_d⁽ᵏ⁾.
@@ -13,12 +15,12 @@
 /// assert_eq!(r.derivative(3), None);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Reference<const N: usize> {
-    yd: f64,
-    derivatives: [f64; N],
+pub struct Reference<const N: usize, S: Scalar = f64> {
+    yd: S,
+    derivatives: [S; N],
 }
 
-impl<const N: usize> Reference<N> {
+impl<const N: usize> Reference<N, f64> {
     /// y_d and `[y_d′, …, y_d⁽ᴺ⁾]`. Values are checked by the law that uses them.
     pub const fn new(yd: f64, derivatives: [f64; N]) -> Self {
         Reference { yd, derivatives }
@@ -31,19 +33,28 @@ impl<const N: usize> Reference<N> {
             derivatives: [0.0; N],
         }
     }
+}
 
+impl<const N: usize> Reference<N, f32> {
+    /// [`Reference::new`] for a law generated with `scalar = f32`.
+    pub const fn new_f32(yd: f32, derivatives: [f32; N]) -> Self {
+        Reference { yd, derivatives }
+    }
+}
+
+impl<const N: usize, S: Scalar> Reference<N, S> {
     /// y_d itself.
-    pub const fn yd(&self) -> f64 {
+    pub const fn yd(&self) -> S {
         self.yd
     }
 
     /// `[y_d′, …, y_d⁽ᴺ⁾]`.
-    pub const fn derivatives(&self) -> &[f64; N] {
+    pub const fn derivatives(&self) -> &[S; N] {
         &self.derivatives
     }
 
     /// y_d⁽ᵐ⁾ for m = 0..=N, `None` beyond.
-    pub fn derivative(&self, m: usize) -> Option<f64> {
+    pub fn derivative(&self, m: usize) -> Option<S> {
         if m == 0 {
             Some(self.yd)
         } else {

@@ -40,3 +40,33 @@ pub fn step(x: &[f64; 2], yd: f64, yd_dot: f64, yd_ddot: f64) -> Result<f64, Con
     law.control(x, &Reference::new(yd, [yd_dot, yd_ddot]))
         .map(|out| out.u)
 }
+
+/// The same plant in `f32`, for FPUs without doubles.
+#[blf_controller(scalar = f32)]
+pub mod pendulum32 {
+    const G: f32 = 9.81;
+    pub fn f1(_x1: f32) -> f32 {
+        0.0
+    }
+    pub fn g1(_x1: f32) -> f32 {
+        1.0
+    }
+    pub fn f2(x1: f32, x2: f32) -> f32 {
+        -G * x1.sin() - 0.1 * x2
+    }
+    pub fn g2(x1: f32, _x2: f32) -> f32 {
+        2.0 + x1.cos()
+    }
+}
+
+/// One f32 control step.
+pub fn step32(x: &[f32; 2], yd: f32) -> Result<f32, ControlError> {
+    let (Ok(gains), Ok(bounds)) = (Gains::new_f32([2.0, 2.0]), Bounds::new_f32(0.3, 0.2)) else {
+        return Err(ControlError::NonFiniteResult {
+            quantity: "parameters",
+        });
+    };
+    pendulum32::Unified::new(gains, bounds)
+        .control(x, &Reference::new_f32(yd, [0.0, 0.0]))
+        .map(|out| out.u)
+}

@@ -1,0 +1,168 @@
+//! `#[blf_controller(scalar = f32)]`: the same laws in f32, against the f64
+//! laws on the paper's examples.
+//!
+//! Tolerance: the f64 law is evaluated at the f32 inputs (widened exactly),
+//! so only the f32 arithmetic differs. Each of the ≈ 100 operations of
+//! example 2's law rounds by at most 2^-24 ≈ 6e-8 relative, and the
+//! cancellations in α̇ amplify that by at most ~10² at these points, so u
+//! agrees to 1e-4 relative to max(|u|, 1) (measured worst printed below).
+
+#![allow(clippy::excessive_precision)]
+
+mod common;
+
+use blf_runtime::prelude::*;
+
+#[blf_controller(laws(unified, tee2009(p = 4)), scalar = f32)]
+mod ex2_f32 {
+    pub fn f1(x1: f32) -> f32 {
+        x1 * x1 * (1.0 - x1)
+    }
+    pub fn g1(_x1: f32) -> f32 {
+        1.0
+    }
+    pub fn f2(_x1: f32, _x2: f32) -> f32 {
+        0.0
+    }
+    pub fn g2(_x1: f32, _x2: f32) -> f32 {
+        1.0
+    }
+    pub fn f3(_x1: f32, _x2: f32, _x3: f32) -> f32 {
+        0.0
+    }
+    pub fn g3(_x1: f32, _x2: f32, _x3: f32) -> f32 {
+        1.0
+    }
+}
+
+#[blf_controller(laws(unified, tee2009(p = 4)))]
+mod ex2_f64 {
+    pub fn f1(x1: f64) -> f64 {
+        x1 * x1 * (1.0 - x1)
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(_x1: f64, _x2: f64) -> f64 {
+        0.0
+    }
+    pub fn g2(_x1: f64, _x2: f64) -> f64 {
+        1.0
+    }
+    pub fn f3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
+        0.0
+    }
+    pub fn g3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
+        1.0
+    }
+}
+
+#[blf_controller(laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal), scalar = f32)]
+mod ex1_f32 {
+    const C: f32 = 0.1;
+    pub fn f1(x1: f32) -> f32 {
+        C * x1 * x1
+    }
+    pub fn g1(_x1: f32) -> f32 {
+        1.0
+    }
+    pub fn f2(x1: f32, x2: f32) -> f32 {
+        C * x1 * x2 - 0.2 * x1 + 0.0 * core::f32::consts::PI
+    }
+    pub fn g2(x1: f32, _x2: f32) -> f32 {
+        1.0 + x1.powi(2)
+    }
+}
+
+fn rel(a: f32, b: f64) -> f64 {
+    (f64::from(a) - b).abs() / b.abs().max(1.0)
+}
+
+#[test]
+fn f32_laws_match_the_f64_laws() {
+    let mut rng = common::Rng(32);
+    let b64 = Bounds::new(0.21, 0.61).unwrap();
+    let b32 = Bounds::new_f32(0.21, 0.61).unwrap();
+    let g64 = Gains::new([1.0, 1.0, 1.0]).unwrap();
+    let g32 = Gains::new_f32([1.0, 1.0, 1.0]).unwrap();
+    let (u32_law, u64_law) = (
+        ex2_f32::Unified::new(g32, b32),
+        ex2_f64::Unified::new(
+            g64,
+            Bounds::new(f64::from(0.21f32), f64::from(0.61f32)).unwrap(),
+        ),
+    );
+    let (t32, t64) = (
+        ex2_f32::Tee2009::new(g32, b32),
+        ex2_f64::Tee2009::new(
+            g64,
+            Bounds::new(f64::from(0.21f32), f64::from(0.61f32)).unwrap(),
+        ),
+    );
+    let _ = b64;
+    let mut worst = [0.0f64; 2];
+    for _ in 0..2000 {
+        let yd = rng.uniform(-0.5, 0.3) as f32;
+        let z1 = rng.uniform(-0.19, 0.55) as f32;
+        let x = [
+            yd + z1,
+            rng.uniform(-1.0, 1.0) as f32,
+            rng.uniform(-1.0, 1.0) as f32,
+        ];
+        let d = [
+            rng.uniform(-1.0, 1.0) as f32,
+            rng.uniform(-1.0, 1.0) as f32,
+            rng.uniform(-1.0, 1.0) as f32,
+        ];
+        if (x[0] - yd).abs() < 1e-3 {
+            continue; // Tee with p ≥ n is smooth here, but keep away from the switch
+        }
+        let x64 = x.map(f64::from);
+        let r64 = Reference::new(f64::from(yd), d.map(f64::from));
+        let r32 = Reference::new_f32(yd, d);
+        for (k, (a, b)) in [
+            (u32_law.control(&x, &r32), u64_law.control(&x64, &r64)),
+            (t32.control(&x, &r32), t64.control(&x64, &r64)),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let (a, b) = (a.unwrap(), b.unwrap());
+            let e = rel(a.u, b.u).max(rel(a.v, b.v)).max(rel(a.v_dot, b.v_dot));
+            assert!(e < 1e-4, "law {k}: f32 {a:?} vs f64 {b:?}");
+            worst[k] = worst[k].max(e);
+        }
+    }
+    println!(
+        "worst relative difference f32 vs f64 (unified, tee2009): {:.1e}, {:.1e}",
+        worst[0], worst[1]
+    );
+}
+
+#[test]
+fn f32_laws_are_complete() {
+    let b = Bounds::new_f32(0.46, 0.06).unwrap();
+    let g = Gains::new_f32([1.0, 1.0]).unwrap();
+    let r = Reference::new_f32(0.2, [0.3, 0.0]);
+    let x = [-0.14f32, 1.5];
+    let u = ex1_f32::Unified::new(g, b).control(&x, &r).unwrap().u;
+    assert!((f64::from(u) - -119.1574856857446).abs() < 1e-3, "{u}");
+    for law in [
+        &ex1_f32::Tee2009::new(g, b) as &dyn Controller<2, f32>,
+        &ex1_f32::Quadratic::new(g, b),
+        &ex1_f32::Tan::new(g, b),
+        &ex1_f32::Universal::new(g, b),
+    ] {
+        assert!(law.control(&x, &r).unwrap().u.is_finite());
+    }
+    assert!(matches!(
+        ex1_f32::Sblf::new(g, b).control(&x, &r),
+        Err(ControlError::OutsideBarrier { .. })
+    ));
+    assert!(matches!(
+        ex1_f32::Unified::new(g, b).control(&[f32::NAN, 0.0], &r),
+        Err(ControlError::NonFiniteState { index: 1, .. })
+    ));
+    let dx = ex1_f32::Plant.vector_field(&x, 1.0);
+    assert!((dx[0] - (0.1 * 0.14 * 0.14 + 1.5)).abs() < 1e-6);
+}
