@@ -166,3 +166,48 @@ fn f32_laws_are_complete() {
     let dx = ex1_f32::Plant.vector_field(&x, 1.0);
     assert!((dx[0] - (0.1 * 0.14 * 0.14 + 1.5)).abs() < 1e-6);
 }
+
+/// Extreme f32 inputs: `Ok` with finite fields or a typed error.
+#[test]
+fn f32_law_never_returns_a_nan() {
+    let law = ex2_f32::Unified::new(
+        Gains::new_f32([1.0, 1.0, 1.0]).unwrap(),
+        Bounds::new_f32(0.21, 0.61).unwrap(),
+    );
+    let specials = [
+        0.0f32,
+        -0.0,
+        1e-45,
+        1e-38,
+        3e38,
+        -3e38,
+        f32::MAX,
+        f32::NAN,
+        f32::INFINITY,
+        -0.7 + 0.61 - 1e-7,
+        -0.7 - 0.21 + 1e-7,
+    ];
+    let mut rng = common::Rng(7);
+    let mut ok = 0;
+    for k in 0..20_000 {
+        let mut pick = |scale: f64| {
+            if k % 2 == 0 {
+                specials[(rng.next_u64() % specials.len() as u64) as usize]
+            } else {
+                rng.uniform(-scale, scale) as f32
+            }
+        };
+        let x = [pick(1.0), pick(2.0), pick(2.0)];
+        let r = Reference::new_f32(-0.7, [pick(1.0), pick(1.0), pick(1.0)]);
+        if let Ok(out) = law.control(&x, &r) {
+            ok += 1;
+            assert!(
+                [out.u, out.v, out.v_dot, out.z[1], out.z[2]]
+                    .iter()
+                    .all(|v| v.is_finite()),
+                "{x:?}: {out:?}"
+            );
+        }
+    }
+    assert!(ok > 500, "only {ok} admissible points");
+}

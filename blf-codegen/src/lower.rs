@@ -582,6 +582,19 @@ mod tests {
         assert_eq!(c.graph.eval(c.law.g[0], &env), 2.0);
     }
 
+    /// Regression (found by the random-plant generator): `-0.72.powi(2)` is
+    /// −(0.72²) in Rust, `(-0.72).powi(2)` is 0.72²; lowering follows Rust.
+    #[test]
+    fn unary_minus_binds_looser_than_a_method_call() {
+        let (f, g) = eval_f1_g1(
+            quote! { mod m { fn f1(_x1: f64) -> f64 { -0.72.powi(2) } fn g1(_x1: f64) -> f64 { (-0.72).powi(2) } } },
+            0.0,
+            &[],
+        );
+        assert_eq!(f, -(0.72f64.powi(2)));
+        assert_eq!(g, (-0.72f64).powi(2));
+    }
+
     #[test]
     fn non_f64_consts_are_rejected_by_name() {
         let e = crate::compile(
