@@ -168,9 +168,9 @@ pub mod family8 {
 }
 
 /// SplitMix64, so the inputs are the same on every run.
-struct Rng(u64);
+pub struct Rng(pub u64);
 impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -180,7 +180,7 @@ impl Rng {
 }
 
 /// 4096 admissible inputs: z1 inside 0.9·(−ka, kb), other states in (−1, 1).
-fn inputs<const N: usize>(b: &Bounds) -> Vec<([f64; N], Reference<N>)> {
+pub fn inputs<const N: usize>(b: &Bounds) -> Vec<([f64; N], Reference<N>)> {
     let mut rng = Rng(42);
     (0..4096)
         .map(|_| {

@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""Generates CasADi C code for the same unified-ABLF laws that
+`benches/eval.rs` times, for the side-by-side bench `benches/casadi.rs`.
+
+    pip install casadi
+    python3 benches/casadi/gen.py        # writes benches/casadi/generated/*.c
+    cargo bench --bench casadi           # compiles them (cc, -O3 -march=native) and times both
+
+CasADi 3.8 SX, the Lie derivative of each alpha with `jtimes` along the
+plant (d/dt x_j = f_j + g_j x_(j+1), d/dt yd^(m) = yd^(m+1)), gains and
+bounds as run-time inputs, `cse=True`. Inputs in one vector:
+[x_1..x_n, yd_0..yd_n, kappa_1..kappa_n, ka, kb, kappa_tilde]; output: u.
+"""
+import os
+import sys
+
+import casadi as ca
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def ex1(x):
+    return [0.1 * x[0] ** 2, 0.1 * x[0] * x[1] - 0.2 * x[0]], [1, 1 + x[0] ** 2]
+
+
+def ex2(x):
+    return [x[0] ** 2 * (1 - x[0]), 0, 0], [1, 1, 1]
+
+
+def family(n):
+    def plant(x):
+        f = [0.1 * x[0] ** 2] + [0.1 * x[i] * x[0] + ca.sin(x[i - 1]) for i in range(1, n)]
+        g = [1 + x[0] ** 2 / (i + 2) for i in range(n)]
+        return f, g
+
+    return plant
+
+
+def law(n, plant):
+    x = ca.SX.sym("x", n)
+    yd = ca.SX.sym("yd", n + 1)
+    kappa = ca.SX.sym("kappa", n)
+    ka, kb, kt = ca.SX.sym("ka"), ca.SX.sym("kb"), ca.SX.sym("kt")
+    f, g = plant([x[i] for i in range(n)])
+    f = [ca.SX(v) if not isinstance(v, ca.SX) else v for v in f]
+    g = [ca.SX(v) if not isinstance(v, ca.SX) else v for v in g]
+    # Lie derivative direction: dx_j = f_j + g_j x_(j+1) (x_(n+1) never needed), dyd_m = yd_(m+1).
+    dx = ca.vertcat(*[f[j] + g[j] * x[j + 1] for j in range(n - 1)], ca.SX(0))
+    dyd = ca.vertcat(*[yd[m + 1] for m in range(n)], ca.SX(0))
+    z1 = x[0] - yd[0]
+    r = (ka + kb) * z1 / ((ka + z1) * (kb - z1))
+    alpha = (-f[0] - kappa[0] * kt * r + yd[1]) / g[0]
+    z_prev = z1
+    for i in range(1, n):
+        zi = x[i] - alpha
+        alpha_dot = ca.jtimes(alpha, x, dx) + ca.jtimes(alpha, yd, dyd)
+        cross = g[i - 1] * (r if i == 1 else z_prev)
+        alpha = (-f[i] - cross - kappa[i] * zi + alpha_dot) / g[i]
+        z_prev = zi
+    inputs = ca.vertcat(x, yd, kappa, ka, kb, kt)
+    return ca.Function("law", [inputs], [alpha], {"cse": True})
+
+
+def main():
+    out = os.path.join(HERE, "generated")
+    os.makedirs(out, exist_ok=True)
+    plants = {"ex1": (2, ex1), "ex2": (3, ex2)}
+    for n in (4, 6, 8):
+        plants[f"family{n}"] = (n, family(n))
+    for name, (n, plant) in plants.items():
+        fn = law(n, plant)
+        fn = ca.Function(f"casadi_{name}", fn.sx_in(), fn.call(fn.sx_in()), {"cse": True})
+        ops = fn.n_instructions() - fn.nnz_in() - fn.nnz_out()
+        cwd = os.getcwd()
+        os.chdir(out)
+        fn.generate(f"casadi_{name}.c", {"with_header": False, "casadi_real": "double"})
+        os.chdir(cwd)
+        print(f"{name}: n = {n}, {ops} instructions (incl. copies), {fn.nnz_in()} inputs -> casadi_{name}.c")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
