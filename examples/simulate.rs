@@ -97,13 +97,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     );
     println!(
-        "  V(t)·e^(k~ t) never grew by more than {:.2e}·V(0) between samples (final ratio {:.3e})",
-        decay.max_relative_increase.max(0.0),
-        decay.final_ratio
+        "  V(t)·e^(k~ t): largest relative growth between samples {:.2e} (<= 0: never grew), checked to t = {:.2} s while V >= 1e-12·V(0); ratio there {:.3e}",
+        decay.max_relative_increase, decay.t_checked, decay.final_ratio
     );
 
     std::fs::create_dir_all(&out)?;
-    // blf_runtime::csv::save_csv(&run, out.join("ex1a_unified.csv"))?;
+    blf_runtime::csv::save_csv(&run, out.join("ex1a_unified.csv"))?;
     write_plots(&run, &bounds, ky, &out)?;
     println!("wrote {}", out.display());
     Ok(())
@@ -115,6 +114,23 @@ fn write_plots(
     ky: f64,
     out: &std::path::Path,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let _ = (run, bounds, ky, out);
+    use blf_runtime::plot::{PlotOptions, Series, plot_control, plot_summary};
+    // Output, tracking error and control stacked; and u's first 2 s, where its peak is.
+    let series = [Series::new("unified", run)];
+    let opts = PlotOptions::new("Example 1 (a), unified law: x(0) = (−0.14, 1.5), κ = (1, 1)")
+        .bounds(bounds)
+        .output_bound(ky);
+    for ext in ["png", "svg"] {
+        plot_summary(
+            &series,
+            &opts.clone().size(1000, 1000),
+            out.join(format!("ex1a_unified.{ext}")),
+        )?;
+        let u_opts = opts
+            .clone()
+            .title("Example 1 (a): u(t), first 2 s")
+            .t_max(2.0);
+        plot_control(&series, &u_opts, out.join(format!("ex1a_unified_u.{ext}")))?;
+    }
     Ok(())
 }
