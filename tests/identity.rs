@@ -274,7 +274,14 @@ fn identity_report() {
         every_law!(order5, g1, b, 15, 50),
         every_law!(order6, Gains::uniform(1.0).unwrap(), b, 16, 50),
     ];
-    let costs = [order1::COST, order2::COST, order3::COST, order4::COST, order5::COST, order6::COST];
+    let costs = [
+        order1::COST,
+        order2::COST,
+        order3::COST,
+        order4::COST,
+        order5::COST,
+        order6::COST,
+    ];
     let totals: Vec<usize> = costs.iter().map(|c| c.total()).collect();
     println!("COST.total() of the unified law, orders 1..=6: {totals:?}");
     for (n, row) in rows.iter().enumerate() {
