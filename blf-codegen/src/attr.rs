@@ -177,6 +177,7 @@ fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<Law>
                     .ok()
                     .and_then(|l| l.base10_parse::<u32>().ok());
                 match lit {
+                    Some(v) if v > 1000 => errors.push_spanned(&value, format!("`p = {v}` is too large: use an even p ≤ 1000")),
                     Some(v) if v >= 2 && v % 2 == 0 => p = Some((v, value.span())),
                     Some(v) => errors.push_spanned(&value, format!("`p = {v}` is not an even integer ≥ 2: the Tee 2009 barrier needs z1^p ≥ 0")),
                     None => errors.push_spanned(&value, "`p` must be an even integer literal, e.g. `p = 4`"),

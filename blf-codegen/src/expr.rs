@@ -372,13 +372,16 @@ impl Graph {
         if self.is_num(a, 0.0) && !self.is_num(b, 0.0) {
             return a;
         }
-        if a == b {
+        // a/a = 1, but a numeric 0/0 must stay a division (NaN at run time).
+        if a == b && !self.is_num(a, 0.0) {
             return self.num(1.0);
         }
         if let Some(y) = self.num_value(b) {
             // Exact only for powers of two; other divisions by a number stay divisions.
+            // An exact power of two: zero mantissa bits, and an exact finite inverse.
             let inv = 1.0 / y;
-            if y != 0.0 && inv.is_finite() && inv * y == 1.0 && y.abs().log2().fract() == 0.0 {
+            let power_of_two = y != 0.0 && y.to_bits() & ((1u64 << 52) - 1) == 0 && y.is_normal();
+            if power_of_two && inv.is_finite() && inv.is_normal() {
                 let k = self.num(inv);
                 return self.mul(k, a);
             }
@@ -558,6 +561,13 @@ mod tests {
         let l = g.call(Func::Ln, m);
         assert_eq!(g.node(l), Node::Call(Func::Ln, m));
         assert!(g.eval(q, &|_| 0.0).is_infinite());
+        let zz = g.div(zero, zero);
+        assert!(g.eval(zz, &|_| 0.0).is_nan(), "0/0 is not folded to 1");
+        // 16·(1 + 2^-52) is not a power of two: x/y stays a division.
+        let x = g.var(Var::X(1));
+        let y = g.num(16.0 * (1.0 + f64::EPSILON));
+        let q = g.div(x, y);
+        assert!(matches!(g.node(q), Node::Div(..)));
     }
 
     #[test]

@@ -50,9 +50,9 @@ pub struct Compiled {
     pub graph: expr::Graph,
     /// The laws in the attribute's order, with the cost of each `control`.
     pub laws: Vec<(attr::Law, design::Law, Cost)>,
-    /// The first law's nodes (the unified law by default).
+    /// The unified law's nodes if it is generated, else the first law's.
     pub law: design::Law,
-    /// The first law's cost.
+    /// That law's cost (the module's `COST`).
     pub cost: Cost,
     pub tokens: TokenStream,
 }
@@ -124,7 +124,12 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
         .zip(costs)
         .map(|((k, l), c)| (k, l, c))
         .collect();
-    let (_, first, cost) = &laws[0];
+    // The module's `COST` and this summary: the unified law if generated, else the first.
+    let main = laws
+        .iter()
+        .position(|(k, _, _)| matches!(k, attr::Law::Unified(_)))
+        .unwrap_or(0);
+    let (_, first, cost) = &laws[main];
     let (law, cost) = (first.clone(), *cost);
     Ok(Compiled {
         order,

@@ -53,7 +53,7 @@ impl VisitMut for Portable {
                 Expr::Path(p)
                     if p.qself.is_none()
                         && p.path.segments.len() == 2
-                        && p.path.segments[0].ident == "f64" =>
+                        && p.path.segments[0].ident == self.scalar.name() =>
                 {
                     let name = &p.path.segments[1].ident;
                     MATH.contains(&name.to_string().as_str()).then(|| {
@@ -68,7 +68,7 @@ impl VisitMut for Portable {
                 qself: None, path, ..
             }) if path.segments.len() == 4
                 && path.segments[0].ident == "std"
-                && path.segments[1].ident == "f64" =>
+                && path.segments[1].ident == self.scalar.name() =>
             {
                 let mut path: Path = path.clone();
                 path.leading_colon = Some(Default::default());
@@ -96,6 +96,18 @@ pub fn rewrite(item: &mut ItemFn, scalar: Scalar) {
 mod tests {
     use super::*;
     use quote::ToTokens;
+
+    #[test]
+    fn f32_calls_go_to_math32() {
+        let mut f: ItemFn = parse_quote! {
+            fn f1(x1: f32) -> f32 { f32::sin(x1) + x1.cos() + std::f32::consts::PI }
+        };
+        rewrite(&mut f, Scalar::F32);
+        let text = f.block.to_token_stream().to_string().replace(' ', "");
+        assert!(text.contains("::blf_runtime::math32::sin(x1)"), "{text}");
+        assert!(text.contains("::blf_runtime::math32::cos(x1)"), "{text}");
+        assert!(text.contains("::core::f32::consts::PI"), "{text}");
+    }
 
     #[test]
     fn math_calls_become_runtime_calls() {

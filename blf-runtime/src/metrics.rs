@@ -79,7 +79,8 @@ impl Metrics {
 
 /// The first time after which |z1| stays below `fraction`·|z1(0)|, the
 /// crossing interpolated linearly between samples; `None` if |z1| is still
-/// above it at the last sample (or z1(0) = 0 and never leaves).
+/// above it at the last sample. With z1(0) = 0 the threshold is 0: the first
+/// sample time if z1 stays exactly 0, `None` otherwise (settling undefined).
 pub fn settling_time<const N: usize>(traj: &Trajectory<N>, fraction: f64) -> Option<f64> {
     let z: Vec<f64> = traj.z1().map(f64::abs).collect();
     let threshold = fraction * *z.first()?;

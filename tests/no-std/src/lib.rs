@@ -55,7 +55,7 @@ pub mod pendulum32 {
         -G * x1.sin() - 0.1 * x2
     }
     pub fn g2(x1: f32, _x2: f32) -> f32 {
-        2.0 + x1.cos()
+        2.0 + f32::cos(x1) + 0.0 * core::f32::consts::PI
     }
 }
 
