@@ -90,10 +90,26 @@ mod side_by_side {
         }
     }
 
+    /// A law with both entry points, `control` and the `u` fast path.
+    pub trait Both<const N: usize>: Controller<N> {
+        fn u_only(&self, x: &[f64; N], r: &Reference<N>) -> Result<f64, ControlError>;
+    }
+
+    macro_rules! both {
+        ($($m:ident: $n:literal),*) => {$(
+            impl Both<$n> for $m::Unified {
+                fn u_only(&self, x: &[f64; $n], r: &Reference<$n>) -> Result<f64, ControlError> {
+                    self.u(x, r)
+                }
+            }
+        )*};
+    }
+    both!(ex1: 2, ex2: 3, family4: 4, family6: 6, family8: 8);
+
     fn pair<const N: usize>(
         c: &mut Criterion,
         name: &str,
-        law: &impl Controller<N>,
+        law: &impl Both<N>,
         mut cas: Casadi,
         b: &Bounds,
     ) {
@@ -125,6 +141,13 @@ mod side_by_side {
             bench.iter(|| {
                 data.iter()
                     .map(|(x, r)| law.control(black_box(x), black_box(r)).map_or(0.0, |o| o.u))
+                    .sum::<f64>()
+            })
+        });
+        group.bench_function("blf_u", |bench| {
+            bench.iter(|| {
+                data.iter()
+                    .map(|(x, r)| law.u_only(black_box(x), black_box(r)).unwrap_or(0.0))
                     .sum::<f64>()
             })
         });

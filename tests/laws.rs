@@ -194,3 +194,37 @@ fn constrained_laws_keep_the_barrier_and_quadratic_does_not() {
     );
     let _ = SimError::TooManySteps { t: 0.0 };
 }
+
+/// The `u` fast path gives bit-identical u and the same errors as `control`.
+#[test]
+fn u_fast_path_matches_control() {
+    let b = Bounds::new(0.46, 0.06).unwrap();
+    let g = Gains::new([1.0, 2.0]).unwrap();
+    let mut rng = common::Rng(11);
+    macro_rules! same {
+        ($law:expr) => {{
+            let law = $law;
+            for _ in 0..2000 {
+                let x = [rng.uniform(-0.6, 0.4), rng.uniform(-3.0, 3.0)];
+                let r = Reference::new(0.1, [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]);
+                match (law.control(&x, &r), law.u(&x, &r)) {
+                    (Ok(out), Ok(u)) => assert_eq!(out.u.to_bits(), u.to_bits()),
+                    (Err(a), Err(b)) => assert_eq!(a, b),
+                    (a, b) => panic!("control {a:?} vs u {b:?}"),
+                }
+            }
+        }};
+    }
+    same!(ex1::Unified::new(g, b));
+    same!(ex1::Tee2009::new(g, b));
+    same!(ex1::Sblf::new(g, b));
+    same!(ex1::Quadratic::new(g, b));
+    same!(ex1::Tan::new(g, b));
+    same!(ex1::Universal::new(g, b));
+    assert!(ex1::Unified::U_COST.total() < ex1::Unified::COST.total());
+    assert_eq!(
+        ex1::Unified::U_COST.call,
+        0,
+        "u needs no transcendental call in example 1"
+    );
+}

@@ -161,9 +161,18 @@ fn shape(kind: LawKind, order: usize) -> Shape {
 }
 
 /// The body of `control` for one law, and its cost.
-fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost) {
+/// With `only_u`, the body of the `u` fast path: the same checks, but only
+/// what u needs (no Vn, V̇n) and `Ok(u)`.
+fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (TokenStream, Cost) {
     let n = plan.order;
-    let named = output_names(law, shape.slope);
+    let mut named = output_names(law, shape.slope);
+    if only_u {
+        let keep: Vec<_> = std::iter::once(law.z[0])
+            .chain(law.g.iter().copied())
+            .chain([law.alpha[n - 1]])
+            .collect();
+        named.retain(|(id, _)| keep.contains(id));
+    }
     let mut roots: Vec<_> = named.iter().map(|(id, _)| *id).collect();
     roots.dedup();
     let mut em = Emitter::new(plan.graph, plan.consts, &roots, &named, plan.scalar);
@@ -227,7 +236,10 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost
     if matches!(shape.barrier, Barrier::None) {
         check(law.z[0], "z1".into());
     }
-    for i in 0..n {
+    if only_u {
+        check(law.alpha[n - 1], "u".into());
+    }
+    for i in (0..n).filter(|_| !only_u) {
         check(
             law.alpha[i],
             if i + 1 == n {
@@ -240,12 +252,28 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost
             check(law.z[i], format!("z{}", i + 1));
         }
     }
-    check(law.v, "v".into());
-    check(law.v_dot, "v_dot".into());
-    let z: Vec<_> = law.z.iter().map(|&id| em.value(id)).collect();
-    let alpha: Vec<_> = law.alpha.iter().map(|&id| em.value(id)).collect();
-    let u = &alpha[n - 1];
-    let (v, v_dot) = (em.value(law.v), em.value(law.v_dot));
+    if !only_u {
+        check(law.v, "v".into());
+        check(law.v_dot, "v_dot".into());
+    }
+    let result = if only_u {
+        let u = em.value(law.alpha[n - 1]);
+        quote!(::core::result::Result::Ok(#u))
+    } else {
+        let z: Vec<_> = law.z.iter().map(|&id| em.value(id)).collect();
+        let alpha: Vec<_> = law.alpha.iter().map(|&id| em.value(id)).collect();
+        let u = &alpha[n - 1];
+        let (v, v_dot) = (em.value(law.v), em.value(law.v_dot));
+        quote! {
+            ::core::result::Result::Ok(::blf_runtime::Output {
+                u: #u,
+                z: [#(#z),*],
+                alpha: [#(#alpha),*],
+                v: #v,
+                v_dot: #v_dot,
+            })
+        }
+    };
 
     let body = quote! {
         let [#(#x),*] = *x;
@@ -275,13 +303,7 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape) -> (TokenStream, Cost
         #(#g_checks)*
         #rest
         #(#finite_checks)*
-        ::core::result::Result::Ok(::blf_runtime::Output {
-            u: #u,
-            z: [#(#z),*],
-            alpha: [#(#alpha),*],
-            v: #v,
-            v_dot: #v_dot,
-        })
+        #result
     };
     (body, em.cost)
 }
@@ -290,7 +312,14 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     let n = Literal::usize_unsuffixed(plan.order);
     let st = plan.scalar.ident();
     let shape = shape(kind, plan.order);
-    let (body, cost) = control_body(plan, law, &shape);
+    let (body, cost) = control_body(plan, law, &shape, false);
+    let (u_body, u_cost) = control_body(plan, law, &shape, true);
+    let Cost {
+        add: uadd,
+        mul: umul,
+        div: udiv,
+        call: ucall,
+    } = u_cost;
     let Cost {
         add,
         mul,
@@ -357,6 +386,34 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             #[doc = #cost_doc]
             pub const COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #add, mul: #mul, div: #div, call: #call };
 
+            /// Operation counts of the `u` fast path.
+            pub const U_COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #uadd, mul: #umul, div: #udiv, call: #ucall };
+
+            /// The control input alone: the same value and the same checks as
+            /// `control(x, r)?.u`, without computing Vₙ, V̇ₙ and the other
+            /// outputs (for a firmware loop that needs only u).
+            #[allow(
+                unused_variables,
+                clippy::excessive_precision,
+                clippy::approx_constant,
+                clippy::neg_multiply,
+                clippy::double_parens,
+                clippy::too_many_lines,
+                clippy::unreadable_literal,
+                clippy::suboptimal_flops,
+                clippy::many_single_char_names,
+                clippy::similar_names,
+                clippy::useless_conversion
+            )]
+            #[inline]
+            pub fn u(
+                &self,
+                x: &[#st; #n],
+                r: &::blf_runtime::Reference<#n, #st>,
+            ) -> ::core::result::Result<#st, ::blf_runtime::ControlError> {
+                #u_body
+            }
+
             /// The law with gains κ₁..κₙ and barrier bounds (ka, kb).
             pub fn new(gains: ::blf_runtime::Gains<#n, #st>, bounds: ::blf_runtime::Bounds<#st>) -> Self {
                 #name { gains, bounds, #field_init }
@@ -379,6 +436,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
 
         impl ::blf_runtime::Controller<#n, #st> for #name {
             #[allow(
+                unused_variables,
                 clippy::excessive_precision,
                 clippy::approx_constant,
                 clippy::neg_multiply,
