@@ -286,16 +286,9 @@ pub fn plot_tracking_error<const N: usize>(
     opts: &PlotOptions,
     path: impl AsRef<Path>,
 ) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let format = Format::of(path)?;
-    let window = time_window(series, opts)?;
-    let fig = Figure {
-        title: opts.title.clone(),
-        x_label: TIME_LABEL.into(),
-        x_range: window,
-        panels: vec![error_panel(series, opts)?],
-    };
-    render(&fig, opts, format, path)
+    time_figure(series, opts, path.as_ref(), |series, opts| {
+        Ok(vec![error_panel(series, opts)?])
+    })
 }
 
 /// u(t) of each series (linear scale; to read a sharp initial peak, set
@@ -309,16 +302,9 @@ pub fn plot_control<const N: usize>(
     opts: &PlotOptions,
     path: impl AsRef<Path>,
 ) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let format = Format::of(path)?;
-    let window = time_window(series, opts)?;
-    let fig = Figure {
-        title: opts.title.clone(),
-        x_label: TIME_LABEL.into(),
-        x_range: window,
-        panels: vec![control_panel(series)?],
-    };
-    render(&fig, opts, format, path)
+    time_figure(series, opts, path.as_ref(), |series, _| {
+        Ok(vec![control_panel(series)?])
+    })
 }
 
 /// y(t) = x1 of each series against the reference y_d(t) (dashed black;
@@ -332,16 +318,9 @@ pub fn plot_output<const N: usize>(
     opts: &PlotOptions,
     path: impl AsRef<Path>,
 ) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    let format = Format::of(path)?;
-    let window = time_window(series, opts)?;
-    let fig = Figure {
-        title: opts.title.clone(),
-        x_label: TIME_LABEL.into(),
-        x_range: window,
-        panels: vec![output_panel(series, opts)?],
-    };
-    render(&fig, opts, format, path)
+    time_figure(series, opts, path.as_ref(), |series, opts| {
+        Ok(vec![output_panel(series, opts)?])
+    })
 }
 
 /// Three stacked panels sharing the time axis: y against y_d with ±ky, z1
@@ -355,18 +334,30 @@ pub fn plot_summary<const N: usize>(
     opts: &PlotOptions,
     path: impl AsRef<Path>,
 ) -> Result<(), PlotError> {
-    let path = path.as_ref();
+    time_figure(series, opts, path.as_ref(), |series, opts| {
+        let mut error = error_panel(series, opts)?;
+        let mut control = control_panel(series)?;
+        error.legend = false;
+        control.legend = false;
+        Ok(vec![output_panel(series, opts)?, error, control])
+    })
+}
+
+/// A figure over time: format from the path, the shared time window, the
+/// panels `panels` builds, rendered.
+fn time_figure<const N: usize>(
+    series: &[Series<'_, N>],
+    opts: &PlotOptions,
+    path: &Path,
+    panels: impl FnOnce(&[Series<'_, N>], &PlotOptions) -> Result<Vec<Panel>, PlotError>,
+) -> Result<(), PlotError> {
     let format = Format::of(path)?;
-    let window = time_window(series, opts)?;
-    let mut error = error_panel(series, opts)?;
-    let mut control = control_panel(series)?;
-    error.legend = false;
-    control.legend = false;
+    let x_range = time_window(series, opts)?;
     let fig = Figure {
         title: opts.title.clone(),
         x_label: TIME_LABEL.into(),
-        x_range: window,
-        panels: vec![output_panel(series, opts)?, error, control],
+        x_range,
+        panels: panels(series, opts)?,
     };
     render(&fig, opts, format, path)
 }
