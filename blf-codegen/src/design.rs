@@ -118,49 +118,12 @@ fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
             // kq = kb for z1 > 0, ka otherwise (piecewise constant: D(kq) = 0).
             let p = i32::try_from(p).unwrap_or(i32::MAX);
             let kq = graph.var(Var::KSwitch);
-            let zp = graph.powi(z1, p);
-            let kqp = graph.powi(kq, p);
-            let den = graph.sub(kqp, zp);
-            let zpm1 = graph.powi(z1, p - 1);
-            // V1 = (1/p)·ln(kq^p/(kq^p − z^p)) = −ln(1 − (z/kq)^p)/p.
-            let ratio = graph.div(zp, kqp);
-            let nratio = graph.neg(ratio);
-            let l = graph.call(Func::Ln1p, nratio);
-            let c = graph.num(-1.0 / f64::from(p));
-            let v1 = graph.mul(c, l);
-            let dv1 = graph.div(zpm1, den);
-            let dz = graph.mul(den, zpm1);
-            let damping = graph.mul(k1, dz);
-            let z2p = graph.powi(z1, 2 * p - 2);
-            let w1 = graph.mul(k1, z2p);
-            Step1 {
-                v1,
-                dv1,
-                damping,
-                w1,
-            }
+            log_barrier(graph, kq, p, z1, k1)
         }
+        // The symmetric log barrier is Tee's with p = 2 and k = min(ka, kb).
         LawKind::Sblf => {
             let k = graph.var(Var::KMin);
-            let z2 = graph.powi(z1, 2);
-            let k2 = graph.powi(k, 2);
-            let den = graph.sub(k2, z2);
-            // V1 = ½·ln(k²/(k² − z²)) = −½·ln(1 − (z/k)²).
-            let ratio = graph.div(z2, k2);
-            let nratio = graph.neg(ratio);
-            let l = graph.call(Func::Ln1p, nratio);
-            let mhalf = graph.num(-0.5);
-            let v1 = graph.mul(mhalf, l);
-            let dv1 = graph.div(z1, den);
-            let dz = graph.mul(den, z1);
-            let damping = graph.mul(k1, dz);
-            let w1 = graph.mul(k1, z2);
-            Step1 {
-                v1,
-                dv1,
-                damping,
-                w1,
-            }
+            log_barrier(graph, k, 2, z1, k1)
         }
         LawKind::Quadratic => {
             let z2 = graph.powi(z1, 2);
@@ -226,6 +189,32 @@ fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
                 w1,
             }
         }
+    }
+}
+
+/// The log barrier of order p with bound k (switched for Tee 2009, min(ka, kb)
+/// for the symmetric one): V1 = (1/p)·ln(k^p/(k^p − z^p)) = −ln(1 − (z/k)^p)/p,
+/// ∂V1/∂z = z^(p−1)/(k^p − z^p), d1 = κ1·(k^p − z^p)·z^(p−1), W1 = κ1·z^(2p−2).
+fn log_barrier(graph: &mut Graph, k: Id, p: i32, z1: Id, k1: Id) -> Step1 {
+    let zp = graph.powi(z1, p);
+    let kp = graph.powi(k, p);
+    let den = graph.sub(kp, zp);
+    let zpm1 = graph.powi(z1, p - 1);
+    let ratio = graph.div(zp, kp);
+    let nratio = graph.neg(ratio);
+    let l = graph.call(Func::Ln1p, nratio);
+    let c = graph.num(-1.0 / f64::from(p));
+    let v1 = graph.mul(c, l);
+    let dv1 = graph.div(zpm1, den);
+    let dz = graph.mul(den, zpm1);
+    let damping = graph.mul(k1, dz);
+    let z2p = graph.powi(z1, 2 * p - 2);
+    let w1 = graph.mul(k1, z2p);
+    Step1 {
+        v1,
+        dv1,
+        damping,
+        w1,
     }
 }
 
