@@ -2,24 +2,72 @@
 //! the generated laws do not depend on the caller's imports, and build with
 //! or without `std` (through `libm` then).
 
-macro_rules! unary {
-    ($($(#[$doc:meta])* $name:ident => $method:ident, $libm:ident;)*) => {$(
-        $(#[$doc])*
+/// The same set of functions for one float type: with `std` the inherent
+/// methods, without it `libm`.
+macro_rules! float_math {
+    ($t:ty, $pow:ident; $($(#[$doc:meta])* $name:ident => $method:ident, $libm:ident;)*) => {
+        $(
+            $(#[$doc])*
+            #[inline(always)]
+            pub fn $name(x: $t) -> $t {
+                #[cfg(feature = "std")]
+                {
+                    x.$method()
+                }
+                #[cfg(not(feature = "std"))]
+                {
+                    libm::$libm(x)
+                }
+            }
+        )*
+
+        /// 1/x.
         #[inline(always)]
-        pub fn $name(x: f64) -> f64 {
+        pub fn recip(x: $t) -> $t {
+            1.0 / x
+        }
+
+        /// xⁿ for an integer n.
+        #[inline(always)]
+        pub fn powi(x: $t, n: i32) -> $t {
             #[cfg(feature = "std")]
             {
-                x.$method()
+                x.powi(n)
             }
             #[cfg(not(feature = "std"))]
             {
-                libm::$libm(x)
+                // Repeated squaring, as the std intrinsic does.
+                let mut base = x;
+                let mut e = n.unsigned_abs();
+                let mut acc = 1.0;
+                while e > 0 {
+                    if e & 1 == 1 {
+                        acc *= base;
+                    }
+                    base *= base;
+                    e >>= 1;
+                }
+                if n < 0 { 1.0 / acc } else { acc }
             }
         }
-    )*};
+
+        /// xʸ.
+        #[inline(always)]
+        pub fn powf(x: $t, y: $t) -> $t {
+            #[cfg(feature = "std")]
+            {
+                x.powf(y)
+            }
+            #[cfg(not(feature = "std"))]
+            {
+                libm::$pow(x, y)
+            }
+        }
+    };
 }
 
-unary! {
+float_math! {
+    f64, pow;
     /// √x.
     sqrt => sqrt, sqrt;
     /// eˣ.
@@ -46,69 +94,10 @@ unary! {
     atan => atan, atan;
 }
 
-/// 1/x.
-#[inline(always)]
-pub fn recip(x: f64) -> f64 {
-    1.0 / x
-}
-
-/// xⁿ for an integer n.
-#[inline(always)]
-pub fn powi(x: f64, n: i32) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        x.powi(n)
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        // Repeated squaring, as the std intrinsic does.
-        let mut base = x;
-        let mut e = n.unsigned_abs();
-        let mut acc = 1.0;
-        while e > 0 {
-            if e & 1 == 1 {
-                acc *= base;
-            }
-            base *= base;
-            e >>= 1;
-        }
-        if n < 0 { 1.0 / acc } else { acc }
-    }
-}
-
-/// xʸ.
-#[inline(always)]
-pub fn powf(x: f64, y: f64) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        x.powf(y)
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::pow(x, y)
-    }
-}
-
 /// The same functions in `f32`, for laws generated with `scalar = f32`.
 pub mod math32 {
-    macro_rules! unary32 {
-        ($($(#[$doc:meta])* $name:ident => $method:ident, $libm:ident;)*) => {$(
-            $(#[$doc])*
-            #[inline(always)]
-            pub fn $name(x: f32) -> f32 {
-                #[cfg(feature = "std")]
-                {
-                    x.$method()
-                }
-                #[cfg(not(feature = "std"))]
-                {
-                    libm::$libm(x)
-                }
-            }
-        )*};
-    }
-
-    unary32! {
+    float_math! {
+        f32, powf;
         /// √x.
         sqrt => sqrt, sqrtf;
         /// eˣ.
@@ -133,48 +122,6 @@ pub mod math32 {
         tanh => tanh, tanhf;
         /// Arctangent.
         atan => atan, atanf;
-    }
-
-    /// 1/x.
-    #[inline(always)]
-    pub fn recip(x: f32) -> f32 {
-        1.0 / x
-    }
-
-    /// xⁿ for an integer n.
-    #[inline(always)]
-    pub fn powi(x: f32, n: i32) -> f32 {
-        #[cfg(feature = "std")]
-        {
-            x.powi(n)
-        }
-        #[cfg(not(feature = "std"))]
-        {
-            let mut base = x;
-            let mut e = n.unsigned_abs();
-            let mut acc = 1.0;
-            while e > 0 {
-                if e & 1 == 1 {
-                    acc *= base;
-                }
-                base *= base;
-                e >>= 1;
-            }
-            if n < 0 { 1.0 / acc } else { acc }
-        }
-    }
-
-    /// xʸ.
-    #[inline(always)]
-    pub fn powf(x: f32, y: f32) -> f32 {
-        #[cfg(feature = "std")]
-        {
-            x.powf(y)
-        }
-        #[cfg(not(feature = "std"))]
-        {
-            libm::powf(x, y)
-        }
     }
 }
 
