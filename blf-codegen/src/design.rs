@@ -83,7 +83,6 @@ fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
     let ka = graph.var(Var::Ka);
     let kb = graph.var(Var::Kb);
     let k1 = graph.var(Var::Kappa(1));
-    let one = graph.num(1.0);
     let half = graph.num(0.5);
     match kind {
         LawKind::Unified(_) => {
@@ -181,7 +180,6 @@ fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
             let sd = graph.div(s, ds);
             let damping = graph.mul(k1, sd);
             let w1 = graph.mul(k1, s2);
-            let _ = one;
             Step1 {
                 v1,
                 dv1,
@@ -276,16 +274,4 @@ pub fn backstep(graph: &mut Graph, lie: &mut Lie, kind: LawKind, f: &[Id], g: &[
         v,
         v_dot,
     }
-}
-
-/// The unified-ABLF law (the default), with a fresh Lie derivative.
-pub fn unified(graph: &mut Graph, f: &[Id], g: &[Id]) -> Law {
-    let mut lie = Lie::new(graph, f, g);
-    backstep(
-        graph,
-        &mut lie,
-        LawKind::Unified(crate::attr::KappaTilde::Paper),
-        f,
-        g,
-    )
 }

@@ -89,7 +89,7 @@ impl<'a> Emitter<'a> {
             if std::mem::replace(&mut reachable[id.index()], true) {
                 continue;
             }
-            stack.extend(children(graph.node(id)));
+            stack.extend(graph.node(id).children());
         }
         let mut uses = vec![0u32; n];
         let mut cost = Cost::default();
@@ -97,7 +97,7 @@ impl<'a> Emitter<'a> {
             if live {
                 let node = graph.node(Id::from_index(i));
                 cost.count(node);
-                for c in children(node) {
+                for c in node.children() {
                     uses[c.index()] += 1;
                 }
             }
@@ -120,7 +120,8 @@ impl<'a> Emitter<'a> {
             if is_atom(node) {
                 continue;
             }
-            let d = children(node)
+            let d = node
+                .children()
                 .map(|c| {
                     if bound[c.index()] {
                         0
@@ -162,7 +163,7 @@ impl<'a> Emitter<'a> {
                 continue;
             }
             need[id.index()] = true;
-            stack.extend(children(self.graph.node(id)));
+            stack.extend(self.graph.node(id).children());
         }
         let mut out = TokenStream::new();
         for (i, &needed) in need.iter().enumerate() {
@@ -289,19 +290,6 @@ fn ident_tokens(ident: Ident) -> TokenStream {
 
 fn is_atom(node: Node) -> bool {
     matches!(node, Node::Num(_) | Node::Var(_))
-}
-
-fn children(node: Node) -> impl Iterator<Item = Id> {
-    let (a, b) = match node {
-        Node::Num(_) | Node::Var(_) => (None, None),
-        Node::Add(a, b)
-        | Node::Sub(a, b)
-        | Node::Mul(a, b)
-        | Node::Div(a, b)
-        | Node::Powf(a, b) => (Some(a), Some(b)),
-        Node::Neg(a) | Node::Powi(a, _) | Node::Call(_, a) => (Some(a), None),
-    };
-    a.into_iter().chain(b)
 }
 
 /// Names of the law's outputs, in the order that wins for shared nodes.

@@ -132,6 +132,22 @@ pub enum Node {
     Call(Func, Id),
 }
 
+impl Node {
+    /// The operands (none for numbers and variables).
+    pub fn children(self) -> impl Iterator<Item = Id> {
+        let (a, b) = match self {
+            Node::Num(_) | Node::Var(_) => (None, None),
+            Node::Add(a, b)
+            | Node::Sub(a, b)
+            | Node::Mul(a, b)
+            | Node::Div(a, b)
+            | Node::Powf(a, b) => (Some(a), Some(b)),
+            Node::Neg(a) | Node::Powi(a, _) | Node::Call(_, a) => (Some(a), None),
+        };
+        a.into_iter().chain(b)
+    }
+}
+
 /// The arena.
 #[derive(Default, Debug)]
 pub struct Graph {
@@ -185,14 +201,8 @@ impl Graph {
         let mut varying = vec![false; id.index() + 1];
         for i in 0..=id.index() {
             varying[i] = match self.nodes[i] {
-                Node::Num(_) => false,
                 Node::Var(v) => !v.is_parameter(),
-                Node::Add(a, b)
-                | Node::Sub(a, b)
-                | Node::Mul(a, b)
-                | Node::Div(a, b)
-                | Node::Powf(a, b) => varying[a.index()] || varying[b.index()],
-                Node::Neg(a) | Node::Powi(a, _) | Node::Call(_, a) => varying[a.index()],
+                node => node.children().any(|c| varying[c.index()]),
             };
         }
         !varying[id.index()]
