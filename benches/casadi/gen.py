@@ -6,9 +6,12 @@
     python3 benches/casadi/gen.py        # writes benches/casadi/generated/*.c
     cargo bench --bench casadi           # compiles them (cc, -O3 -march=native) and times both
 
-CasADi 3.8 SX, the Lie derivative of each alpha with `jtimes` along the
-plant (d/dt x_j = f_j + g_j x_(j+1), d/dt yd^(m) = yd^(m+1)), gains and
-bounds as run-time inputs, `cse=True`. Inputs in one vector:
+CasADi 3.8 SX, the Lie derivative of each alpha as one `jtimes` over the
+stacked state [x; yd] along the plant (d/dt x_j = f_j + g_j x_(j+1),
+d/dt yd^(m) = yd^(m+1)), gains and bounds as run-time inputs, `cse=True`.
+Two separate `jtimes` (over x and over yd) would each carry their own
+tangents and grow about 3x per order instead of 2x (54 462 ops at n = 8
+instead of 5 929). Inputs in one vector:
 [x_1..x_n, yd_0..yd_n, kappa_1..kappa_n, ka, kb, kappa_tilde]; output: u.
 """
 import os
@@ -47,18 +50,26 @@ def law(n, plant):
     # Lie derivative direction: dx_j = f_j + g_j x_(j+1) (x_(n+1) never needed), dyd_m = yd_(m+1).
     dx = ca.vertcat(*[f[j] + g[j] * x[j + 1] for j in range(n - 1)], ca.SX(0))
     dyd = ca.vertcat(*[yd[m + 1] for m in range(n)], ca.SX(0))
+    state = ca.vertcat(x, yd)
+    state_dot = ca.vertcat(dx, dyd)
     z1 = x[0] - yd[0]
     r = (ka + kb) * z1 / ((ka + z1) * (kb - z1))
     alpha = (-f[0] - kappa[0] * kt * r + yd[1]) / g[0]
     z_prev = z1
     for i in range(1, n):
         zi = x[i] - alpha
-        alpha_dot = ca.jtimes(alpha, x, dx) + ca.jtimes(alpha, yd, dyd)
+        alpha_dot = ca.jtimes(alpha, state, state_dot)
         cross = g[i - 1] * (r if i == 1 else z_prev)
         alpha = (-f[i] - cross - kappa[i] * zi + alpha_dot) / g[i]
         z_prev = zi
     inputs = ca.vertcat(x, yd, kappa, ka, kb, kt)
     return ca.Function("law", [inputs], [alpha], {"cse": True})
+
+
+def arithmetic_ops(fn):
+    """+ - * / and calls: every instruction except inputs, outputs, constants and copies."""
+    skip = {ca.OP_CONST, ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_ASSIGN, ca.OP_PARAMETER}
+    return sum(1 for k in range(fn.n_instructions()) if fn.instruction_id(k) not in skip)
 
 
 def main():
@@ -70,12 +81,12 @@ def main():
     for name, (n, plant) in plants.items():
         fn = law(n, plant)
         fn = ca.Function(f"casadi_{name}", fn.sx_in(), fn.call(fn.sx_in()), {"cse": True})
-        ops = fn.n_instructions() - fn.nnz_in() - fn.nnz_out()
+        ops = arithmetic_ops(fn)
         cwd = os.getcwd()
         os.chdir(out)
         fn.generate(f"casadi_{name}.c", {"with_header": False, "casadi_real": "double"})
         os.chdir(cwd)
-        print(f"{name}: n = {n}, {ops} instructions (incl. copies), {fn.nnz_in()} inputs -> casadi_{name}.c")
+        print(f"{name}: n = {n}, {ops} ops (+-*/ and calls), {fn.nnz_in()} inputs -> casadi_{name}.c")
     return 0
 
 
