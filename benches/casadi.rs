@@ -50,33 +50,43 @@ mod side_by_side {
         casadi_family4, casadi_family4_work;
         casadi_family6, casadi_family6_work;
         casadi_family8, casadi_family8_work;
+        casadi_ex1_full, casadi_ex1_full_work;
+        casadi_ex2_full, casadi_ex2_full_work;
+        casadi_family4_full, casadi_family4_full_work;
+        casadi_family6_full, casadi_family6_full_work;
+        casadi_family8_full, casadi_family8_full_work;
     }
 
-    /// A CasADi function with its work arrays (allocated once, outside the timing).
+    /// A CasADi function with its output and work arrays (allocated once,
+    /// outside the timing).
     struct Casadi {
         f: Eval,
+        out: Vec<f64>,
         iw: Vec<i64>,
         w: Vec<f64>,
     }
 
     impl Casadi {
-        fn new(f: Eval, work: Work) -> Self {
+        /// `outputs`: 1 for `casadi_<plant>`, 2n + 3 for `casadi_<plant>_full`.
+        fn new(f: Eval, work: Work, outputs: usize) -> Self {
             let (mut a, mut r, mut iw, mut w) = (0, 0, 0, 0);
             // SAFETY: the generated work-size query only writes the four sizes.
             unsafe { work(&mut a, &mut r, &mut iw, &mut w) };
             Casadi {
                 f,
+                out: vec![0.0; outputs],
                 iw: vec![0; iw.max(1) as usize],
                 w: vec![0.0; w.max(1) as usize],
             }
         }
 
+        /// Evaluates at `input`; returns u (the first output).
         fn call(&mut self, input: &[f64]) -> f64 {
-            let mut u = 0.0;
             let arg = [input.as_ptr()];
-            let mut res = [&mut u as *mut f64];
-            // SAFETY: one input vector of the generated length, one scalar output,
-            // work arrays of the sizes the function reported.
+            let mut res = [self.out.as_mut_ptr()];
+            // SAFETY: one input vector of the generated length, one output vector
+            // of the length `new` was given, work arrays of the sizes the
+            // function reported.
             unsafe {
                 (self.f)(
                     arg.as_ptr(),
@@ -86,7 +96,7 @@ mod side_by_side {
                     0,
                 )
             };
-            u
+            self.out[0]
         }
     }
 
@@ -106,11 +116,16 @@ mod side_by_side {
     }
     both!(ex1: 2, ex2: 3, family4: 4, family6: 6, family8: 8);
 
+    /// Relative difference, against max(|a|, 1).
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / a.abs().max(1.0)
+    }
+
     fn pair<const N: usize>(
         c: &mut Criterion,
         name: &str,
         law: &impl Both<N>,
-        mut cas: Casadi,
+        (mut cas, mut full): (Casadi, Casadi),
         b: &Bounds,
     ) {
         let data = super::eval::inputs::<N>(b);
@@ -126,15 +141,24 @@ mod side_by_side {
                 v
             })
             .collect();
-        // Same law on both sides: u agrees.
-        let mut worst = 0.0f64;
+        // Same law on both sides: u, and every output of `control`, agree.
+        let (mut worst_u, mut worst_full) = (0.0f64, 0.0f64);
         for ((x, r), input) in data.iter().zip(&flat) {
             if let Ok(out) = law.control(x, r) {
-                let uc = cas.call(input);
-                worst = worst.max((out.u - uc).abs() / out.u.abs().max(1.0));
+                worst_u = worst_u.max(rel(out.u, cas.call(input)));
+                full.call(input);
+                let ours = std::iter::once(out.u)
+                    .chain(out.z)
+                    .chain(out.alpha)
+                    .chain([out.v, out.v_dot]);
+                for (a, b) in ours.zip(&full.out) {
+                    worst_full = worst_full.max(rel(a, *b));
+                }
             }
         }
-        println!("{name}: max relative difference of u, blf vs CasADi: {worst:.1e}");
+        println!(
+            "{name}: max relative difference blf vs CasADi: u {worst_u:.1e}, all outputs of control {worst_full:.1e}"
+        );
         let mut group = c.benchmark_group(format!("casadi_vs_blf/{name}"));
         group.throughput(Throughput::Elements(data.len() as u64));
         group.bench_function("blf", |bench| {
@@ -154,7 +178,46 @@ mod side_by_side {
         group.bench_function("casadi", |bench| {
             bench.iter(|| flat.iter().map(|i| cas.call(black_box(i))).sum::<f64>())
         });
+        group.bench_function("casadi_full", |bench| {
+            bench.iter(|| flat.iter().map(|i| full.call(black_box(i))).sum::<f64>())
+        });
         group.finish();
+        super::eval::paired(
+            name,
+            data.len(),
+            &mut [
+                ("casadi", &mut || {
+                    flat.iter().map(|i| cas.call(black_box(i))).sum()
+                }),
+                ("blf_u", &mut || {
+                    data.iter()
+                        .map(|(x, r)| law.u_only(black_box(x), black_box(r)).unwrap_or(0.0))
+                        .sum()
+                }),
+                ("casadi_full", &mut || {
+                    flat.iter().map(|i| full.call(black_box(i))).sum()
+                }),
+                ("blf_control", &mut || {
+                    data.iter()
+                        .map(|(x, r)| law.control(black_box(x), black_box(r)).map_or(0.0, |o| o.u))
+                        .sum()
+                }),
+            ],
+        );
+    }
+
+    /// u and the full output set of one plant's CasADi functions.
+    macro_rules! casadi {
+        ($n:literal, $u:ident, $u_work:ident, $full:ident, $full_work:ident) => {
+            (
+                Casadi::new($u, $u_work, 1),
+                Casadi::new($full, $full_work, 2 * $n + 3),
+            )
+        };
+    }
+
+    fn gains<const N: usize>() -> Gains<N> {
+        Gains::uniform(1.0).unwrap()
     }
 
     pub fn run() {
@@ -164,36 +227,66 @@ mod side_by_side {
         pair(
             &mut c,
             "ex1",
-            &ex1::Unified::new(Gains::uniform(1.0).unwrap(), b1),
-            Casadi::new(casadi_ex1, casadi_ex1_work),
+            &ex1::Unified::new(gains(), b1),
+            casadi!(
+                2,
+                casadi_ex1,
+                casadi_ex1_work,
+                casadi_ex1_full,
+                casadi_ex1_full_work
+            ),
             &b1,
         );
         pair(
             &mut c,
             "ex2",
-            &ex2::Unified::new(Gains::uniform(1.0).unwrap(), b2),
-            Casadi::new(casadi_ex2, casadi_ex2_work),
+            &ex2::Unified::new(gains(), b2),
+            casadi!(
+                3,
+                casadi_ex2,
+                casadi_ex2_work,
+                casadi_ex2_full,
+                casadi_ex2_full_work
+            ),
             &b2,
         );
         pair(
             &mut c,
             "family4",
-            &family4::Unified::new(Gains::uniform(1.0).unwrap(), b1),
-            Casadi::new(casadi_family4, casadi_family4_work),
+            &family4::Unified::new(gains(), b1),
+            casadi!(
+                4,
+                casadi_family4,
+                casadi_family4_work,
+                casadi_family4_full,
+                casadi_family4_full_work
+            ),
             &b1,
         );
         pair(
             &mut c,
             "family6",
-            &family6::Unified::new(Gains::uniform(1.0).unwrap(), b1),
-            Casadi::new(casadi_family6, casadi_family6_work),
+            &family6::Unified::new(gains(), b1),
+            casadi!(
+                6,
+                casadi_family6,
+                casadi_family6_work,
+                casadi_family6_full,
+                casadi_family6_full_work
+            ),
             &b1,
         );
         pair(
             &mut c,
             "family8",
-            &family8::Unified::new(Gains::uniform(1.0).unwrap(), b1),
-            Casadi::new(casadi_family8, casadi_family8_work),
+            &family8::Unified::new(gains(), b1),
+            casadi!(
+                8,
+                casadi_family8,
+                casadi_family8_work,
+                casadi_family8_full,
+                casadi_family8_full_work
+            ),
             &b1,
         );
         c.final_summary();

@@ -57,6 +57,22 @@ fn pair<P: Plant<N>, S: Step, const N: usize>(
         })
     });
     group.finish();
+    eval::paired(
+        name,
+        data.len(),
+        &mut [
+            ("blf_u", &mut || {
+                data.iter()
+                    .map(|(x, r)| blf(black_box(x), black_box(r)).unwrap_or(0.0))
+                    .sum()
+            }),
+            ("dual", &mut || {
+                data.iter()
+                    .map(|(x, r)| dual(black_box(x), black_box(r)))
+                    .sum()
+            }),
+        ],
+    );
 }
 
 fn main() {

@@ -201,6 +201,60 @@ pub fn inputs<const N: usize>(b: &Bounds) -> Vec<([f64; N], Reference<N>)> {
         .collect()
 }
 
+/// Side-by-side timing robust to a machine whose speed drifts: each round
+/// times every variant once (one pass over `calls` inputs, repeated until
+/// the pass takes ≥ 2 ms), so per-round ratios compare like with like.
+/// Variants come in pairs (baseline, contender); prints the median ns/call
+/// of each and, per pair, the median of the per-round ratios
+/// contender/baseline. Returns the medians.
+pub fn paired(
+    name: &str,
+    calls: usize,
+    variants: &mut [(&str, &mut dyn FnMut() -> f64)],
+) -> Vec<f64> {
+    use std::time::Instant;
+    const ROUNDS: usize = 31;
+    let time = |run: &mut dyn FnMut() -> f64, reps: usize| {
+        let t = Instant::now();
+        for _ in 0..reps {
+            black_box(run());
+        }
+        t.elapsed().as_secs_f64()
+    };
+    let reps: Vec<usize> = variants
+        .iter_mut()
+        .map(|(_, run)| {
+            let mut r = 1;
+            while time(*run, r) < 2e-3 {
+                r *= 2;
+            }
+            r
+        })
+        .collect();
+    let mut ns = vec![Vec::with_capacity(ROUNDS); variants.len()];
+    for _ in 0..ROUNDS {
+        for (k, (_, run)) in variants.iter_mut().enumerate() {
+            ns[k].push(time(*run, reps[k]) * 1e9 / (reps[k] * calls) as f64);
+        }
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let mut line = format!("{name}:");
+    for pair in (0..variants.len()).collect::<Vec<_>>().chunks(2) {
+        for &k in pair {
+            line += &format!(" {} {:.1} ns,", variants[k].0, median(ns[k].clone()));
+        }
+        if let [a, b] = *pair {
+            let ratio = median((0..ROUNDS).map(|i| ns[b][i] / ns[a][i]).collect());
+            line += &format!(" {}/{} {ratio:.2};", variants[b].0, variants[a].0);
+        }
+    }
+    println!("{line} medians of {ROUNDS} interleaved rounds");
+    ns.into_iter().map(median).collect()
+}
+
 fn bench_law<const N: usize>(c: &mut Criterion, name: &str, law: &impl Controller<N>, b: &Bounds) {
     let data = inputs::<N>(b);
     let mut group = c.benchmark_group("eval");

@@ -12,7 +12,10 @@ d/dt yd^(m) = yd^(m+1)), gains and bounds as run-time inputs, `cse=True`.
 Two separate `jtimes` (over x and over yd) would each carry their own
 tangents and grow about 3x per order instead of 2x (54 462 ops at n = 8
 instead of 5 929). Inputs in one vector:
-[x_1..x_n, yd_0..yd_n, kappa_1..kappa_n, ka, kb, kappa_tilde]; output: u.
+[x_1..x_n, yd_0..yd_n, kappa_1..kappa_n, ka, kb, kappa_tilde]. Two
+functions a plant: `casadi_<plant>` returns u (against blf's `u`),
+`casadi_<plant>_full` returns what blf's `control` does, in one vector
+[u, z_1..z_n, alpha_1..alpha_n, V_n, dV_n/dt] (against `control`).
 """
 import os
 import sys
@@ -55,15 +58,22 @@ def law(n, plant):
     z1 = x[0] - yd[0]
     r = (ka + kb) * z1 / ((ka + z1) * (kb - z1))
     alpha = (-f[0] - kappa[0] * kt * r + yd[1]) / g[0]
-    z_prev = z1
+    zs, alphas = [z1], [alpha]
     for i in range(1, n):
         zi = x[i] - alpha
         alpha_dot = ca.jtimes(alpha, state, state_dot)
-        cross = g[i - 1] * (r if i == 1 else z_prev)
+        cross = g[i - 1] * (r if i == 1 else zs[-1])
         alpha = (-f[i] - cross - kappa[i] * zi + alpha_dot) / g[i]
-        z_prev = zi
+        zs.append(zi)
+        alphas.append(alpha)
     inputs = ca.vertcat(x, yd, kappa, ka, kb, kt)
-    return ca.Function("law", [inputs], [alpha], {"cse": True})
+    u = ca.Function("law", [inputs], [alpha], {"cse": True})
+    # What blf's `control` returns: u, every z and alpha, Vn and its closed-loop
+    # derivative -kappa1*kt*r^2 - sum kappa_i z_i^2.
+    v = ka * ca.log(ka / (ka + z1)) + kb * ca.log(kb / (kb - z1)) + sum(zi**2 / 2 for zi in zs[1:])
+    v_dot = -kappa[0] * kt * r**2 - sum(kappa[i] * zs[i] ** 2 for i in range(1, n))
+    full = ca.Function("full", [inputs], [ca.vertcat(alpha, *zs, *alphas, v, v_dot)], {"cse": True})
+    return u, full
 
 
 def arithmetic_ops(fn):
@@ -79,14 +89,15 @@ def main():
     for n in (4, 6, 8):
         plants[f"family{n}"] = (n, family(n))
     for name, (n, plant) in plants.items():
-        fn = law(n, plant)
-        fn = ca.Function(f"casadi_{name}", fn.sx_in(), fn.call(fn.sx_in()), {"cse": True})
-        ops = arithmetic_ops(fn)
-        cwd = os.getcwd()
-        os.chdir(out)
-        fn.generate(f"casadi_{name}.c", {"with_header": False, "casadi_real": "double"})
-        os.chdir(cwd)
-        print(f"{name}: n = {n}, {ops} ops (+-*/ and calls), {fn.nnz_in()} inputs -> casadi_{name}.c")
+        for suffix, fn in zip(("", "_full"), law(n, plant)):
+            fname = f"casadi_{name}{suffix}"
+            fn = ca.Function(fname, fn.sx_in(), fn.call(fn.sx_in()), {"cse": True})
+            ops = arithmetic_ops(fn)
+            cwd = os.getcwd()
+            os.chdir(out)
+            fn.generate(f"{fname}.c", {"with_header": False, "casadi_real": "double"})
+            os.chdir(cwd)
+            print(f"{fname}: n = {n}, {ops} ops (+-*/ and calls), {fn.nnz_in()} inputs, {fn.nnz_out()} outputs")
     return 0
 
 

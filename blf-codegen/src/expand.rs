@@ -160,44 +160,132 @@ fn shape(kind: LawKind, order: usize) -> Shape {
     }
 }
 
+/// One validity check of `control`: every value in `finite` is finite and
+/// `cond` (if any, parenthesised) holds, or `error` is returned.
+struct Check {
+    finite: Vec<TokenStream>,
+    cond: Option<TokenStream>,
+    error: TokenStream,
+}
+
+impl Check {
+    fn finite(value: TokenStream, error: TokenStream) -> Self {
+        Check {
+            finite: vec![value],
+            cond: None,
+            error,
+        }
+    }
+}
+
+/// The checks as one branch: the hot path tests every finiteness at once
+/// (`all_finite`, no branch per value) and the conditions with a
+/// non-short-circuit `&`; only when that fails are the checks replayed, out
+/// of line (`cold`), in order to return the first error. The last check
+/// needs no test there: if all others pass, it is the one that failed.
+fn checked(checks: &[Check], scalar: crate::attr::Scalar) -> TokenStream {
+    let st = scalar.ident();
+    let mut finite: Vec<&TokenStream> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for v in checks.iter().flat_map(|c| c.finite.iter()) {
+        // A g that is a bare state (g1 = x1) is already among the inputs.
+        if seen.insert(v.to_string()) {
+            finite.push(v);
+        }
+    }
+    let conds = checks.iter().filter_map(|c| c.cond.as_ref());
+    let Some((last, rest)) = checks.split_last() else {
+        return TokenStream::new();
+    };
+    let replay = rest.iter().map(|c| {
+        let tests: Vec<_> = c
+            .finite
+            .iter()
+            .map(|v| quote!(#v.is_finite()))
+            .chain(c.cond.clone())
+            .collect();
+        let ok = match tests.as_slice() {
+            [one] => one.clone(),
+            _ => quote!((#(#tests)&&*)),
+        };
+        let error = &c.error;
+        quote! {
+            if !#ok {
+                return #error;
+            }
+        }
+    });
+    let last = &last.error;
+    quote! {
+        if !(::blf_runtime::all_finite::<#st, _>([#(#finite),*]) #(& #conds)*) {
+            return ::core::result::Result::Err(::blf_runtime::cold(|| {
+                #(#replay)*
+                #last
+            }));
+        }
+    }
+}
+
 /// The body of `control` for one law, and its cost.
 /// With `only_u`, the body of the `u` fast path: the same checks, but only
 /// what u needs (no Vn, V̇n) and `Ok(u)`.
+///
+/// Everything is computed before anything is checked (the plant and barrier
+/// terms are pure float arithmetic: out-of-range inputs give NaN or ∞, never
+/// a panic), then one branch decides; the error is the same as if each
+/// check had come right after its inputs.
 fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (TokenStream, Cost) {
     let n = plan.order;
-    let mut named = output_names(law, shape.slope);
-    if only_u {
-        let keep: Vec<_> = std::iter::once(law.z[0])
+    let named = output_names(law, shape.slope);
+    let mut roots: Vec<_> = if only_u {
+        std::iter::once(law.z[0])
             .chain(law.g.iter().copied())
             .chain([law.alpha[n - 1]])
-            .collect();
-        named.retain(|(id, _)| keep.contains(id));
-    }
-    let mut roots: Vec<_> = named.iter().map(|(id, _)| *id).collect();
+            .collect()
+    } else {
+        named.iter().map(|(id, _)| *id).collect()
+    };
     roots.dedup();
     let mut em = Emitter::new(plan.graph, plan.consts, &roots, &named, plan.scalar);
 
     let x = idents("x", 1..=n);
     let yd_derivs = idents("yd", 1..=n);
     let kappa = idents("kappa", 1..=n);
-    let indices: Vec<Literal> = (1..=n).map(Literal::usize_unsuffixed).collect();
-    let orders = indices.clone();
+
+    let mut checks: Vec<Check> = Vec::new();
+    for (i, x) in x.iter().enumerate() {
+        let index = Literal::usize_unsuffixed(i + 1);
+        checks.push(Check::finite(
+            quote!(#x),
+            quote!(::blf_runtime::ControlError::NonFiniteState { index: #index, value: f64::from(#x) }),
+        ));
+    }
+    for (order, yd) in std::iter::once(format_ident!("yd0"))
+        .chain(yd_derivs.iter().cloned())
+        .enumerate()
+    {
+        let order = Literal::usize_unsuffixed(order);
+        checks.push(Check::finite(
+            quote!(#yd),
+            quote!(::blf_runtime::ControlError::NonFiniteReference { order: #order, value: f64::from(#yd) }),
+        ));
+    }
 
     let z1_bind = em.bindings(&[law.z[0]]);
     let z1 = em.value(law.z[0]);
-    let barrier_check = match shape.barrier {
-        Barrier::Asymmetric => quote! {
-            if !(-ka < #z1 && #z1 < kb) {
-                return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1: f64::from(z1), ka: f64::from(ka), kb: f64::from(kb) });
-            }
-        },
-        Barrier::Symmetric => quote! {
-            if !(-k < #z1 && #z1 < k) {
-                return ::core::result::Result::Err(::blf_runtime::ControlError::OutsideBarrier { z1: f64::from(z1), ka: f64::from(k), kb: f64::from(k) });
-            }
-        },
-        Barrier::None => quote! {},
+    let bound = |lower: TokenStream, upper: TokenStream| Check {
+        finite: Vec::new(),
+        cond: Some(quote!(((-#lower < #z1) & (#z1 < #upper)))),
+        error: quote!(::blf_runtime::ControlError::OutsideBarrier { z1: f64::from(#z1), ka: f64::from(#lower), kb: f64::from(#upper) }),
     };
+    match shape.barrier {
+        Barrier::Asymmetric => checks.push(bound(quote!(ka), quote!(kb))),
+        Barrier::Symmetric => checks.push(bound(quote!(k), quote!(k))),
+        Barrier::None => checks.push(Check::finite(
+            z1.clone(),
+            quote!(::blf_runtime::ControlError::NonFiniteResult { quantity: "z1" }),
+        )),
+    }
     let switch = if shape.switched {
         quote! { let kq = if #z1 > 0.0 { kb } else { ka }; }
     } else {
@@ -207,55 +295,45 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (Tok
         Some((name, _, _)) => quote! { let #name = self.#name; },
         None => quote! {},
     };
-    let g_bind = em.bindings(&law.g);
-    let g_checks: Vec<TokenStream> = law
-        .g
-        .iter()
-        .enumerate()
-        .filter(|&(_, &g)| plan.graph.num_value(g).is_none())
-        .map(|(i, &g)| {
-            let value = em.value(g);
-            let index = Literal::usize_unsuffixed(i + 1);
-            quote! {
-                if !(#value.is_finite() && #value != 0.0) {
-                    return ::core::result::Result::Err(::blf_runtime::ControlError::SingularInputGain { index: #index, value: f64::from(#value) });
-                }
-            }
-        })
-        .collect();
-    let rest = em.bindings(&roots);
-    let mut finite_checks = Vec::new();
-    let mut check = |id, name: String| {
-        let value = em.value(id);
-        finite_checks.push(quote! {
-            if !#value.is_finite() {
-                return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteResult { quantity: #name });
-            }
+    for (i, &g) in law.g.iter().enumerate() {
+        if plan.graph.num_value(g).is_some() {
+            continue;
+        }
+        let value = em.value(g);
+        let index = Literal::usize_unsuffixed(i + 1);
+        checks.push(Check {
+            finite: vec![value.clone()],
+            cond: Some(quote!((#value != 0.0))),
+            error: quote!(::blf_runtime::ControlError::SingularInputGain { index: #index, value: f64::from(#value) }),
         });
+    }
+    let mut result_check = |id, name: String| {
+        let value = em.value(id);
+        checks.push(Check::finite(
+            value,
+            quote!(::blf_runtime::ControlError::NonFiniteResult { quantity: #name }),
+        ));
     };
-    if matches!(shape.barrier, Barrier::None) {
-        check(law.z[0], "z1".into());
-    }
     if only_u {
-        check(law.alpha[n - 1], "u".into());
-    }
-    for i in (0..n).filter(|_| !only_u) {
-        check(
-            law.alpha[i],
-            if i + 1 == n {
+        result_check(law.alpha[n - 1], "u".into());
+    } else {
+        for i in 0..n {
+            let name = if i + 1 == n {
                 "u".to_string()
             } else {
                 format!("alpha{}", i + 1)
-            },
-        );
-        if i > 0 {
-            check(law.z[i], format!("z{}", i + 1));
+            };
+            result_check(law.alpha[i], name);
+            if i > 0 {
+                result_check(law.z[i], format!("z{}", i + 1));
+            }
         }
+        result_check(law.v, "v".into());
+        result_check(law.v_dot, "v_dot".into());
     }
-    if !only_u {
-        check(law.v, "v".into());
-        check(law.v_dot, "v_dot".into());
-    }
+    let bindings = em.bindings(&roots);
+    let checks = checked(&checks, plan.scalar);
+
     let result = if only_u {
         let u = em.value(law.alpha[n - 1]);
         quote!(::core::result::Result::Ok(#u))
@@ -279,30 +357,14 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (Tok
         let [#(#x),*] = *x;
         let yd0 = r.yd();
         let [#(#yd_derivs),*] = *r.derivatives();
-        #(
-            if !#x.is_finite() {
-                return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteState { index: #indices, value: f64::from(#x) });
-            }
-        )*
-        if !yd0.is_finite() {
-            return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteReference { order: 0, value: f64::from(yd0) });
-        }
-        #(
-            if !#yd_derivs.is_finite() {
-                return ::core::result::Result::Err(::blf_runtime::ControlError::NonFiniteReference { order: #orders, value: f64::from(#yd_derivs) });
-            }
-        )*
         let [#(#kappa),*] = *self.gains.as_array();
         let ka = self.bounds.ka();
         let kb = self.bounds.kb();
         #field
         #z1_bind
-        #barrier_check
         #switch
-        #g_bind
-        #(#g_checks)*
-        #rest
-        #(#finite_checks)*
+        #bindings
+        #checks
         #result
     };
     (body, em.cost)

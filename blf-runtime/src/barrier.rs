@@ -5,7 +5,7 @@
 //! V1 = ka·φ(z/ka) + kb·φ(−z/kb) with φ(x) = x − ln(1+x) it keeps full
 //! relative accuracy down to the smallest z.
 
-/// φ(x) = x − ln(1 + x) for x > −1, to a few ulps (NaN for x ≤ −1 or NaN).
+/// φ(x) = x − ln(1 + x) for x > −1, within 1.5e-15 relative (NaN for x ≤ −1 or NaN).
 ///
 /// ```
 /// use blf_runtime::barrier::phi;
@@ -16,8 +16,8 @@
 /// ```
 #[inline]
 pub fn phi(x: f64) -> f64 {
-    // 1/(2k+1), k = 1..=10.
-    const C: [f64; 10] = [
+    // 1/(2k+1), k = 1..=13.
+    const C: [f64; 13] = [
         1.0 / 3.0,
         1.0 / 5.0,
         1.0 / 7.0,
@@ -28,20 +28,24 @@ pub fn phi(x: f64) -> f64 {
         1.0 / 17.0,
         1.0 / 19.0,
         1.0 / 21.0,
+        1.0 / 23.0,
+        1.0 / 25.0,
+        1.0 / 27.0,
     ];
-    if x.abs() < 0.25 {
+    if -0.25 < x && x < 0.5 {
         // ln(1+x) = 2·atanh(s), s = x/(2+x), so φ(x) = x²/(2+x) − 2·Σ_{k≥1} s^(2k+1)/(2k+1);
-        // |s| < 1/7 here, so ten terms reach below 1e-17 relative.
+        // |s| < 1/5 here, so thirteen terms reach below 1e-17 relative.
         let s = x / (2.0 + x);
         let s2 = s * s;
-        let mut series = C[9];
-        for &c in C[..9].iter().rev() {
+        let mut series = C[12];
+        for &c in C[..12].iter().rev() {
             series = series * s2 + c;
         }
         x * x / (2.0 + x) - 2.0 * s * s2 * series
     } else {
-        // Here φ(x) ≥ 0.026·|x|: the subtraction loses at most a factor 10.
-        x - crate::math::ln_1p(x)
+        // Here φ(x) ≥ 0.037·|x|, and 1 + x is exact or within half an ulp, so
+        // `ln` (several times faster than `ln_1p`) loses at most a few ulps.
+        x - crate::math::ln(1.0 + x)
     }
 }
 
@@ -76,24 +80,40 @@ mod tests {
 
     #[test]
     fn phi_matches_both_branches_at_the_switch() {
-        for &x in &[
-            0.2499999f64,
-            -0.2499999,
-            0.25,
-            -0.25,
-            0.3,
-            -0.3,
-            0.01,
-            -0.01,
-        ] {
+        for &x in &[0.4999999f64, 0.5, -0.2499999, -0.25, 0.6, -0.3, 0.01, -0.01] {
             let direct = x - x.ln_1p();
             assert!(
-                (phi(x) - direct).abs() <= 1e-15 * direct.abs().max(1e-3),
+                (phi(x) - direct).abs() <= 2e-15 * direct.abs().max(1e-3),
                 "x = {x}"
             );
         }
+        assert!(phi(-1.0).is_nan() || phi(-1.0).is_infinite());
         assert!(phi(-1.5).is_nan());
         assert!(phi(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn phi_is_accurate_across_its_domain() {
+        // Reference: the atanh series to 400 terms (|s| ≤ 0.82 on this range),
+        // summed smallest term first.
+        let reference = |x: f64| {
+            let s = x / (2.0 + x);
+            let tail: f64 = (1..400)
+                .rev()
+                .map(|k| s.powi(2 * k + 1) / f64::from(2 * k + 1))
+                .sum();
+            x * x / (2.0 + x) - 2.0 * tail
+        };
+        let mut worst = 0.0f64;
+        for i in 0..=2000 {
+            let x = -0.9 + 5.9 * f64::from(i) / 2000.0;
+            if x == 0.0 {
+                continue;
+            }
+            let r = reference(x);
+            worst = worst.max((phi(x) - r).abs() / r);
+        }
+        assert!(worst < 2.5e-15, "worst relative error {worst:e}");
     }
 
     #[test]

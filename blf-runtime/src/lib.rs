@@ -50,7 +50,7 @@ pub use error::{ControlError, Error, ParamError};
 pub use law::{Controller, Cost, Output, StrictFeedback};
 pub use params::{Bounds, Gains};
 pub use reference::Reference;
-pub use scalar::Scalar;
+pub use scalar::{Scalar, all_finite, cold};
 #[cfg(feature = "sim")]
 pub use trajectory::Trajectory;
 

@@ -60,3 +60,38 @@ impl Scalar for f32 {
         v as f32
     }
 }
+
+/// Whether every value is finite, with no branch per value: `v − v` is 0
+/// for a finite `v` and NaN for ±∞ or NaN, and a NaN survives the sum.
+/// The generated laws test all their inputs and results with one call, so
+/// the hot path has a single branch.
+///
+/// ```
+/// use blf_runtime::all_finite;
+/// assert!(all_finite([1.0, -2.5e300, 0.0]));
+/// assert!(!all_finite([1.0, f64::INFINITY]));
+/// assert!(!all_finite([f32::NAN, 1.0f32]));
+/// assert!(all_finite::<f64, 0>([]));
+/// ```
+#[inline(always)]
+pub fn all_finite<S: Scalar, const K: usize>(values: [S; K]) -> bool {
+    let mut sum = S::ZERO;
+    for v in values {
+        sum = sum + (v - v);
+    }
+    sum == S::ZERO
+}
+
+/// Calls `f` out of line and marks the call unlikely. The generated laws
+/// find their precise error through it, so that their hot path is a few
+/// dozen instructions the caller's compiler is willing to inline.
+///
+/// ```
+/// let e = blf_runtime::cold(|| blf_runtime::ControlError::NonFiniteResult { quantity: "u" });
+/// assert!(matches!(e, blf_runtime::ControlError::NonFiniteResult { .. }));
+/// ```
+#[cold]
+#[inline(never)]
+pub fn cold<T>(f: impl FnOnce() -> T) -> T {
+    f()
+}
