@@ -77,7 +77,10 @@ impl Scalar for f32 {
 pub fn all_finite<S: Scalar, const K: usize>(values: [S; K]) -> bool {
     let mut sum = S::ZERO;
     for v in values {
-        sum = sum + (v - v);
+        // v − v is the point: 0, or NaN for a non-finite v.
+        #[allow(clippy::eq_op)]
+        let zero_or_nan = v - v;
+        sum = sum + zero_or_nan;
     }
     sum == S::ZERO
 }
