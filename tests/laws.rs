@@ -195,7 +195,8 @@ fn constrained_laws_keep_the_barrier_and_quadratic_does_not() {
     let _ = SimError::TooManySteps { t: 0.0 };
 }
 
-/// The `u` fast path gives bit-identical u and the same errors as `control`.
+/// The `u` fast path gives bit-identical u and the same errors as `control`,
+/// non-finite inputs included.
 #[test]
 fn u_fast_path_matches_control() {
     let b = Bounds::new(0.46, 0.06).unwrap();
@@ -204,12 +205,28 @@ fn u_fast_path_matches_control() {
     macro_rules! same {
         ($law:expr) => {{
             let law = $law;
-            for _ in 0..2000 {
-                let x = [rng.uniform(-0.6, 0.4), rng.uniform(-3.0, 3.0)];
-                let r = Reference::new(0.1, [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]);
+            for i in 0..2000 {
+                let mut v = [
+                    rng.uniform(-0.6, 0.4),
+                    rng.uniform(-3.0, 3.0),
+                    0.1,
+                    rng.uniform(-1.0, 1.0),
+                    rng.uniform(-1.0, 1.0),
+                ];
+                // Every fifth point, one or two inputs are not finite.
+                if i % 5 == 0 {
+                    let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+                    v[i / 5 % 5] = bad[i / 25 % 3];
+                    if i % 2 == 0 {
+                        v[i / 7 % 5] = bad[i / 11 % 3];
+                    }
+                }
+                let x = [v[0], v[1]];
+                let r = Reference::new(v[2], [v[3], v[4]]);
                 match (law.control(&x, &r), law.u(&x, &r)) {
                     (Ok(out), Ok(u)) => assert_eq!(out.u.to_bits(), u.to_bits()),
-                    (Err(a), Err(b)) => assert_eq!(a, b),
+                    // Debug, not ==: the errors may carry a NaN.
+                    (Err(a), Err(b)) => assert_eq!(format!("{a:?}"), format!("{b:?}")),
                     (a, b) => panic!("control {a:?} vs u {b:?}"),
                 }
             }

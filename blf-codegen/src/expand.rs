@@ -183,10 +183,15 @@ impl Check {
 /// non-short-circuit `&`; only when that fails are the checks replayed, out
 /// of line (`cold`), in order to return the first error. The last check
 /// needs no test there: if all others pass, it is the one that failed.
-fn checked(checks: &[Check], scalar: crate::attr::Scalar) -> TokenStream {
+///
+/// `skip`: values whose finiteness another condition already implies (the
+/// barrier test of z1 = x1 − yd0 fails for a non-finite x1 or yd0), left out
+/// of the hot test but still checked, in order, for the error.
+fn checked(checks: &[Check], skip: &[TokenStream], scalar: crate::attr::Scalar) -> TokenStream {
     let st = scalar.ident();
     let mut finite: Vec<&TokenStream> = Vec::new();
-    let mut seen = std::collections::HashSet::new();
+    let mut seen: std::collections::HashSet<String> =
+        skip.iter().map(ToString::to_string).collect();
     for v in checks.iter().flat_map(|c| c.finite.iter()) {
         // A g that is a bare state (g1 = x1) is already among the inputs.
         if seen.insert(v.to_string()) {
@@ -332,7 +337,11 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (Tok
         result_check(law.v_dot, "v_dot".into());
     }
     let bindings = em.bindings(&roots);
-    let checks = checked(&checks, plan.scalar);
+    let implied = match shape.barrier {
+        Barrier::None => Vec::new(),
+        _ => vec![quote!(x1), quote!(yd0)],
+    };
+    let checks = checked(&checks, &implied, plan.scalar);
 
     let result = if only_u {
         let u = em.value(law.alpha[n - 1]);

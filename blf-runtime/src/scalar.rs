@@ -61,10 +61,9 @@ impl Scalar for f32 {
     }
 }
 
-/// Whether every value is finite, with no branch per value: `v − v` is 0
-/// for a finite `v` and NaN for ±∞ or NaN, and a NaN survives the sum.
-/// The generated laws test all their inputs and results with one call, so
-/// the hot path has a single branch.
+/// Whether every value is finite, with no branch per value (the tests are
+/// combined with a non-short-circuit `&`). The generated laws test all their
+/// inputs and results with one call, so the hot path has a single branch.
 ///
 /// ```
 /// use blf_runtime::all_finite;
@@ -75,14 +74,11 @@ impl Scalar for f32 {
 /// ```
 #[inline(always)]
 pub fn all_finite<S: Scalar, const K: usize>(values: [S; K]) -> bool {
-    let mut sum = S::ZERO;
+    let mut ok = true;
     for v in values {
-        // v − v is the point: 0, or NaN for a non-finite v.
-        #[allow(clippy::eq_op)]
-        let zero_or_nan = v - v;
-        sum = sum + zero_or_nan;
+        ok &= v.is_finite();
     }
-    sum == S::ZERO
+    ok
 }
 
 /// Calls `f` out of line and marks the call unlikely. The generated laws
