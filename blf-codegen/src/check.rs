@@ -144,11 +144,15 @@ fn reserved_local(name: &str) -> bool {
         "dv1",
     ];
     const NUMBERED: &[&str] = &["x", "yd", "kappa", "z", "g", "alpha", "t"];
+    let numbered = |name: &str, p: &str| {
+        name.strip_prefix(p)
+            .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+    };
     EXACT.contains(&name)
-        || NUMBERED.iter().any(|p| {
-            name.strip_prefix(p)
-                .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
-        })
+        || NUMBERED.iter().any(|p| numbered(name, p))
+        || name
+            .strip_suffix("_dot")
+            .is_some_and(|a| numbered(a, "alpha"))
 }
 
 /// Items the macro generates in the module.
@@ -268,4 +272,29 @@ pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
     let f: Vec<_> = f.into_iter().flatten().collect();
     let g: Vec<_> = g.into_iter().flatten().collect();
     errors.finish(Model { order, f, g })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::reserved_local;
+
+    #[test]
+    fn generated_locals_are_reserved() {
+        for name in [
+            "ka",
+            "kq",
+            "x3",
+            "yd0",
+            "kappa12",
+            "alpha2",
+            "alpha1_dot",
+            "t7",
+            "r1",
+        ] {
+            assert!(reserved_local(name), "{name}");
+        }
+        for name in ["alpha", "alpha_dot", "alphax_dot", "xs", "gain", "t", "dot"] {
+            assert!(!reserved_local(name), "{name}");
+        }
+    }
 }

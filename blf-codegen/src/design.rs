@@ -27,6 +27,8 @@ pub struct Law {
     pub f: Vec<Id>,
     pub z: Vec<Id>,
     pub alpha: Vec<Id>,
+    /// α̇1..α̇(n−1), the Lie derivatives that α2..αn use.
+    pub alpha_dot: Vec<Id>,
     /// g_1..g_n, which the law divides by (checked at run time).
     pub g: Vec<Id>,
     /// ∂V1/∂z1 (r(z1) for the unified law).
@@ -237,6 +239,7 @@ pub fn backstep(graph: &mut Graph, lie: &mut Lie, kind: LawKind, f: &[Id], g: &[
 
     let mut z = vec![z1];
     let mut alpha = vec![alpha1];
+    let mut alpha_dots = Vec::new();
     for i in 2..=n {
         let xi = graph.var(Var::X(i));
         let zi = graph.sub(xi, alpha[i - 2]);
@@ -252,6 +255,7 @@ pub fn backstep(graph: &mut Graph, lie: &mut Lie, kind: LawKind, f: &[Id], g: &[
         let ai = graph.div(a, g[i - 1]);
         z.push(zi);
         alpha.push(ai);
+        alpha_dots.push(alpha_dot);
     }
 
     let half = graph.num(0.5);
@@ -269,6 +273,7 @@ pub fn backstep(graph: &mut Graph, lie: &mut Lie, kind: LawKind, f: &[Id], g: &[
         f: f.to_vec(),
         z,
         alpha,
+        alpha_dot: alpha_dots,
         g: g.to_vec(),
         r: dv1,
         v,

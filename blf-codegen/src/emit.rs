@@ -303,6 +303,7 @@ pub fn output_names(law: &Law, slope: &str) -> Vec<(Id, Ident)> {
         named.push((law.alpha[i], format_ident!("alpha{}", i + 1)));
         if i + 1 < law.z.len() {
             named.push((law.z[i + 1], format_ident!("z{}", i + 2)));
+            named.push((law.alpha_dot[i], format_ident!("alpha{}_dot", i + 1)));
         }
     }
     named.push((law.v, format_ident!("v")));

@@ -284,6 +284,11 @@ impl Graph {
             let c = self.num(-y);
             return self.add(a, c);
         }
+        // b − a, once known, makes a − b its negation: one subtraction for
+        // both, and the sign folds into the products and sums around it.
+        if let Some(&flipped) = self.index.get(&Node::Sub(b, a)) {
+            return self.intern(Node::Neg(flipped));
+        }
         self.intern(Node::Sub(a, b))
     }
 
@@ -558,6 +563,30 @@ mod tests {
         assert_eq!(g.sub(x, ny), g.add(x, y));
         let d = g.sub(x, y);
         assert_eq!(g.neg(d), g.sub(y, x));
+    }
+
+    #[test]
+    fn a_subtraction_and_its_reverse_share_one_node() {
+        let mut g = Graph::new();
+        let x = g.var(Var::X(1));
+        let y = g.var(Var::X(2));
+        let d = g.sub(x, y);
+        let e = g.sub(y, x);
+        assert_eq!(g.node(e), Node::Neg(d));
+        assert_eq!(g.neg(e), d);
+        assert_eq!(g.neg(d), e, "−(x − y) is the y − x already known");
+        // The sign folds away: z·(y − x) + z·(x − y) = z·d − z·d = 0.
+        let z = g.var(Var::X(3));
+        let p = g.mul(z, e);
+        let q = g.mul(z, d);
+        let zero = g.num(0.0);
+        assert_eq!(g.add(p, q), zero);
+        let env = |v: Var| match v {
+            Var::X(1) => 0.3,
+            Var::X(2) => -1.25,
+            _ => 2.0,
+        };
+        assert_eq!(g.eval(e, &env), -1.25 - 0.3);
     }
 
     #[test]
