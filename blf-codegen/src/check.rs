@@ -150,6 +150,8 @@ fn reserved_local(name: &str) -> bool {
     };
     EXACT.contains(&name)
         || NUMBERED.iter().any(|p| numbered(name, p))
+        || numbered(name, "inv")
+        || name.starts_with("inv_")
         || name
             .strip_suffix("_dot")
             .is_some_and(|a| numbered(a, "alpha"))
@@ -293,7 +295,16 @@ mod tests {
         ] {
             assert!(reserved_local(name), "{name}");
         }
-        for name in ["alpha", "alpha_dot", "alphax_dot", "xs", "gain", "t", "dot"] {
+        for name in [
+            "alpha",
+            "alpha_dot",
+            "alphax_dot",
+            "xs",
+            "gain",
+            "t",
+            "dot",
+            "inverse",
+        ] {
             assert!(!reserved_local(name), "{name}");
         }
     }

@@ -69,6 +69,9 @@ pub struct Emitter<'a> {
     bound: Vec<bool>,
     emitted: Vec<bool>,
     next_temp: usize,
+    /// Denominators of two or more divisions, and the name of their
+    /// reciprocal once it is bound: one division, then products.
+    reciprocals: HashMap<Id, Option<Ident>>,
     pub cost: Cost,
 }
 
@@ -100,6 +103,22 @@ impl<'a> Emitter<'a> {
                 for c in node.children() {
                     uses[c.index()] += 1;
                 }
+            }
+        }
+        let mut divisions: HashMap<Id, usize> = HashMap::new();
+        for (i, &live) in reachable.iter().enumerate() {
+            if let (true, Node::Div(_, b)) = (live, graph.node(Id::from_index(i)))
+                && graph.num_value(b).is_none()
+            {
+                *divisions.entry(b).or_default() += 1;
+            }
+        }
+        let mut reciprocals = HashMap::new();
+        for (b, k) in divisions {
+            if k >= 2 {
+                cost.div -= k - 1;
+                cost.mul += k;
+                reciprocals.insert(b, None);
             }
         }
         let mut names = HashMap::new();
@@ -149,6 +168,7 @@ impl<'a> Emitter<'a> {
             bound,
             emitted: vec![false; n],
             next_temp: 0,
+            reciprocals,
             cost,
         }
     }
@@ -167,10 +187,33 @@ impl<'a> Emitter<'a> {
         }
         let mut out = TokenStream::new();
         for (i, &needed) in need.iter().enumerate() {
-            if !needed || !self.bound[i] || self.emitted[i] {
+            if !needed || self.emitted[i] {
                 continue;
             }
             let id = Id::from_index(i);
+            // The reciprocal goes right before the first division by it.
+            if let Node::Div(_, b) = self.graph.node(id)
+                && let Some(None) = self.reciprocals.get(&b)
+            {
+                let den = self.value(b);
+                let name = match self.names.get(&b) {
+                    Some(name) => format_ident!("inv_{}", name),
+                    None if is_atom(self.graph.node(b))
+                        && !matches!(self.graph.node(b), Node::Var(Var::Const(_))) =>
+                    {
+                        format_ident!("inv_{}", den.to_string())
+                    }
+                    None => {
+                        self.next_temp += 1;
+                        format_ident!("inv{}", self.next_temp)
+                    }
+                };
+                out.extend(quote! { let #name = 1.0 / #den; });
+                self.reciprocals.insert(b, Some(name));
+            }
+            if !self.bound[i] {
+                continue;
+            }
             let (value, _) = self.render_node(id);
             let name = match self.names.get(&id) {
                 Some(name) => name.clone(),
@@ -235,7 +278,11 @@ impl<'a> Emitter<'a> {
                 (quote!(#l * #r), Prec::Product)
             }
             Node::Div(a, b) => {
-                let (l, r) = (self.operand(a, Prec::Product), self.operand(b, Prec::Unary));
+                let l = self.operand(a, Prec::Product);
+                if let Some(Some(inv)) = self.reciprocals.get(&b) {
+                    return (quote!(#l * #inv), Prec::Product);
+                }
+                let r = self.operand(b, Prec::Unary);
                 (quote!(#l / #r), Prec::Product)
             }
             Node::Neg(a) => {
