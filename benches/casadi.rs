@@ -29,9 +29,9 @@ fn main() {
 
 #[cfg(blf_casadi)]
 mod side_by_side {
-    use super::eval::{ex1, ex2, family4, family6, family8};
+    use super::eval::{ex1, ex2, family4, family6, family8, rel};
     use blf_runtime::prelude::*;
-    use criterion::{Criterion, Throughput};
+    use criterion::Criterion;
     use std::hint::black_box;
 
     type Work = unsafe extern "C" fn(*mut i64, *mut i64, *mut i64, *mut i64) -> i32;
@@ -116,11 +116,6 @@ mod side_by_side {
     }
     both!(ex1: 2, ex2: 3, family4: 4, family6: 6, family8: 8);
 
-    /// Relative difference, against max(|a|, 1).
-    fn rel(a: f64, b: f64) -> f64 {
-        (a - b).abs() / a.abs().max(1.0)
-    }
-
     fn pair<const N: usize>(
         c: &mut Criterion,
         name: &str,
@@ -159,31 +154,9 @@ mod side_by_side {
         println!(
             "{name}: max relative difference blf vs CasADi: u {worst_u:.1e}, all outputs of control {worst_full:.1e}"
         );
-        let mut group = c.benchmark_group(format!("casadi_vs_blf/{name}"));
-        group.throughput(Throughput::Elements(data.len() as u64));
-        group.bench_function("blf", |bench| {
-            bench.iter(|| {
-                data.iter()
-                    .map(|(x, r)| law.control(black_box(x), black_box(r)).map_or(0.0, |o| o.u))
-                    .sum::<f64>()
-            })
-        });
-        group.bench_function("blf_u", |bench| {
-            bench.iter(|| {
-                data.iter()
-                    .map(|(x, r)| law.u_only(black_box(x), black_box(r)).unwrap_or(0.0))
-                    .sum::<f64>()
-            })
-        });
-        group.bench_function("casadi", |bench| {
-            bench.iter(|| flat.iter().map(|i| cas.call(black_box(i))).sum::<f64>())
-        });
-        group.bench_function("casadi_full", |bench| {
-            bench.iter(|| flat.iter().map(|i| full.call(black_box(i))).sum::<f64>())
-        });
-        group.finish();
-        super::eval::paired(
-            name,
+        super::eval::side_by_side(
+            c,
+            &format!("casadi_vs_blf/{name}"),
             data.len(),
             &mut [
                 ("casadi", &mut || {

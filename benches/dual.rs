@@ -14,7 +14,7 @@ mod eval;
 mod law;
 
 use blf_runtime::prelude::*;
-use criterion::{Criterion, Throughput};
+use criterion::Criterion;
 use eval::{ex1, ex2, family4, family6, family8};
 use law::{Ex1, Ex2, Family, Params, Plant, Step, Steps2, Steps3, Steps4, Steps6, Steps8};
 use std::hint::black_box;
@@ -26,39 +26,18 @@ fn pair<P: Plant<N>, S: Step, const N: usize>(
     blf: impl Fn(&[f64; N], &Reference<N>) -> Result<f64, ControlError>,
 ) {
     let data = eval::inputs::<N>(b);
-    let k = Params {
-        kappa: [1.0; N],
-        ka: b.ka(),
-        kb: b.kb(),
-        kappa_tilde: b.kappa_tilde_paper(),
-    };
+    let k = Params::paper([1.0; N], b);
     let dual = |x: &[f64; N], r: &Reference<N>| law::u::<P, S, N>(*x, r.yd(), *r.derivatives(), &k);
     let mut worst = 0.0f64;
     for (x, r) in &data {
         if let Ok(u) = blf(x, r) {
-            worst = worst.max((u - dual(x, r)).abs() / u.abs().max(1.0));
+            worst = worst.max(eval::rel(u, dual(x, r)));
         }
     }
     println!("{name}: max relative difference of u, generated vs dual numbers: {worst:.1e}");
-    let mut group = c.benchmark_group(format!("dual_vs_blf/{name}"));
-    group.throughput(Throughput::Elements(data.len() as u64));
-    group.bench_function("blf_u", |bench| {
-        bench.iter(|| {
-            data.iter()
-                .map(|(x, r)| blf(black_box(x), black_box(r)).unwrap_or(0.0))
-                .sum::<f64>()
-        })
-    });
-    group.bench_function("dual", |bench| {
-        bench.iter(|| {
-            data.iter()
-                .map(|(x, r)| dual(black_box(x), black_box(r)))
-                .sum::<f64>()
-        })
-    });
-    group.finish();
-    eval::paired(
-        name,
+    eval::side_by_side(
+        c,
+        &format!("dual_vs_blf/{name}"),
         data.len(),
         &mut [
             ("blf_u", &mut || {

@@ -201,6 +201,28 @@ pub fn inputs<const N: usize>(b: &Bounds) -> Vec<([f64; N], Reference<N>)> {
         .collect()
 }
 
+/// Relative difference of `b` from `a`, against max(|a|, 1).
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(1.0)
+}
+
+/// Times each variant (one pass over `calls` inputs) as a criterion
+/// benchmark in group `group`, then all of them interleaved ([`paired`]).
+pub fn side_by_side(
+    c: &mut Criterion,
+    group: &str,
+    calls: usize,
+    variants: &mut [(&str, &mut dyn FnMut() -> f64)],
+) {
+    let mut g = c.benchmark_group(group);
+    g.throughput(Throughput::Elements(calls as u64));
+    for (name, run) in variants.iter_mut() {
+        g.bench_function(*name, |bench| bench.iter(&mut **run));
+    }
+    g.finish();
+    paired(group, calls, variants);
+}
+
 /// Side-by-side timing robust to a machine whose speed drifts: each round
 /// times every variant once (one pass over `calls` inputs, repeated until
 /// the pass takes ≥ 2 ms), so per-round ratios compare like with like.

@@ -21,17 +21,12 @@ fn worst<P: Plant<N>, S: Step, const N: usize>(
     kappa: [f64; N],
     blf: impl Fn(&[f64; N], &Reference<N>) -> Result<f64, ControlError>,
 ) -> f64 {
-    let k = Params {
-        kappa,
-        ka: b.ka(),
-        kb: b.kb(),
-        kappa_tilde: b.kappa_tilde_paper(),
-    };
+    let k = Params::paper(kappa, b);
     let mut worst = 0.0f64;
     for (x, r) in eval::inputs::<N>(b).iter().take(512) {
         let u = blf(x, r).expect("admissible input");
         let dual = law::u::<P, S, N>(*x, r.yd(), *r.derivatives(), &k);
-        worst = worst.max((u - dual).abs() / u.abs().max(1.0));
+        worst = worst.max(eval::rel(u, dual));
     }
     worst
 }

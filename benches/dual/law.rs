@@ -32,6 +32,19 @@ pub struct Params<const N: usize> {
     pub kappa_tilde: f64,
 }
 
+impl<const N: usize> Params<N> {
+    /// Gains `kappa`, the bounds of `b` and the paper's κ̃₁, as the generated
+    /// `Unified::new` takes them.
+    pub fn paper(kappa: [f64; N], b: &blf_runtime::Bounds) -> Self {
+        Params {
+            kappa,
+            ka: b.ka(),
+            kb: b.kb(),
+            kappa_tilde: b.kappa_tilde_paper(),
+        }
+    }
+}
+
 /// The inputs of step i: state, yd and yd⁽¹⁾..yd⁽ᴺ⁾.
 #[derive(Clone, Copy)]
 pub struct Point<D, const N: usize> {

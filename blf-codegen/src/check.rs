@@ -292,6 +292,9 @@ mod tests {
             "alpha1_dot",
             "t7",
             "r1",
+            "inv_t8",
+            "inv_x1",
+            "inv3",
         ] {
             assert!(reserved_local(name), "{name}");
         }

@@ -5,7 +5,8 @@
 //! V1 = ka·φ(z/ka) + kb·φ(−z/kb) with φ(x) = x − ln(1+x) it keeps full
 //! relative accuracy down to the smallest z.
 
-/// φ(x) = x − ln(1 + x) for x > −1, within 1.5e-15 relative (NaN for x ≤ −1 or NaN).
+/// φ(x) = x − ln(1 + x) for x > −1, within 1.5e-15 relative (+∞ at −1, NaN
+/// below −1 or for NaN).
 ///
 /// ```
 /// use blf_runtime::barrier::phi;
@@ -87,7 +88,7 @@ mod tests {
                 "x = {x}"
             );
         }
-        assert!(phi(-1.0).is_nan() || phi(-1.0).is_infinite());
+        assert_eq!(phi(-1.0), f64::INFINITY);
         assert!(phi(-1.5).is_nan());
         assert!(phi(f64::NAN).is_nan());
     }
