@@ -4,7 +4,7 @@ mod common;
 
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, sine};
-use blf_runtime::sim::{Settings, SimError, simulate};
+use blf_runtime::sim::{Settings, simulate};
 use common::ex1;
 
 #[blf_controller(laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal))]
@@ -192,7 +192,6 @@ fn constrained_laws_keep_the_barrier_and_quadratic_does_not() {
         run.y().any(|y| y.abs() >= 0.56),
         "|y| < ky held for quadratic"
     );
-    let _ = SimError::TooManySteps { t: 0.0 };
 }
 
 /// The `u` fast path gives bit-identical u and the same errors as `control`,

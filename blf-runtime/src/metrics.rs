@@ -77,22 +77,52 @@ impl Metrics {
     }
 }
 
-/// The first time after which |z1| stays below `fraction`·|z1(0)|, the
-/// crossing interpolated linearly between samples; `None` if |z1| is still
-/// above it at the last sample. With z1(0) = 0 the threshold is 0: the first
-/// sample time if z1 stays exactly 0, `None` otherwise (settling undefined).
+/// The scale that [`settling_time`] measures |z1| against: |z1(0)|, or
+/// max |z1| over the run when z1(0) = 0 (a run that starts on the
+/// reference and is pushed off it). `None` for an empty run.
+pub fn settling_scale<const N: usize>(traj: &Trajectory<N>) -> Option<f64> {
+    let z0 = traj.z1().next()?.abs();
+    Some(if z0 > 0.0 {
+        z0
+    } else {
+        traj.z1().map(f64::abs).fold(0.0, f64::max)
+    })
+}
+
+/// The first time after which |z1| stays below `fraction`·Z, with Z =
+/// [`settling_scale`] (|z1(0)|, or max |z1| when z1(0) = 0), the crossing
+/// interpolated linearly between samples; `None` if |z1| is still above it
+/// at the last sample. A run with z1 = 0 at every sample settles at once.
+///
+/// ```
+/// use blf_runtime::{Output, Reference, Trajectory};
+/// use blf_runtime::metrics::settling_time;
+/// let mut run = Trajectory::<1>::new();
+/// for k in 0..=100 {
+///     let t = k as f64 * 0.1;
+///     let z = 0.5 * (-t).exp();
+///     let out = Output { u: 0.0, z: [z], alpha: [0.0], v: 0.0, v_dot: 0.0 };
+///     run.push(t, [z], Reference::new(0.0, [0.0]), out);
+/// }
+/// // |z1| = 0.5·e^(−t) falls below 1e-2·0.5 at t = ln 100 = 4.605…
+/// assert!((settling_time(&run, 1e-2).unwrap() - 100f64.ln()).abs() < 1e-2);
+/// ```
 pub fn settling_time<const N: usize>(traj: &Trajectory<N>, fraction: f64) -> Option<f64> {
+    settling_time_within(traj, fraction * settling_scale(traj)?)
+}
+
+/// The first time after which |z1| ≤ `band` (an absolute band, in the
+/// units of y), the crossing interpolated linearly between samples; `None`
+/// if |z1| is still above it at the last sample or the run is empty.
+pub fn settling_time_within<const N: usize>(traj: &Trajectory<N>, band: f64) -> Option<f64> {
     let z: Vec<f64> = traj.z1().map(f64::abs).collect();
-    let threshold = fraction * *z.first()?;
-    if threshold <= 0.0 {
-        return z.iter().all(|&v| v == 0.0).then_some(traj.t[0]);
-    }
-    match z.iter().rposition(|&v| v >= threshold) {
-        None => Some(traj.t[0]),
+    let t0 = *traj.t.first()?;
+    match z.iter().rposition(|&v| v > band) {
+        None => Some(t0),
         Some(k) if k + 1 == z.len() => None,
         Some(k) => {
             let (t0, t1, z0, z1) = (traj.t[k], traj.t[k + 1], z[k], z[k + 1]);
-            Some(t0 + (t1 - t0) * (z0 - threshold) / (z0 - z1))
+            Some(t0 + (t1 - t0) * (z0 - band) / (z0 - z1))
         }
     }
 }
@@ -295,6 +325,28 @@ mod tests {
         assert!((decay_rate(&tr).unwrap() - 1.0).abs() < 0.05);
         assert_eq!(settling_time(&tr, 1e-9), None, "not reached within 10 s");
         assert_eq!(settling_time(&tr, 2.0), Some(0.0));
+        // The absolute band: 0.3·e^(−t) ≤ 3e-3 from t = ln 100 on.
+        let b = settling_time_within(&tr, 3e-3).unwrap();
+        assert!((b - s).abs() < 1e-12, "{b} vs {s}");
+        assert_eq!(settling_time_within(&tr, 1e-12), None);
+    }
+
+    #[test]
+    fn settling_from_z1_zero_uses_the_peak() {
+        // z1(0) = 0, pushed off to a peak of 0.1·e^(−1) at t = 1, then decays.
+        let ts = grid(3001, 0.005);
+        let tr = traj(&ts, |t| 0.1 * t * (-t).exp(), |_| 0.0, |_| 1.0);
+        let peak = 0.1 * (-1.0f64).exp();
+        assert!((settling_scale(&tr).unwrap() - peak).abs() < 1e-9);
+        let s = settling_time(&tr, 1e-2).unwrap();
+        // t·e^(−t) = 1e-2·e^(−1) at t ≈ 7.62 (after the peak).
+        assert!(
+            (s * (-s).exp() - 1e-2 * (-1.0f64).exp()).abs() < 1e-6,
+            "{s}"
+        );
+        // Exactly zero throughout: settled at the start.
+        let flat = traj(&ts, |_| 0.0, |_| 0.0, |_| 1.0);
+        assert_eq!(settling_time(&flat, 1e-3), Some(0.0));
     }
 
     #[test]

@@ -221,10 +221,18 @@ pub enum SimError {
         /// The law's last error.
         cause: ControlError,
     },
-    /// More steps than `Settings::max_steps`.
+    /// More steps than `Settings::max_steps`, with what the last steps
+    /// looked like (see the `Display` text for the diagnosis).
     TooManySteps {
         /// Time reached.
         t: f64,
+        /// The step size last tried.
+        h: f64,
+        /// How many of the last 64 steps were rejected.
+        recent_rejections: u32,
+        /// The law's error at the last rejection by the law, if it was the
+        /// law and not the error control that rejected it.
+        cause: Option<ControlError>,
     },
 }
 
@@ -247,7 +255,35 @@ impl fmt::Display for SimError {
             SimError::StepSizeCollapse { t, h, cause } => {
                 write!(f, "step size collapsed to {h:e} at t = {t}: {cause}")
             }
-            SimError::TooManySteps { t } => write!(f, "too many steps; stopped at t = {t}"),
+            SimError::TooManySteps {
+                t,
+                h,
+                recent_rejections,
+                cause,
+            } => {
+                write!(
+                    f,
+                    "too many steps; stopped at t = {t} with steps of {h:e} s, "
+                )?;
+                match (recent_rejections, cause) {
+                    (0, _) => write!(
+                        f,
+                        "all of the last 64 accepted: the horizon needs more steps of this size than max_steps allows (raise it, or loosen the tolerances)"
+                    ),
+                    (r, Some(ControlError::OutsideBarrier { z1, ka, kb })) => write!(
+                        f,
+                        "{r} of the last 64 rejected, the last because a stage left the barrier (z1 = {z1} outside (-{ka}, {kb})): the trajectory is pressed against the barrier"
+                    ),
+                    (r, Some(cause)) => write!(
+                        f,
+                        "{r} of the last 64 rejected, the last because the law failed: {cause}"
+                    ),
+                    (r, None) => write!(
+                        f,
+                        "{r} of the last 64 rejected by the error control: the dynamics are too fast or stiff for these tolerances"
+                    ),
+                }
+            }
         }
     }
 }
@@ -365,6 +401,53 @@ impl<P, C, S> ClosedLoop<'_, P, C, S> {
     }
 }
 
+/// Counts steps against `Settings::max_steps` and remembers the last 64
+/// outcomes, so that running out of steps can say why.
+struct StepLog {
+    max: usize,
+    taken: usize,
+    /// Bit k set: the (k+1)-th last step was rejected.
+    rejected: u64,
+    cause: Option<ControlError>,
+}
+
+impl StepLog {
+    fn new(settings: &Settings) -> Self {
+        StepLog {
+            max: settings.max_steps,
+            taken: 0,
+            rejected: 0,
+            cause: None,
+        }
+    }
+
+    /// One more step of size `h` from `t`, if the budget allows.
+    fn attempt(&mut self, t: f64, h: f64) -> Result<(), SimError> {
+        self.taken += 1;
+        if self.taken > self.max {
+            return Err(SimError::TooManySteps {
+                t,
+                h,
+                recent_rejections: self.rejected.count_ones(),
+                cause: self.cause,
+            });
+        }
+        Ok(())
+    }
+
+    fn accept(&mut self) {
+        self.rejected <<= 1;
+    }
+
+    /// Rejected by the law (`Some`) or by the error control (`None`).
+    fn reject(&mut self, cause: Option<ControlError>) {
+        self.rejected = (self.rejected << 1) | 1;
+        if cause.is_some() {
+            self.cause = cause;
+        }
+    }
+}
+
 /// Maps a law failure at the minimum step to the run's error.
 fn collapse(t: f64, h: f64, cause: ControlError) -> SimError {
     match cause {
@@ -416,10 +499,15 @@ where
         Ok((r, out)) => traj.push(0.0, x0, r, out),
         Err(e) => return fail(SimError::InitialState(e), traj),
     }
+    let mut rec = Recorder {
+        times: settings.sample_times().skip(1).collect(),
+        next: 0,
+        traj: &mut traj,
+    };
     let result = match settings.method {
-        Method::Rk4 { step } => rk4(&sys, x0v, step, settings, &mut traj),
+        Method::Rk4 { step } => rk4(&sys, x0v, step, settings, &mut rec),
         Method::DormandPrince { rtol, atol, h_max } => {
-            dopri(&sys, x0v, rtol, atol, h_max, settings, &mut traj)
+            dopri(&sys, x0v, rtol, atol, h_max, settings, &mut rec)
         }
     };
     match result {
@@ -428,47 +516,62 @@ where
     }
 }
 
-/// Records the sample at `t`; a failure of the law there ends the run.
-fn record<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S>,
-    t: f64,
-    x: &V<N>,
-    traj: &mut Trajectory<N>,
-) -> Result<(), SimError>
-where
-    C: Controller<N>,
-    S: Signal,
-{
-    if !x.iter().all(|v| v.is_finite()) {
-        return Err(SimError::NonFiniteState { t });
-    }
-    let (r, out) = sys.output(t, x).map_err(|e| collapse(t, 0.0, e))?;
-    traj.push(t, (*x).into(), r, out);
-    Ok(())
+/// The sample times still to be written and the trajectory they go to.
+struct Recorder<'a, const N: usize> {
+    times: Vec<f64>,
+    next: usize,
+    traj: &'a mut Trajectory<N>,
 }
 
-/// Samples that fall in the (tiny) interval of an approach and crossing
-/// take the state reached.
-fn record_up_to<const N: usize, P, C, S, I>(
-    sys: &ClosedLoop<'_, P, C, S>,
-    t: f64,
-    x: &V<N>,
-    samples: &mut core::iter::Peekable<I>,
-    traj: &mut Trajectory<N>,
-) -> Result<(), SimError>
-where
-    C: Controller<N>,
-    S: Signal,
-    I: Iterator<Item = f64>,
-{
-    while let Some(&ts) = samples.peek() {
-        if ts > t {
-            break;
-        }
-        record(sys, ts, x, traj)?;
-        samples.next();
+impl<const N: usize> Recorder<'_, N> {
+    /// The next sample time to write.
+    fn peek(&self) -> Option<f64> {
+        self.times.get(self.next).copied()
     }
-    Ok(())
+
+    /// Writes the sample at `t` with state `x`; a failure of the law there
+    /// ends the run.
+    fn record<P, C, S>(
+        &mut self,
+        sys: &ClosedLoop<'_, P, C, S>,
+        t: f64,
+        x: &V<N>,
+    ) -> Result<(), SimError>
+    where
+        C: Controller<N>,
+        S: Signal,
+    {
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(SimError::NonFiniteState { t });
+        }
+        let (r, out) = sys.output(t, x).map_err(|e| collapse(t, 0.0, e))?;
+        self.traj.push(t, (*x).into(), r, out);
+        self.next += 1;
+        Ok(())
+    }
+
+    /// Writes every pending sample up to `t_end` (inclusive), each with the
+    /// state `state(ts)` of the segment that covers it: every sample is the
+    /// solution at its own time, never a neighbour's.
+    fn record_through<P, C, S>(
+        &mut self,
+        sys: &ClosedLoop<'_, P, C, S>,
+        t_end: f64,
+        mut state: impl FnMut(f64) -> Result<V<N>, SimError>,
+    ) -> Result<(), SimError>
+    where
+        C: Controller<N>,
+        S: Signal,
+    {
+        while let Some(ts) = self.peek() {
+            if ts > t_end {
+                break;
+            }
+            let x = state(ts)?;
+            self.record(sys, ts, &x)?;
+        }
+        Ok(())
+    }
 }
 
 fn rk4_step<const N: usize, P, C, S>(
@@ -524,14 +627,16 @@ fn crosses(s0: Option<f64>, s1: Option<f64>) -> bool {
 /// the switching function is negative there) with RK4 steps whose every
 /// stage stays on the old side: the longest such step (bisection within
 /// `room`) leaves a gap of O(h²) to the surface, the next one O(h⁴), and
-/// so on until the gap is negligible.
+/// so on until the gap is negligible. The samples it passes are
+/// re-integrated from the start of their step.
 fn approach<const N: usize, P, C, S>(
     sys: &ClosedLoop<'_, P, C, S>,
     mut t: f64,
     mut x: V<N>,
     negative: bool,
     mut room: f64,
-) -> (f64, V<N>)
+    rec: &mut Recorder<'_, N>,
+) -> Result<(f64, V<N>), SimError>
 where
     P: StrictFeedback<N>,
     C: Controller<N>,
@@ -549,8 +654,19 @@ where
         }
         match rk4_step_on(sys, t, &x, lo, Some(negative)) {
             Ok(next) if lo > 0.0 => {
+                let t_next = t + lo;
+                rec.record_through(sys, t_next, |ts| {
+                    if ts >= t_next {
+                        return Ok(next);
+                    }
+                    // A shorter step from the same start stays on the old
+                    // side in practice; if not, the plain step is as accurate.
+                    rk4_step_on(sys, t, &x, ts - t, Some(negative))
+                        .or_else(|_| rk4_step(sys, t, &x, ts - t))
+                        .map_err(|e| collapse(t, ts - t, e))
+                })?;
                 x = next;
-                t += lo;
+                t = t_next;
                 room = (2.0 * lo).min(room - lo);
                 if lo <= 1e-13 * t.abs().max(1.0) {
                     break;
@@ -559,7 +675,7 @@ where
             _ => break,
         }
     }
-    (t, x)
+    Ok((t, x))
 }
 
 /// Steps across a switching surface from a point just before it: explicit
@@ -575,6 +691,7 @@ fn cross<const N: usize, P, C, S>(
     sign0: bool,
     room: f64,
     settings: &Settings,
+    rec: &mut Recorder<'_, N>,
 ) -> Result<Option<(f64, V<N>)>, SimError>
 where
     P: StrictFeedback<N>,
@@ -591,6 +708,8 @@ where
             None => true,
         };
         if past {
+            // The Euler step is the path: samples on it are exact for it.
+            rec.record_through(sys, t + eps, |ts| Ok(x + dx * (ts - t)))?;
             return Ok(Some((t + eps, xe)));
         }
         eps *= 2.0;
@@ -598,12 +717,41 @@ where
     Ok(None)
 }
 
+/// A switch ahead within `room`: approach it on the old branch, then cross
+/// it (at most up to `horizon`). Returns where the new segment starts and
+/// whether the surface was only grazed (then the next step is taken as it
+/// comes). Every sample passed on the way is written.
+#[allow(clippy::too_many_arguments)]
+fn switch_over<const N: usize, P, C, S>(
+    sys: &ClosedLoop<'_, P, C, S>,
+    t: f64,
+    x: V<N>,
+    negative: bool,
+    room: f64,
+    horizon: f64,
+    settings: &Settings,
+    rec: &mut Recorder<'_, N>,
+) -> Result<(f64, V<N>, bool), SimError>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
+    let (ta, xa) = approach(sys, t, x, negative, room, rec)?;
+    Ok(
+        match cross(sys, ta, xa, negative, horizon - ta, settings, rec)? {
+            Some((tc, xc)) => (tc, xc, false),
+            None => (ta, xa, true),
+        },
+    )
+}
+
 fn rk4<const N: usize, P, C, S>(
     sys: &ClosedLoop<'_, P, C, S>,
     mut x: V<N>,
     step: f64,
     settings: &Settings,
-    traj: &mut Trajectory<N>,
+    rec: &mut Recorder<'_, N>,
 ) -> Result<(), SimError>
 where
     P: StrictFeedback<N>,
@@ -611,9 +759,9 @@ where
     S: Signal,
 {
     let mut t = 0.0;
-    let mut steps = 0usize;
+    let mut log = StepLog::new(settings);
     let mut graze = false;
-    for t_sample in settings.sample_times().skip(1) {
+    while let Some(t_sample) = rec.peek() {
         // Steps that divide the interval exactly, so samples fall on steps.
         let n_sub = ((t_sample - t) / step).ceil().max(1.0);
         let h_nominal = (t_sample - t) / n_sub;
@@ -622,27 +770,23 @@ where
             let target = t + h;
             // Shrink locally while the law fails inside the step.
             let next = loop {
-                steps += 1;
-                if steps > settings.max_steps {
-                    return Err(SimError::TooManySteps { t });
-                }
+                log.attempt(t, h)?;
                 match rk4_step(sys, t, &x, h) {
                     Ok(next) => break next,
                     Err(e) if h / 2.0 < settings.h_min => return Err(collapse(t, h, e)),
-                    Err(_) => h /= 2.0,
+                    Err(e) => {
+                        log.reject(Some(e));
+                        h /= 2.0;
+                    }
                 }
             };
+            log.accept();
             let s0 = sys.switching(t, &x);
             let s1 = sys.switching(t + h, &next);
             if crosses(s0, s1) && !graze {
                 // Up to the switch with every stage on the old side, then across it.
                 let negative = s0.unwrap_or(0.0) < 0.0;
-                let (ta, xa) = approach(sys, t, x, negative, h);
-                match cross(sys, ta, xa, negative, t_sample - ta, settings)? {
-                    Some((tc, xc)) => (t, x) = (tc, xc),
-                    // Grazing: take the next step as it comes.
-                    None => (t, x, graze) = (ta, xa, true),
-                }
+                (t, x, graze) = switch_over(sys, t, x, negative, h, t_sample, settings, rec)?;
                 continue;
             }
             graze = false;
@@ -650,7 +794,10 @@ where
             t = if h == target - t { target } else { t + h };
         }
         t = t_sample;
-        record(sys, t_sample, &x, traj)?;
+        // Unless a switch landed exactly on it and wrote it already.
+        if rec.peek() == Some(t_sample) {
+            rec.record(sys, t_sample, &x)?;
+        }
     }
     Ok(())
 }
@@ -791,7 +938,7 @@ fn dopri<const N: usize, P, C, S>(
     atol: f64,
     h_max: f64,
     settings: &Settings,
-    traj: &mut Trajectory<N>,
+    rec: &mut Recorder<'_, N>,
 ) -> Result<(), SimError>
 where
     P: StrictFeedback<N>,
@@ -820,16 +967,12 @@ where
     };
     h = h.min(h_max).min(t_end).max(settings.h_min);
     let mut facold = 1e-4f64;
-    let mut samples = settings.sample_times().skip(1).peekable();
-    let mut steps = 0usize;
+    let mut log = StepLog::new(settings);
     let mut last_error: Option<ControlError> = None;
     // After a surface was grazed (not crossed), the next step is taken as is.
     let mut graze = false;
     while t < t_end {
-        steps += 1;
-        if steps > settings.max_steps {
-            return Err(SimError::TooManySteps { t });
-        }
+        log.attempt(t, h)?;
         if h < settings.h_min {
             return Err(match last_error {
                 Some(e) => collapse(t, h, e),
@@ -846,11 +989,13 @@ where
         let step = match dp_step(sys, t, &y, &k1, h_try, (rtol, atol), None) {
             Ok(s) if s.err.is_finite() => s,
             Ok(_) => {
+                log.reject(None);
                 h = h_try / 4.0;
                 continue;
             }
             Err(e) => {
                 // The law failed at a stage: retry smaller.
+                log.reject(Some(e));
                 last_error = Some(e);
                 h = h_try / 4.0;
                 continue;
@@ -858,9 +1003,11 @@ where
         };
         let fac11 = step.err.powf(EXPO1);
         if step.err > 1.0 {
+            log.reject(None);
             h = h_try / (1.0 / 0.2f64).min(fac11 / SAFE);
             continue;
         }
+        log.accept();
         // Accepted. A switch inside the step: stop just before it with
         // every stage on the old branch, approach and cross it, restart.
         let s0 = sys.switching(t, &y);
@@ -898,13 +1045,8 @@ where
                 Some(s) => s,
                 None => {
                     // The switch is right at the start: approach and cross it from here.
-                    (t, y) = approach(sys, t, y, negative, h_try);
-                    match cross(sys, t, y, negative, t_end - t, settings)? {
-                        Some((tc, yc)) => (t, y) = (tc, yc),
-                        None => graze = true,
-                    }
+                    (t, y, graze) = switch_over(sys, t, y, negative, h_try, t_end, settings, rec)?;
                     k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
-                    record_up_to(sys, t, &y, &mut samples, traj)?;
                     continue;
                 }
             }
@@ -916,18 +1058,13 @@ where
         } else {
             t + step.dense.h
         };
-        while let Some(&ts) = samples.peek() {
-            if ts > t_new {
-                break;
-            }
-            let ys = if ts == t_new {
+        rec.record_through(sys, t_new, |ts| {
+            Ok(if ts == t_new {
                 step.y
             } else {
                 step.dense.at(ts)
-            };
-            record(sys, ts, &ys, traj)?;
-            samples.next();
-        }
+            })
+        })?;
         last_error = None;
         y = step.y;
         k1 = step.k7;
@@ -935,28 +1072,18 @@ where
         if let Some(negative) = switch
             && t < t_end
         {
-            (t, y) = approach(
-                sys,
-                t,
-                y,
-                negative,
-                (h_try - step.dense.h).max(settings.h_min),
-            );
-            match cross(sys, t, y, negative, t_end - t, settings)? {
-                Some((tc, yc)) => (t, y) = (tc, yc),
-                None => graze = true,
-            }
+            let room = (h_try - step.dense.h).max(settings.h_min);
+            (t, y, graze) = switch_over(sys, t, y, negative, room, t_end, settings, rec)?;
             // FSAL's k7 is on the old branch: start the new segment afresh.
             k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
-            record_up_to(sys, t, &y, &mut samples, traj)?;
         }
         let fac = (fac11 / facold.powf(BETA)).clamp(1.0 / 10.0, 1.0 / 0.2) / SAFE;
         facold = step.err.max(1e-4);
         h = (step.dense.h / fac).min(h_max);
     }
     // Any sample left (rounding at t_end) is taken at the final state.
-    for ts in samples {
-        record(sys, ts, &y, traj)?;
+    while let Some(ts) = rec.peek() {
+        rec.record(sys, ts, &y)?;
     }
     Ok(())
 }
@@ -1226,6 +1353,46 @@ mod tests {
             f.error
         );
         assert!(!f.trajectory.is_empty());
+    }
+
+    #[test]
+    fn too_many_steps_says_why() {
+        // A budget of 5 accepted steps cannot cover the horizon.
+        let s = Settings::new(5.0, 0.5).unwrap().max_steps(5).unwrap();
+        let f = simulate(&Linear, &Pd { switched: false }, &Zero, [1.0, 0.0], &s).unwrap_err();
+        assert!(
+            matches!(
+                f.error,
+                SimError::TooManySteps {
+                    recent_rejections: 0,
+                    cause: None,
+                    ..
+                }
+            ),
+            "{:?}",
+            f.error
+        );
+        assert!(f.to_string().contains("max_steps"), "{f}");
+        // Pressed against the barrier: the stages keep leaving it. x1 → 1
+        // at t = 1 under the escape; a budget that ends in the rejections.
+        let law = Passive {
+            bounds: Bounds::new(1.0, 1.0).unwrap(),
+        };
+        let found = (20..400).find_map(|max| {
+            let s = Settings::new(2.0, 0.1).unwrap().max_steps(max).unwrap();
+            match simulate(&Escape, &law, &Zero, [0.5, 0.0], &s)
+                .unwrap_err()
+                .error
+            {
+                e @ SimError::TooManySteps {
+                    cause: Some(ControlError::OutsideBarrier { .. }),
+                    ..
+                } => Some(e),
+                _ => None,
+            }
+        });
+        let e = found.expect("a run stopped while stages left the barrier");
+        assert!(e.to_string().contains("pressed against the barrier"), "{e}");
     }
 
     #[test]

@@ -2,7 +2,9 @@
 //! them: shared by `cargo run --release --example paper` and its test.
 
 use blf_runtime::Trajectory;
-use blf_runtime::metrics::{Certificate, Metrics, decay_check, settling_time};
+use blf_runtime::metrics::{
+    Certificate, Metrics, decay_check, settling_scale, settling_time, settling_time_within,
+};
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, cosine, sine};
 use blf_runtime::sim::{Settings, simulate};
@@ -79,6 +81,10 @@ pub struct Outcome<const N: usize> {
     pub ky: f64,
     pub metrics: Metrics,
     pub settle: [Option<f64>; 3],
+    /// What `settle` is relative to: |z1(0)|, or max |z1| when z1(0) = 0.
+    pub settle_scale: f64,
+    /// Settling into the absolute bands |z1| ≤ `BANDS`.
+    pub settle_band: [Option<f64>; 2],
     pub certificate: Certificate,
     /// max relative increase of Vn(t)·e^(k̃t) between samples (≤ 0: never grew).
     pub decay_increase: f64,
@@ -93,9 +99,9 @@ impl<const N: usize> Outcome<N> {
         (self.design != Design::Tee2009).then_some(&self.certificate)
     }
 
-    /// Settling is undefined when z1(0) = 0.
-    pub fn settling_defined(&self) -> bool {
-        self.trajectory.out[0].z[0] != 0.0
+    /// z1(0) = 0: settling is measured against max |z1| over the run.
+    pub fn starts_on_reference(&self) -> bool {
+        self.trajectory.out[0].z[0] == 0.0
     }
 
     /// |y| ≥ ky or z1 on/over a barrier at some sample.
@@ -106,6 +112,9 @@ impl<const N: usize> Outcome<N> {
 
 /// The settling fractions reported.
 pub const FRACTIONS: [f64; 3] = [1e-2, 1e-3, 1e-4];
+
+/// The absolute settling bands reported (units of y).
+pub const BANDS: [f64; 2] = [1e-3, 1e-4];
 
 /// The horizon and the solver settings of every case: Dormand–Prince at
 /// rtol 1e-10, atol 1e-12, sampled every `dt`. The reported figures have 4
@@ -156,6 +165,8 @@ where
     let (decay_increase, decay_checked_to) = decay_check(&trajectory, certificate.k_tilde)
         .map_or((f64::NAN, 0.0), |d| (d.max_relative_increase, d.t_checked));
     let settle = FRACTIONS.map(|f| settling_time(&trajectory, f));
+    let settle_scale = settling_scale(&trajectory).unwrap_or(0.0);
+    let settle_band = BANDS.map(|b| settling_time_within(&trajectory, b));
     Ok(Outcome {
         id,
         design,
@@ -165,6 +176,8 @@ where
         ky,
         metrics,
         settle,
+        settle_scale,
+        settle_band,
         certificate,
         decay_increase,
         decay_checked_to,
