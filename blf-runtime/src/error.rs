@@ -121,14 +121,51 @@ impl fmt::Display for ControlError {
 
 impl core::error::Error for ControlError {}
 
-/// Any error of blf: what `?` in a user's `main` converts into.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Any error of blf: what `?` in a user's `main` converts into, from
+/// building a law to simulating, plotting and writing CSV.
+///
+/// Not `Clone`/`PartialEq`: it can carry an `std::io::Error`. Match on the
+/// variant, or keep the specific error (`ParamError`, `ControlError`,
+/// `SimError`, …) where one is needed.
+///
+/// ```
+/// use blf_runtime::prelude::*;
+/// use blf_runtime::signal::constant;
+/// use blf_runtime::sim::{Settings, simulate};
+///
+/// #[blf_controller]
+/// pub mod ex1 {
+///     pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+///     pub fn g1(_x1: f64) -> f64 { 1.0 }
+///     pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
+///     pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
+/// }
+///
+/// fn main() -> Result<(), blf_runtime::Error> {
+///     let law = ex1::Unified::new(Gains::new([1.0, 1.0])?, Bounds::new(0.46, 0.06)?);
+///     let run = simulate(&ex1::Plant, &law, &constant(0.2), [0.1, 0.0], &Settings::new(2.0, 0.1)?)?;
+///     assert_eq!(run.len(), 21);
+///     Ok(())
+/// }
+/// # main().unwrap();
+/// ```
+#[derive(Debug)]
 #[non_exhaustive]
 pub enum Error {
     /// A parameter was rejected.
     Param(ParamError),
     /// A law could not be evaluated.
     Control(ControlError),
+    /// A simulation stopped early or could not start (its partial
+    /// trajectory is dropped; keep the `SimFailure` to look at it).
+    #[cfg(feature = "sim")]
+    Sim(crate::sim::SimError),
+    /// A figure could not be made.
+    #[cfg(feature = "plot")]
+    Plot(crate::plot::PlotError),
+    /// Reading or writing a file (e.g. CSV) failed.
+    #[cfg(feature = "std")]
+    Io(std::io::Error),
 }
 
 impl fmt::Display for Error {
@@ -136,6 +173,12 @@ impl fmt::Display for Error {
         match self {
             Error::Param(e) => write!(f, "invalid parameter: {e}"),
             Error::Control(e) => write!(f, "control law failed: {e}"),
+            #[cfg(feature = "sim")]
+            Error::Sim(e) => write!(f, "simulation failed: {e}"),
+            #[cfg(feature = "plot")]
+            Error::Plot(e) => write!(f, "plot failed: {e}"),
+            #[cfg(feature = "std")]
+            Error::Io(e) => write!(f, "i/o failed: {e}"),
         }
     }
 }
@@ -145,6 +188,12 @@ impl core::error::Error for Error {
         match self {
             Error::Param(e) => Some(e),
             Error::Control(e) => Some(e),
+            #[cfg(feature = "sim")]
+            Error::Sim(e) => Some(e),
+            #[cfg(feature = "plot")]
+            Error::Plot(e) => Some(e),
+            #[cfg(feature = "std")]
+            Error::Io(e) => Some(e),
         }
     }
 }
@@ -158,6 +207,35 @@ impl From<ParamError> for Error {
 impl From<ControlError> for Error {
     fn from(e: ControlError) -> Self {
         Error::Control(e)
+    }
+}
+
+#[cfg(feature = "sim")]
+impl From<crate::sim::SimError> for Error {
+    fn from(e: crate::sim::SimError) -> Self {
+        Error::Sim(e)
+    }
+}
+
+/// What `simulate` returns on failure; the trajectory is dropped.
+#[cfg(feature = "sim")]
+impl<const N: usize> From<std::boxed::Box<crate::sim::SimFailure<N>>> for Error {
+    fn from(f: std::boxed::Box<crate::sim::SimFailure<N>>) -> Self {
+        Error::Sim(f.error)
+    }
+}
+
+#[cfg(feature = "plot")]
+impl From<crate::plot::PlotError> for Error {
+    fn from(e: crate::plot::PlotError) -> Self {
+        Error::Plot(e)
+    }
+}
+
+#[cfg(feature = "std")]
+impl From<std::io::Error> for Error {
+    fn from(e: std::io::Error) -> Self {
+        Error::Io(e)
     }
 }
 

@@ -36,6 +36,30 @@ impl<const N: usize> Trajectory<N> {
         self.out.push(out);
     }
 
+    /// Every `stride`-th sample (0, stride, 2·stride, …) and the last one:
+    /// a smaller copy for files and figures. A stride of 0 or 1 copies all.
+    ///
+    /// ```
+    /// use blf_runtime::{Output, Reference, Trajectory};
+    /// let mut run = Trajectory::<1>::new();
+    /// let out = Output { u: 0.0, z: [0.0], alpha: [0.0], v: 0.0, v_dot: 0.0 };
+    /// for k in 0..=10 {
+    ///     run.push(k as f64, [0.0], Reference::new(0.0, [0.0]), out);
+    /// }
+    /// assert_eq!(run.decimate(4).t, [0.0, 4.0, 8.0, 10.0]);
+    /// ```
+    pub fn decimate(&self, stride: usize) -> Trajectory<N> {
+        let stride = stride.max(1);
+        let n = self.len();
+        let keep = |k: &usize| k.is_multiple_of(stride) || k + 1 == n;
+        Trajectory {
+            t: (0..n).filter(keep).map(|k| self.t[k]).collect(),
+            x: (0..n).filter(keep).map(|k| self.x[k]).collect(),
+            reference: (0..n).filter(keep).map(|k| self.reference[k]).collect(),
+            out: (0..n).filter(keep).map(|k| self.out[k]).collect(),
+        }
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()

@@ -2,9 +2,11 @@
 //! re-draws the Section III and Section V figures from the generated laws and
 //! checks each quantitative claim against what we measure.
 //!
-//! `cargo run --release --example paper [-- --out DIR]` (default `target/paper`)
-//! writes PNG + SVG figures, the CSV behind each, `report.md` and
-//! `summary.json`.
+//! `cargo run --release --example paper [-- --out DIR] [-- --full-csv]`
+//! (default `target/paper`) writes PNG + SVG figures, the CSV behind each,
+//! `report.md` and `summary.json`. The runs are sampled every 1 ms (what the
+//! metrics use); their CSV files hold every `CSV_STRIDE`-th sample unless
+//! `--full-csv` is given (about 11 MB instead of 200 MB).
 
 mod cases;
 
@@ -24,11 +26,19 @@ type Res<T> = Result<T, Box<dyn std::error::Error>>;
 /// Sample interval of every run (20 001 samples over 20 s).
 const DT: f64 = 1e-3;
 
+/// The trajectory CSV files hold every 20th sample (20 ms) by default.
+const CSV_STRIDE: usize = 20;
+
 fn main() -> Res<()> {
     let args: Vec<String> = std::env::args().collect();
     let out = match args.iter().position(|a| a == "--out") {
         Some(i) => PathBuf::from(args.get(i + 1).ok_or("--out needs a directory")?),
         None => PathBuf::from("target/paper"),
+    };
+    let stride = if args.iter().any(|a| a == "--full-csv") {
+        1
+    } else {
+        CSV_STRIDE
     };
     std::fs::create_dir_all(out.join("csv"))?;
     let start = std::time::Instant::now();
@@ -99,14 +109,14 @@ fn main() -> Res<()> {
     println!("[3/3] figures, CSV, report");
     for o in &o1 {
         blf_runtime::csv::save_csv(
-            &o.trajectory,
+            &o.trajectory.decimate(stride),
             out.join("csv")
                 .join(format!("{}_{}.csv", o.id, o.design.name())),
         )?;
     }
     for o in &o2 {
         blf_runtime::csv::save_csv(
-            &o.trajectory,
+            &o.trajectory.decimate(stride),
             out.join("csv")
                 .join(format!("{}_{}.csv", o.id, o.design.name())),
         )?;

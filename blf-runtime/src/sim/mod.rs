@@ -43,6 +43,9 @@ use crate::reference::Reference;
 use crate::signal::Signal;
 use crate::trajectory::Trajectory;
 
+mod rig;
+pub use rig::{Disturbance, Rig};
+
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Method {
@@ -197,6 +200,15 @@ pub enum SimError {
         /// The rejected value.
         value: f64,
     },
+    /// A setting outside its range, with the rule it breaks.
+    OutOfRange {
+        /// Which setting.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// What it must satisfy.
+        rule: &'static str,
+    },
     /// The law cannot be evaluated at the initial state (e.g. z1(0) outside (−ka, kb)).
     InitialState(ControlError),
     /// The trajectory reached the barrier: the law failed with z1 outside
@@ -243,6 +255,12 @@ impl fmt::Display for SimError {
                 write!(
                     f,
                     "simulation setting {name} must be finite and > 0, got {value}"
+                )
+            }
+            SimError::OutOfRange { name, value, rule } => {
+                write!(
+                    f,
+                    "simulation setting {name} = {value} is out of range: {rule}"
                 )
             }
             SimError::InitialState(e) => write!(f, "invalid initial state: {e}"),
@@ -330,18 +348,15 @@ const OFF_SIDE: ControlError = ControlError::NonFiniteResult {
 };
 
 /// The closed loop ẋ = F(x, u(x, y_d(t))).
-struct ClosedLoop<'a, P, C, S> {
+struct ClosedLoop<'a, P, C, S, const N: usize> {
     plant: &'a P,
     law: &'a C,
     reference: &'a S,
+    rig: &'a Rig<N>,
 }
 
-impl<P, C, S> ClosedLoop<'_, P, C, S> {
-    fn output<const N: usize>(
-        &self,
-        t: f64,
-        x: &V<N>,
-    ) -> Result<(Reference<N>, Output<N>), ControlError>
+impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
+    fn output(&self, t: f64, x: &V<N>) -> Result<(Reference<N>, Output<N>), ControlError>
     where
         C: Controller<N>,
         S: Signal,
@@ -351,15 +366,26 @@ impl<P, C, S> ClosedLoop<'_, P, C, S> {
         self.law.control(&x, &r).map(|out| (r, out))
     }
 
-    fn rhs<const N: usize>(&self, t: f64, x: &V<N>) -> Result<V<N>, ControlError>
+    fn rhs(&self, t: f64, x: &V<N>) -> Result<V<N>, ControlError>
     where
         P: StrictFeedback<N>,
         C: Controller<N>,
         S: Signal,
     {
         let (_, out) = self.output(t, x)?;
+        self.field(t, x, self.rig.saturate(out.u))
+    }
+
+    /// ẋ = F(x, u) + d(t, x) for a given u.
+    fn field(&self, t: f64, x: &V<N>, u: f64) -> Result<V<N>, ControlError>
+    where
+        P: StrictFeedback<N>,
+    {
         let xa: [f64; N] = (*x).into();
-        let dx = V::<N>::from(self.plant.vector_field(&xa, out.u));
+        let mut dx = V::<N>::from(self.plant.vector_field(&xa, u));
+        if let Some(d) = &self.rig.disturbance {
+            dx += V::<N>::from(d(t, &xa));
+        }
         if dx.iter().all(|v| v.is_finite()) {
             Ok(dx)
         } else {
@@ -370,12 +396,7 @@ impl<P, C, S> ClosedLoop<'_, P, C, S> {
     /// The right-hand side, refused (`OFF_SIDE`) where the switching
     /// function is not on `side` (true: negative): keeps every stage of a
     /// step on one branch of a switched law.
-    fn rhs_on<const N: usize>(
-        &self,
-        t: f64,
-        x: &V<N>,
-        side: Option<bool>,
-    ) -> Result<V<N>, ControlError>
+    fn rhs_on(&self, t: f64, x: &V<N>, side: Option<bool>) -> Result<V<N>, ControlError>
     where
         P: StrictFeedback<N>,
         C: Controller<N>,
@@ -390,7 +411,7 @@ impl<P, C, S> ClosedLoop<'_, P, C, S> {
         self.rhs(t, x)
     }
 
-    fn switching<const N: usize>(&self, t: f64, x: &V<N>) -> Option<f64>
+    fn switching(&self, t: f64, x: &V<N>) -> Option<f64>
     where
         C: Controller<N>,
         S: Signal,
@@ -457,7 +478,8 @@ fn collapse(t: f64, h: f64, cause: ControlError) -> SimError {
     }
 }
 
-/// Simulates the closed loop from `x0` at t = 0.
+/// Simulates the closed loop from `x0` at t = 0 with continuous control and
+/// no actuator limits (the ideal [`Rig`]).
 ///
 /// Returns the samples at `settings.sample_times()`, or the error and the
 /// samples taken before it (boxed: a trajectory is large to move around).
@@ -473,10 +495,60 @@ where
     C: Controller<N>,
     S: Signal,
 {
+    simulate_on(plant, law, reference, x0, settings, &Rig::new())
+}
+
+/// Simulates the closed loop from `x0` at t = 0 through `rig`: sampled
+/// with zero-order hold, saturated, disturbed, with noisy measurements, as
+/// the rig says. `plant` need not be the plant the law was designed on
+/// (model mismatch: pass the `Plant` of a second module with other
+/// constants).
+///
+/// The recorded u is what reaches the plant (held, rate-limited,
+/// saturated); z, α, Vn and V̇n are the law's at the true state. A law that
+/// fails at a sample instant (z1 of the measured state outside the barrier,
+/// say) ends the run with the matching [`SimError`].
+///
+/// ```
+/// use blf_runtime::prelude::*;
+/// use blf_runtime::signal::{constant, sine};
+/// use blf_runtime::sim::{Rig, Settings, simulate_on};
+///
+/// #[blf_controller]
+/// pub mod ex1 {
+///     pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+///     pub fn g1(_x1: f64) -> f64 { 1.0 }
+///     pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
+///     pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
+/// }
+///
+/// let law = ex1::Unified::new(Gains::new([1.0, 1.0])?, Bounds::new(0.46, 0.06)?);
+/// let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+/// // 1 kHz, ±150 on u.
+/// let rig = Rig::new().zoh(1e-3, 0.0)?.saturation(150.0)?;
+/// let run = simulate_on(&ex1::Plant, &law, &yd, [-0.14, 1.5], &Settings::new(5.0, 0.01)?, &rig)?;
+/// assert!(run.u().all(|u| u.abs() <= 150.0));
+/// assert!(run.z1().all(|z| -0.46 < z && z < 0.06));
+/// # Ok::<(), blf_runtime::Error>(())
+/// ```
+pub fn simulate_on<const N: usize, P, C, S>(
+    plant: &P,
+    law: &C,
+    reference: &S,
+    x0: [f64; N],
+    settings: &Settings,
+    rig: &Rig<N>,
+) -> Result<Trajectory<N>, Box<SimFailure<N>>>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
     let sys = ClosedLoop {
         plant,
         law,
         reference,
+        rig,
     };
     let mut traj = Trajectory::new();
     let capacity = settings.sample_times().count();
@@ -485,6 +557,9 @@ where
     traj.reference.reserve(capacity);
     traj.out.reserve(capacity);
     let fail = |error, trajectory| Err(Box::new(SimFailure { error, trajectory }));
+    if let Err(e) = rig.validate() {
+        return fail(e, traj);
+    }
     let x0v = V::<N>::from(x0);
     if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
         return fail(
@@ -495,18 +570,27 @@ where
             traj,
         );
     }
-    match sys.output(0.0, &x0v) {
-        Ok((r, out)) => traj.push(0.0, x0, r, out),
+    let mut start = match sys.output(0.0, &x0v) {
+        Ok((r, out)) => Some((r, out)),
         Err(e) => return fail(SimError::InitialState(e), traj),
+    };
+    // Under a hold the first sample is written by the first interval.
+    if rig.hold.is_none()
+        && let Some((r, mut out)) = start.take()
+    {
+        out.u = rig.saturate(out.u);
+        traj.push(0.0, x0, r, out);
     }
     let mut rec = Recorder {
-        times: settings.sample_times().skip(1).collect(),
+        times: settings.sample_times().skip(traj.len()).collect(),
         next: 0,
         traj: &mut traj,
+        u_held: None,
     };
-    let result = match settings.method {
-        Method::Rk4 { step } => rk4(&sys, x0v, step, settings, &mut rec),
-        Method::DormandPrince { rtol, atol, h_max } => {
+    let result = match (rig.hold, settings.method) {
+        (Some(hold), _) => rig::run(&sys, x0v, hold, settings, &mut rec),
+        (None, Method::Rk4 { step }) => rk4(&sys, x0v, step, settings, &mut rec),
+        (None, Method::DormandPrince { rtol, atol, h_max }) => {
             dopri(&sys, x0v, rtol, atol, h_max, settings, &mut rec)
         }
     };
@@ -521,6 +605,8 @@ struct Recorder<'a, const N: usize> {
     times: Vec<f64>,
     next: usize,
     traj: &'a mut Trajectory<N>,
+    /// Under a hold: the u acting on the plant (else the law's, saturated).
+    u_held: Option<f64>,
 }
 
 impl<const N: usize> Recorder<'_, N> {
@@ -533,7 +619,7 @@ impl<const N: usize> Recorder<'_, N> {
     /// ends the run.
     fn record<P, C, S>(
         &mut self,
-        sys: &ClosedLoop<'_, P, C, S>,
+        sys: &ClosedLoop<'_, P, C, S, N>,
         t: f64,
         x: &V<N>,
     ) -> Result<(), SimError>
@@ -544,7 +630,11 @@ impl<const N: usize> Recorder<'_, N> {
         if !x.iter().all(|v| v.is_finite()) {
             return Err(SimError::NonFiniteState { t });
         }
-        let (r, out) = sys.output(t, x).map_err(|e| collapse(t, 0.0, e))?;
+        let (r, mut out) = sys.output(t, x).map_err(|e| collapse(t, 0.0, e))?;
+        out.u = match self.u_held {
+            Some(u) => u,
+            None => sys.rig.saturate(out.u),
+        };
         self.traj.push(t, (*x).into(), r, out);
         self.next += 1;
         Ok(())
@@ -555,8 +645,24 @@ impl<const N: usize> Recorder<'_, N> {
     /// solution at its own time, never a neighbour's.
     fn record_through<P, C, S>(
         &mut self,
-        sys: &ClosedLoop<'_, P, C, S>,
+        sys: &ClosedLoop<'_, P, C, S, N>,
         t_end: f64,
+        state: impl FnMut(f64) -> Result<V<N>, SimError>,
+    ) -> Result<(), SimError>
+    where
+        C: Controller<N>,
+        S: Signal,
+    {
+        self.record_until(sys, t_end, true, state)
+    }
+
+    /// [`record_through`](Self::record_through), with `t_end` itself
+    /// written only if `inclusive`.
+    fn record_until<P, C, S>(
+        &mut self,
+        sys: &ClosedLoop<'_, P, C, S, N>,
+        t_end: f64,
+        inclusive: bool,
         mut state: impl FnMut(f64) -> Result<V<N>, SimError>,
     ) -> Result<(), SimError>
     where
@@ -564,7 +670,7 @@ impl<const N: usize> Recorder<'_, N> {
         S: Signal,
     {
         while let Some(ts) = self.peek() {
-            if ts > t_end {
+            if ts > t_end || (ts == t_end && !inclusive) {
                 break;
             }
             let x = state(ts)?;
@@ -575,7 +681,7 @@ impl<const N: usize> Recorder<'_, N> {
 }
 
 fn rk4_step<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S>,
+    sys: &ClosedLoop<'_, P, C, S, N>,
     t: f64,
     x: &V<N>,
     h: f64,
@@ -585,11 +691,11 @@ where
     C: Controller<N>,
     S: Signal,
 {
-    rk4_step_on(sys, t, x, h, None)
+    rk4_field(&|t, x| sys.rhs(t, x), t, x, h)
 }
 
 fn rk4_step_on<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S>,
+    sys: &ClosedLoop<'_, P, C, S, N>,
     t: f64,
     x: &V<N>,
     h: f64,
@@ -600,14 +706,25 @@ where
     C: Controller<N>,
     S: Signal,
 {
-    let k1 = sys.rhs_on(t, x, side)?;
-    let k2 = sys.rhs_on(t + 0.5 * h, &(x + k1 * (0.5 * h)), side)?;
-    let k3 = sys.rhs_on(t + 0.5 * h, &(x + k2 * (0.5 * h)), side)?;
-    let k4 = sys.rhs_on(t + h, &(x + k3 * h), side)?;
-    let next = x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    let next = rk4_field(&|t, x| sys.rhs_on(t, x, side), t, x, h)?;
     if side.is_some() && sys.rhs_on(t + h, &next, side).is_err() {
         return Err(OFF_SIDE);
     }
+    Ok(next)
+}
+
+/// One classical RK4 step of ẋ = `field`(t, x).
+fn rk4_field<const N: usize>(
+    field: &impl Fn(f64, &V<N>) -> Result<V<N>, ControlError>,
+    t: f64,
+    x: &V<N>,
+    h: f64,
+) -> Result<V<N>, ControlError> {
+    let k1 = field(t, x)?;
+    let k2 = field(t + 0.5 * h, &(x + k1 * (0.5 * h)))?;
+    let k3 = field(t + 0.5 * h, &(x + k2 * (0.5 * h)))?;
+    let k4 = field(t + h, &(x + k3 * h))?;
+    let next = x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
     if next.iter().all(|v| v.is_finite()) {
         Ok(next)
     } else {
@@ -630,7 +747,7 @@ fn crosses(s0: Option<f64>, s1: Option<f64>) -> bool {
 /// so on until the gap is negligible. The samples it passes are
 /// re-integrated from the start of their step.
 fn approach<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S>,
+    sys: &ClosedLoop<'_, P, C, S, N>,
     mut t: f64,
     mut x: V<N>,
     negative: bool,
@@ -685,7 +802,7 @@ where
 /// at 1e-9·max(1, t): a trajectory that only grazes the surface (or creeps
 /// along it) is not crossed, and `None` tells the caller to step on.
 fn cross<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S>,
+    sys: &ClosedLoop<'_, P, C, S, N>,
     t: f64,
     x: V<N>,
     sign0: bool,
@@ -723,7 +840,7 @@ where
 /// comes). Every sample passed on the way is written.
 #[allow(clippy::too_many_arguments)]
 fn switch_over<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S>,
+    sys: &ClosedLoop<'_, P, C, S, N>,
     t: f64,
     x: V<N>,
     negative: bool,
@@ -747,7 +864,7 @@ where
 }
 
 fn rk4<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S>,
+    sys: &ClosedLoop<'_, P, C, S, N>,
     mut x: V<N>,
     step: f64,
     settings: &Settings,
@@ -864,36 +981,25 @@ struct DpStep<const N: usize> {
     dense: Dense<N>,
 }
 
-fn dp_step<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S>,
+/// One Dormand–Prince step of ẋ = `field`(t, x) from (t, y) with ẋ(t) = k1.
+fn dp_step<const N: usize>(
+    field: &impl Fn(f64, &V<N>) -> Result<V<N>, ControlError>,
     t: f64,
     y: &V<N>,
     k1: &V<N>,
     h: f64,
     (rtol, atol): (f64, f64),
-    side: Option<bool>,
-) -> Result<DpStep<N>, ControlError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    let k2 = sys.rhs_on(t + C2 * h, &(y + k1 * (h * A21)), side)?;
-    let k3 = sys.rhs_on(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h), side)?;
-    let k4 = sys.rhs_on(
-        t + C4 * h,
-        &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h),
-        side,
-    )?;
-    let k5 = sys.rhs_on(
+) -> Result<DpStep<N>, ControlError> {
+    let k2 = field(t + C2 * h, &(y + k1 * (h * A21)))?;
+    let k3 = field(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h))?;
+    let k4 = field(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h))?;
+    let k5 = field(
         t + C5 * h,
         &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h),
-        side,
     )?;
-    let k6 = sys.rhs_on(
+    let k6 = field(
         t + h,
         &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h),
-        side,
     )?;
     let y1 = y + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * h;
     if !y1.iter().all(|v| v.is_finite()) {
@@ -902,7 +1008,7 @@ where
             value: f64::NAN,
         });
     }
-    let k7 = sys.rhs_on(t + h, &y1, side)?;
+    let k7 = field(t + h, &y1)?;
     let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
     let mut sum = 0.0;
     for i in 0..N {
@@ -932,7 +1038,7 @@ where
 }
 
 fn dopri<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S>,
+    sys: &ClosedLoop<'_, P, C, S, N>,
     mut y: V<N>,
     rtol: f64,
     atol: f64,
@@ -986,7 +1092,7 @@ where
             });
         }
         let h_try = if t + 1.01 * h >= t_end { t_end - t } else { h };
-        let step = match dp_step(sys, t, &y, &k1, h_try, (rtol, atol), None) {
+        let step = match dp_step(&|t, x| sys.rhs(t, x), t, &y, &k1, h_try, (rtol, atol)) {
             Ok(s) if s.err.is_finite() => s,
             Ok(_) => {
                 log.reject(None);
@@ -1033,8 +1139,14 @@ where
                 if h_event <= settings.h_min {
                     break;
                 }
-                if let Ok(s) = dp_step(sys, t, &y, &k1, h_event, (rtol, atol), Some(negative))
-                    && s.err.is_finite()
+                if let Ok(s) = dp_step(
+                    &|t, x| sys.rhs_on(t, x, Some(negative)),
+                    t,
+                    &y,
+                    &k1,
+                    h_event,
+                    (rtol, atol),
+                ) && s.err.is_finite()
                 {
                     landed = Some(s);
                     break;

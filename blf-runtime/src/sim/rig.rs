@@ -1,0 +1,649 @@
+//! What sits between the law and the plant on a real rig ([`Rig`]):
+//! sampling with zero-order hold and a computation delay, actuator
+//! saturation and rate limit, disturbances on the plant and noise on the
+//! measured state. [`simulate_on`](super::simulate_on) runs a law through it.
+//!
+//! A BLF law's guarantees (the barrier holds, Vn decays) are proved for the
+//! continuous, unsaturated, exactly known loop. Sampling, saturation,
+//! disturbances, noise and model mismatch each void them: what the
+//! simulation shows is then all there is, not a certificate.
+
+use core::fmt;
+
+use super::{ClosedLoop, Method, Recorder, Settings, SimError, StepLog, V, collapse, dp_step};
+use crate::error::ControlError;
+use crate::law::{Controller, StrictFeedback};
+use crate::signal::Signal;
+
+/// An additive disturbance d(t, x) on the channels ẋ_1..ẋ_N.
+pub type Disturbance<const N: usize> = dyn Fn(f64, &[f64; N]) -> [f64; N] + Send + Sync;
+
+/// The loop between law and plant. [`Rig::new`] is the ideal one (what
+/// [`simulate`](super::simulate) runs): continuous control, no limits, no
+/// disturbance, exact measurement.
+///
+/// ```
+/// use blf_runtime::sim::Rig;
+/// // 1 kHz, 0.2 ms computation delay, ±12 V, 5 kV/s, a step load on ẋ2
+/// // from t = 2 s, 1e-4 rad of noise on x1.
+/// let rig = Rig::<3>::new()
+///     .zoh(1e-3, 2e-4)?
+///     .saturation(12.0)?
+///     .rate_limit(5e3)?
+///     .disturbance(|t, _x| [0.0, if t >= 2.0 { -0.5 } else { 0.0 }, 0.0])
+///     .noise([1e-4, 0.0, 0.0], 7)?;
+/// assert_eq!(rig.hold_interval(), Some(1e-3));
+/// # Ok::<(), blf_runtime::sim::SimError>(())
+/// ```
+pub struct Rig<const N: usize> {
+    pub(super) hold: Option<Hold>,
+    u_max: Option<f64>,
+    rate_max: Option<f64>,
+    pub(super) disturbance: Option<Box<Disturbance<N>>>,
+    noise: Option<Noise<N>>,
+}
+
+/// Zero-order hold: the law runs every `ts`, its output reaches the plant
+/// `delay` later.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Hold {
+    ts: f64,
+    delay: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Noise<const N: usize> {
+    sigma: [f64; N],
+    seed: u64,
+}
+
+impl<const N: usize> Default for Rig<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const N: usize> fmt::Debug for Rig<N> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Rig")
+            .field("hold", &self.hold)
+            .field("u_max", &self.u_max)
+            .field("rate_max", &self.rate_max)
+            .field("disturbance", &self.disturbance.as_ref().map(|_| "<fn>"))
+            .field("noise", &self.noise)
+            .finish()
+    }
+}
+
+fn out_of_range(name: &'static str, value: f64, rule: &'static str) -> SimError {
+    SimError::OutOfRange { name, value, rule }
+}
+
+impl<const N: usize> Rig<N> {
+    /// The ideal loop: continuous control, no limits, exact measurement.
+    pub fn new() -> Self {
+        Rig {
+            hold: None,
+            u_max: None,
+            rate_max: None,
+            disturbance: None,
+            noise: None,
+        }
+    }
+
+    /// Run the law every `ts` seconds with zero-order hold; its output
+    /// reaches the plant `delay` (0 ≤ delay ≤ ts) after the sample it was
+    /// computed from. Until the first output arrives the actuator holds 0.
+    /// The plant is integrated separately over each interval where u is
+    /// constant (never across a change of u).
+    pub fn zoh(mut self, ts: f64, delay: f64) -> Result<Self, SimError> {
+        if !(ts.is_finite() && ts > 0.0) {
+            return Err(out_of_range("ts", ts, "finite and > 0"));
+        }
+        if !(delay.is_finite() && (0.0..=ts).contains(&delay)) {
+            return Err(out_of_range("delay", delay, "0 <= delay <= ts"));
+        }
+        self.hold = Some(Hold { ts, delay });
+        Ok(self)
+    }
+
+    /// Saturate the actuator: |u| ≤ `u_max`.
+    pub fn saturation(mut self, u_max: f64) -> Result<Self, SimError> {
+        if !(u_max.is_finite() && u_max > 0.0) {
+            return Err(out_of_range("u_max", u_max, "finite and > 0"));
+        }
+        self.u_max = Some(u_max);
+        Ok(self)
+    }
+
+    /// Limit the actuator's rate: |u_k − u_(k−1)| ≤ `r_max`·ts from one
+    /// hold interval to the next (needs [`zoh`](Rig::zoh)). Applied before
+    /// the saturation.
+    pub fn rate_limit(mut self, r_max: f64) -> Result<Self, SimError> {
+        if !(r_max.is_finite() && r_max > 0.0) {
+            return Err(out_of_range("r_max", r_max, "finite and > 0"));
+        }
+        self.rate_max = Some(r_max);
+        Ok(self)
+    }
+
+    /// Add d(t, x) to the plant's ẋ (a load, a sine, a state-dependent
+    /// friction the model lacks). It may jump in t (a step load); the
+    /// integrator shortens its steps there.
+    pub fn disturbance(
+        mut self,
+        d: impl Fn(f64, &[f64; N]) -> [f64; N] + Send + Sync + 'static,
+    ) -> Self {
+        self.disturbance = Some(Box::new(d));
+        self
+    }
+
+    /// Gaussian noise of standard deviation `sigma[i]` on each measured x_i
+    /// fed to the law (not on the plant), drawn afresh at every sample
+    /// instant (needs [`zoh`](Rig::zoh)). Reproducible: the same seed gives
+    /// the same run.
+    pub fn noise(mut self, sigma: [f64; N], seed: u64) -> Result<Self, SimError> {
+        if let Some(&s) = sigma.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
+            return Err(out_of_range("noise sigma", s, "finite and >= 0"));
+        }
+        self.noise = Some(Noise { sigma, seed });
+        Ok(self)
+    }
+
+    /// The hold interval ts, if the law is sampled.
+    pub fn hold_interval(&self) -> Option<f64> {
+        self.hold.map(|h| h.ts)
+    }
+
+    /// The saturation limit, if any.
+    pub fn u_max(&self) -> Option<f64> {
+        self.u_max
+    }
+
+    /// Settings that only make sense together.
+    pub(super) fn validate(&self) -> Result<(), SimError> {
+        if self.hold.is_none() {
+            if let Some(r) = self.rate_max {
+                return Err(out_of_range(
+                    "r_max",
+                    r,
+                    "a rate limit needs zoh(ts, delay)",
+                ));
+            }
+            if self.noise.is_some() {
+                return Err(out_of_range(
+                    "noise sigma",
+                    0.0,
+                    "measurement noise needs zoh(ts, delay)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The saturated u.
+    pub(super) fn saturate(&self, u: f64) -> f64 {
+        match self.u_max {
+            Some(m) => u.clamp(-m, m),
+            None => u,
+        }
+    }
+
+    /// What reaches the plant for a commanded u, from the previous output.
+    fn actuate(&self, command: f64, previous: f64, ts: f64) -> f64 {
+        let u = match self.rate_max {
+            Some(r) => command.clamp(previous - r * ts, previous + r * ts),
+            None => command,
+        };
+        self.saturate(u)
+    }
+}
+
+/// SplitMix64 (Steele, Lea, Flood 2014) and Box–Muller: a few lines, the
+/// same numbers on every platform and in every version.
+struct Gaussian {
+    state: u64,
+}
+
+impl Gaussian {
+    fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform on (0, 1].
+    fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    fn sample(&mut self) -> f64 {
+        let (a, b) = (self.uniform(), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (core::f64::consts::TAU * b).cos()
+    }
+}
+
+/// The sampled loop: at each t_k = k·ts the law sees the (noisy) state,
+/// its (rate-limited, saturated) output is held from t_k + delay on; the
+/// plant is integrated over each interval of constant u on its own.
+pub(super) fn run<const N: usize, P, C, S>(
+    sys: &ClosedLoop<'_, P, C, S, N>,
+    mut x: V<N>,
+    hold: Hold,
+    settings: &Settings,
+    rec: &mut Recorder<'_, N>,
+) -> Result<(), SimError>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
+    let rig = sys.rig;
+    let t_end = settings.t_end;
+    let mut noise = rig.noise.map(|n| (n.sigma, Gaussian { state: n.seed }));
+    let mut log = StepLog::new(settings);
+    let mut h_next = match settings.method {
+        Method::Rk4 { step } => step,
+        Method::DormandPrince { h_max, .. } => hold.ts.min(h_max),
+    };
+    // The law's output at t_k for the state x there, rate-limited from
+    // `previous` and saturated.
+    let mut output = |tk: f64, x: &V<N>, previous: f64| -> Result<f64, SimError> {
+        let mut measured: [f64; N] = (*x).into();
+        if let Some((sigma, rng)) = &mut noise {
+            for (m, s) in measured.iter_mut().zip(sigma.iter()) {
+                *m += s * rng.sample();
+            }
+        }
+        let command = sys
+            .law
+            .control(&measured, &sys.reference.at::<N>(tk))
+            .map_err(|e| collapse(tk, 0.0, e))?
+            .u;
+        Ok(rig.actuate(command, previous, hold.ts))
+    };
+    let mut u_prev = 0.0;
+    let mut acting = 0.0;
+    let holds = ((t_end / hold.ts) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+    for k in 0..holds {
+        let tk = k as f64 * hold.ts;
+        let tk1 = if k + 1 == holds {
+            t_end
+        } else {
+            (k + 1) as f64 * hold.ts
+        };
+        let u = output(tk, &x, u_prev)?;
+        let mut arrival = (tk + hold.delay).min(tk1);
+        if tk1 - arrival <= 1e-12 * tk1.max(1.0) {
+            // delay = ts, up to rounding.
+            arrival = tk1;
+        }
+        for (span, v) in [((tk, arrival), u_prev), ((arrival, tk1), u)] {
+            if span.1 > span.0 {
+                x = segment(sys, span, x, v, settings, &mut log, &mut h_next, rec)?;
+                acting = v;
+            }
+        }
+        u_prev = u;
+    }
+    // The last sample: on a hold instant it shows what acts right after it,
+    // as every other sample on one does.
+    let on_hold = ((t_end / hold.ts).round() * hold.ts - t_end).abs() <= 1e-12 * t_end.max(1.0);
+    rec.u_held = Some(match (on_hold, hold.delay == 0.0) {
+        (true, true) => output(t_end, &x, u_prev)?,
+        (true, false) => u_prev,
+        (false, _) => acting,
+    });
+    rec.record_until(sys, t_end, true, |_| Ok(x))
+}
+
+/// Integrates ẋ = F(x, u) + d(t, x) with u fixed over [ta, tb], writing the
+/// samples in [ta, tb) with u as the applied control. `h_next` carries the
+/// step size from one interval to the next.
+#[allow(clippy::too_many_arguments)]
+fn segment<const N: usize, P, C, S>(
+    sys: &ClosedLoop<'_, P, C, S, N>,
+    (ta, tb): (f64, f64),
+    mut x: V<N>,
+    u: f64,
+    settings: &Settings,
+    log: &mut StepLog,
+    h_next: &mut f64,
+    rec: &mut Recorder<'_, N>,
+) -> Result<V<N>, SimError>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
+    let field = |t: f64, x: &V<N>| sys.field(t, x, u);
+    rec.u_held = Some(u);
+    // A sample that is nominally at tb (0.15 against 3·0.05 =
+    // 0.15000000000000002) belongs to the next interval.
+    let stop = tb - 1e-12 * tb.abs().max(1.0);
+    let mut t = ta;
+    match settings.method {
+        Method::Rk4 { step } => {
+            let n = ((tb - ta) / step).ceil().max(1.0);
+            let h = (tb - ta) / n;
+            for j in 0..n as usize {
+                log.attempt(t, h)?;
+                log.accept();
+                let t1 = if j + 1 == n as usize {
+                    tb
+                } else {
+                    ta + (j + 1) as f64 * h
+                };
+                let x1 = super::rk4_field(&field, t, &x, t1 - t).map_err(|e| collapse(t, h, e))?;
+                let (t0, x0) = (t, x);
+                rec.record_until(sys, t1.min(stop), false, |ts| {
+                    super::rk4_field(&field, t0, &x0, ts - t0).map_err(|e| collapse(t0, h, e))
+                })?;
+                (t, x) = (t1, x1);
+            }
+        }
+        Method::DormandPrince { rtol, atol, h_max } => {
+            let mut k1 = field(t, &x).map_err(|e| collapse(t, 0.0, e))?;
+            let mut h = h_next.min(h_max);
+            let mut last_error = None;
+            while t < tb {
+                log.attempt(t, h)?;
+                if h < settings.h_min && tb - t > settings.h_min {
+                    let cause = last_error.unwrap_or(ControlError::NonFiniteResult {
+                        quantity: "local error",
+                    });
+                    return Err(collapse(t, h, cause));
+                }
+                let h_try = if t + 1.01 * h >= tb { tb - t } else { h };
+                let step = match dp_step(&field, t, &x, &k1, h_try, (rtol, atol)) {
+                    Ok(s) if s.err <= 1.0 => s,
+                    Ok(s) => {
+                        log.reject(None);
+                        let shrink = if s.err.is_finite() {
+                            (0.9 * s.err.powf(-0.2)).max(0.2)
+                        } else {
+                            0.25
+                        };
+                        h = h_try * shrink;
+                        continue;
+                    }
+                    Err(e) => {
+                        log.reject(Some(e));
+                        last_error = Some(e);
+                        h = h_try / 4.0;
+                        continue;
+                    }
+                };
+                log.accept();
+                let t1 = if h_try == tb - t { tb } else { t + h_try };
+                rec.record_until(sys, t1.min(stop), false, |ts| Ok(step.dense.at(ts)))?;
+                let grow = if step.err > 0.0 {
+                    (0.9 * step.err.powf(-0.2)).min(5.0)
+                } else {
+                    5.0
+                };
+                h = (h_try * grow).min(h_max);
+                *h_next = h;
+                (t, x, k1) = (t1, step.y, step.k7);
+            }
+        }
+    }
+    Ok(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Settings, SimError, simulate_on};
+    use super::*;
+    use crate::law::Output;
+    use crate::reference::Reference;
+
+    /// ẋ = a·x + u.
+    struct Scalar1 {
+        a: f64,
+    }
+    impl StrictFeedback<1> for Scalar1 {
+        fn f(&self, x: &[f64; 1]) -> [f64; 1] {
+            [self.a * x[0]]
+        }
+        fn g(&self, _x: &[f64; 1]) -> [f64; 1] {
+            [1.0]
+        }
+    }
+
+    /// u = −k·x (refuses |x| > 10 like a barrier).
+    struct Linear {
+        k: f64,
+    }
+    impl Controller<1> for Linear {
+        fn control(&self, x: &[f64; 1], r: &Reference<1>) -> Result<Output<1>, ControlError> {
+            let z = x[0] - r.yd();
+            if z.abs() >= 10.0 {
+                return Err(ControlError::OutsideBarrier {
+                    z1: z,
+                    ka: 10.0,
+                    kb: 10.0,
+                });
+            }
+            let u = -self.k * x[0];
+            Ok(Output {
+                u,
+                z: [z],
+                alpha: [u],
+                v: 0.5 * z * z,
+                v_dot: 0.0,
+            })
+        }
+    }
+
+    struct Zero;
+    impl Signal for Zero {
+        fn derivative(&self, _t: f64, _k: usize) -> f64 {
+            0.0
+        }
+    }
+
+    /// The exact discretisation of ẋ = a x + u under u held: over an
+    /// interval of length s, x ← e^(as)·x + (e^(as) − 1)/a·u.
+    fn flow(a: f64, s: f64, x: f64, u: f64) -> f64 {
+        (a * s).exp() * x + (a * s).exp_m1() / a * u
+    }
+
+    #[test]
+    fn sampled_linear_loop_matches_its_exact_discretisation() {
+        let (a, k, ts) = (0.5, 3.0, 0.1);
+        for delay in [0.0, 0.04, 0.1] {
+            for settings in [
+                Settings::new(3.0, 0.1)
+                    .unwrap()
+                    .dormand_prince(1e-12, 1e-14)
+                    .unwrap(),
+                Settings::new(3.0, 0.1).unwrap().rk4(1e-3).unwrap(),
+            ] {
+                let rig = Rig::new().zoh(ts, delay).unwrap();
+                let run = simulate_on(&Scalar1 { a }, &Linear { k }, &Zero, [1.0], &settings, &rig)
+                    .unwrap();
+                // x_(k+1) = flow over [t_k, t_k + τ] with u_(k−1), then over
+                // the rest with u_k = −k·x_k; u_(−1) = 0.
+                let (mut x, mut u_prev) = (1.0f64, 0.0f64);
+                for j in 0..run.len() {
+                    assert!(
+                        (run.x[j][0] - x).abs() < 1e-10 * x.abs().max(1.0),
+                        "delay {delay}, {settings:?}, t = {}: {} vs {x}",
+                        run.t[j],
+                        run.x[j][0]
+                    );
+                    let u = -k * x;
+                    // The recorded u is the one acting right after t_k.
+                    let acting = if delay > 0.0 { u_prev } else { u };
+                    assert!((run.out[j].u - acting).abs() < 1e-9, "t = {}", run.t[j]);
+                    x = flow(a, ts - delay, flow(a, delay, x, u_prev), u);
+                    u_prev = u;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn samples_between_holds_follow_the_plant() {
+        // Samples every 10 ms, holds every 50 ms: in between, x follows the
+        // flow with u held.
+        let (a, k, ts) = (-1.0, 2.0, 0.05);
+        let s = Settings::new(1.0, 0.01)
+            .unwrap()
+            .dormand_prince(1e-12, 1e-14)
+            .unwrap();
+        let rig = Rig::new().zoh(ts, 0.0).unwrap();
+        let run = simulate_on(&Scalar1 { a }, &Linear { k }, &Zero, [1.0], &s, &rig).unwrap();
+        assert_eq!(run.len(), 101);
+        let mut x_hold = 1.0;
+        for j in 0..run.len() {
+            let t = run.t[j];
+            let kh = ((t + 1e-12) / ts).floor();
+            if j > 0 && (t - kh * ts).abs() < 1e-12 {
+                x_hold = run.x[j][0];
+            }
+            let u = -k * x_hold;
+            let exact = flow(a, t - kh * ts, x_hold, u);
+            assert!((run.x[j][0] - exact).abs() < 1e-11, "t = {t}");
+            assert!((run.out[j].u - u).abs() < 1e-10, "t = {t}");
+        }
+    }
+
+    #[test]
+    fn saturation_and_rate_limit_shape_u() {
+        let s = Settings::new(2.0, 0.01).unwrap();
+        let sat = Rig::new().saturation(0.5).unwrap();
+        let run = simulate_on(
+            &Scalar1 { a: 0.0 },
+            &Linear { k: 2.0 },
+            &Zero,
+            [1.0],
+            &s,
+            &sat,
+        )
+        .unwrap();
+        assert!(run.u().all(|u| u.abs() <= 0.5));
+        // Saturated at −0.5 until x = 0.25 at t = 1.5, then linear decay.
+        assert!((run.x[100][0] - 0.5).abs() < 1e-9, "{}", run.x[100][0]);
+        assert!((run.u().nth(100).unwrap() + 0.5).abs() < 1e-12);
+        let rate = Rig::new()
+            .zoh(0.01, 0.0)
+            .unwrap()
+            .rate_limit(1.0)
+            .unwrap()
+            .saturation(5.0)
+            .unwrap();
+        let run = simulate_on(
+            &Scalar1 { a: 0.0 },
+            &Linear { k: 2.0 },
+            &Zero,
+            [1.0],
+            &s,
+            &rate,
+        )
+        .unwrap();
+        let u: Vec<f64> = run.u().collect();
+        // From 0, at most 1.0·0.01 per hold: u_k = −0.01·(k + 1) at first.
+        assert!((u[0] + 0.01).abs() < 1e-15 && (u[10] + 0.11).abs() < 1e-12);
+        assert!(u.windows(2).all(|w| (w[1] - w[0]).abs() <= 0.01 + 1e-15));
+    }
+
+    #[test]
+    fn disturbance_enters_the_plant() {
+        // ẋ = −x + d with d = 1 from t = 1: x → 1 − e^(−(t−1)) after the step.
+        let s = Settings::new(4.0, 0.5)
+            .unwrap()
+            .dormand_prince(1e-11, 1e-13)
+            .unwrap();
+        let rig = Rig::new().disturbance(|t, _x| [if t >= 1.0 { 1.0 } else { 0.0 }]);
+        let run = simulate_on(
+            &Scalar1 { a: -1.0 },
+            &Linear { k: 0.0 },
+            &Zero,
+            [0.0],
+            &s,
+            &rig,
+        )
+        .unwrap();
+        for (t, x) in run.t.iter().zip(&run.x) {
+            let exact = if *t <= 1.0 { 0.0 } else { -(1.0 - t).exp_m1() };
+            assert!((x[0] - exact).abs() < 1e-8, "t = {t}: {} vs {exact}", x[0]);
+        }
+    }
+
+    #[test]
+    fn noise_is_seeded_and_reproducible() {
+        let s = Settings::new(1.0, 0.01).unwrap();
+        let go = |seed| {
+            let rig = Rig::new()
+                .zoh(0.01, 0.0)
+                .unwrap()
+                .noise([0.01], seed)
+                .unwrap();
+            simulate_on(
+                &Scalar1 { a: 0.0 },
+                &Linear { k: 1.0 },
+                &Zero,
+                [1.0],
+                &s,
+                &rig,
+            )
+            .unwrap()
+        };
+        let (a, b, c) = (go(1), go(1), go(2));
+        assert_eq!(a, b);
+        assert_ne!(a.x, c.x);
+        // u = −(x + n): the noise is visible in u − (−x), with σ ≈ 0.01.
+        let n: Vec<f64> = a.x.iter().zip(a.u()).map(|(x, u)| -u - x[0]).collect();
+        let rms = (n.iter().map(|v| v * v).sum::<f64>() / n.len() as f64).sqrt();
+        assert!(rms > 0.005 && rms < 0.02, "{rms}");
+        let mut g = Gaussian { state: 3 };
+        let xs: Vec<f64> = (0..20_000).map(|_| g.sample()).collect();
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        let var = xs.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / xs.len() as f64;
+        assert!(
+            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
+            "{mean} {var}"
+        );
+    }
+
+    #[test]
+    fn bad_rig_settings_are_typed_errors() {
+        let r = Rig::<1>::new();
+        for (e, name) in [
+            (Rig::<1>::new().zoh(0.0, 0.0).unwrap_err(), "ts"),
+            (Rig::<1>::new().zoh(0.1, 0.2).unwrap_err(), "delay"),
+            (Rig::<1>::new().zoh(0.1, -1.0).unwrap_err(), "delay"),
+            (Rig::<1>::new().saturation(f64::NAN).unwrap_err(), "u_max"),
+            (Rig::<1>::new().rate_limit(0.0).unwrap_err(), "r_max"),
+            (Rig::<1>::new().noise([-1.0], 0).unwrap_err(), "noise sigma"),
+        ] {
+            assert!(
+                matches!(e, SimError::OutOfRange { name: n, .. } if n == name),
+                "{e:?}"
+            );
+            assert!(e.to_string().contains(name), "{e}");
+        }
+        drop(r);
+        let s = Settings::new(1.0, 0.1).unwrap();
+        for rig in [
+            Rig::new().rate_limit(1.0).unwrap(),
+            Rig::new().noise([0.1], 0).unwrap(),
+        ] {
+            let f = simulate_on(
+                &Scalar1 { a: 0.0 },
+                &Linear { k: 1.0 },
+                &Zero,
+                [1.0],
+                &s,
+                &rig,
+            )
+            .unwrap_err();
+            assert!(f.to_string().contains("needs zoh"), "{f}");
+            assert!(f.trajectory.is_empty());
+        }
+    }
+}
