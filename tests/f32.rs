@@ -211,3 +211,37 @@ fn f32_law_never_returns_a_nan() {
     }
     assert!(ok > 500, "only {ok} admissible points");
 }
+
+/// The f32 law drives the f64 plant in the simulator without an adapter
+/// (state and reference rounded to f32 at each evaluation, as on an f32
+/// board); its run stays within 1e-4 of the f64 law's on example 2.
+#[test]
+fn f32_law_simulates_against_the_f64_plant() {
+    use blf_runtime::signal::{constant, cosine, sine};
+    use blf_runtime::sim::{Rig, Settings, simulate, simulate_on};
+    let yd = constant(-0.2) + sine(0.3, 1.0, 0.0) - cosine(0.5, 1.0, 0.0);
+    let law32 = ex2_f32::Unified::new(
+        Gains::new_f32([1.0, 1.0, 1.0]).unwrap(),
+        Bounds::new_f32(0.21, 0.61).unwrap(),
+    );
+    let law64 = ex2_f64::Unified::new(
+        Gains::new([1.0, 1.0, 1.0]).unwrap(),
+        Bounds::new(0.21, 0.61).unwrap(),
+    );
+    let s = Settings::new(10.0, 0.01).unwrap();
+    let x0 = [-0.15, 0.0, 0.0];
+    let a = simulate(&ex2_f64::Plant, &law32, &yd, x0, &s).unwrap();
+    let b = simulate(&ex2_f64::Plant, &law64, &yd, x0, &s).unwrap();
+    let worst = a
+        .z1()
+        .zip(b.z1())
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    println!("f32 vs f64 law in closed loop: max |dz1| = {worst:e}");
+    assert!(worst < 1e-4, "{worst:e}");
+    assert!(worst > 0.0, "the f32 law ran in f64?");
+    // And under a hold, as it would run on the board.
+    let rig = Rig::new().zoh(1e-3, 0.0).unwrap();
+    let c = simulate_on(&ex2_f64::Plant, &law32, &yd, x0, &s, &rig).unwrap();
+    assert!(c.z1().all(|z| -0.21 < z && z < 0.61));
+}

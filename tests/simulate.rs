@@ -89,3 +89,42 @@ fn an_initial_state_outside_the_barrier_is_rejected() {
     );
     assert!(f.to_string().contains("invalid initial state"));
 }
+
+/// Example 1 with g2 and the coefficients of f2 20 % off: a plant the law
+/// was not designed on.
+#[allow(dead_code)]
+#[blf_controller]
+pub mod ex1_off {
+    pub fn f1(x1: f64) -> f64 {
+        0.1 * x1 * x1
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(x1: f64, x2: f64) -> f64 {
+        0.12 * x1 * x2 - 0.24 * x1
+    }
+    pub fn g2(x1: f64, _x2: f64) -> f64 {
+        1.2 * (1.0 + x1.powi(2))
+    }
+}
+
+#[test]
+fn a_law_runs_on_a_plant_it_was_not_designed_on() {
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let bounds = yd.bounds_for(0.56).unwrap();
+    let law = ex1::Unified::new(Gains::new([1.0, 1.0]).unwrap(), bounds);
+    let s = Settings::new(10.0, 0.01).unwrap();
+    let nominal = simulate(&ex1::Plant, &law, &yd, [-0.14, 1.5], &s).unwrap();
+    let off = simulate(&ex1_off::Plant, &law, &yd, [-0.14, 1.5], &s).unwrap();
+    let gap = nominal
+        .x
+        .iter()
+        .zip(&off.x)
+        .map(|(a, b)| (a[1] - b[1]).abs())
+        .fold(0.0, f64::max);
+    assert!(gap > 1e-3, "the mismatch changed nothing: {gap:e}");
+    let m = Metrics::of(&off, &bounds).unwrap();
+    assert!(m.inside_barrier(), "{m:?}");
+    assert!(off.z1().last().unwrap().abs() < 1e-2);
+}

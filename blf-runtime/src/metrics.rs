@@ -32,6 +32,42 @@ pub struct Metrics {
     pub max_abs_y: f64,
     /// The fitted exponential decay rate of |z1| (see [`decay_rate`]).
     pub decay_rate: Option<f64>,
+    /// IAE = ∫|z1| dt (trapezoidal rule over the samples).
+    pub iae: f64,
+    /// ISE = ∫z1² dt.
+    pub ise: f64,
+    /// RMS of z1 over the run: √(ISE / duration).
+    pub rms_z1: f64,
+    /// The largest excursion of z1 to the other side of 0 from where it
+    /// started (0 if it never crosses); max |z1| when z1(0) = 0.
+    pub overshoot: f64,
+    /// max |Δu/Δt| between consecutive samples (a held u jumps once per
+    /// hold: this is the slew the actuator must follow at this sampling).
+    pub peak_abs_du: f64,
+    /// Control energy ∫u² dt.
+    pub energy: f64,
+}
+
+/// ∫ f(sample) dt by the trapezoidal rule over the samples.
+fn integral<const N: usize>(traj: &Trajectory<N>, f: impl Fn(usize) -> f64) -> f64 {
+    (1..traj.len())
+        .map(|k| 0.5 * (traj.t[k] - traj.t[k - 1]) * (f(k) + f(k - 1)))
+        .sum()
+}
+
+/// The fraction of the run's time with |u| at the limit `u_max` (each
+/// sample stands for the interval up to the next one). A saturated BLF law
+/// has no guarantee; this says how much of the run was spent so.
+pub fn saturation_fraction<const N: usize>(traj: &Trajectory<N>, u_max: f64) -> f64 {
+    let duration = match (traj.t.first(), traj.t.last()) {
+        (Some(a), Some(b)) if b > a => b - a,
+        _ => return 0.0,
+    };
+    let saturated = (1..traj.len())
+        .filter(|&k| traj.out[k - 1].u.abs() >= u_max * (1.0 - 1e-12))
+        .map(|k| traj.t[k] - traj.t[k - 1])
+        .fold(0.0, |a, b| a + b);
+    saturated / duration
 }
 
 impl Metrics {
@@ -56,6 +92,26 @@ impl Metrics {
             .map(|z| bounds.kb() - z)
             .fold(f64::INFINITY, f64::min);
         let max_abs_y = traj.y().map(f64::abs).fold(0.0, f64::max);
+        let z1 = |k: usize| traj.out[k].z[0];
+        let iae = integral(traj, |k| z1(k).abs());
+        let ise = integral(traj, |k| z1(k) * z1(k));
+        let duration = traj.t[traj.len() - 1] - traj.t[0];
+        let z0 = z1(0);
+        let overshoot = traj
+            .z1()
+            .map(|z| {
+                if z0 < 0.0 {
+                    z
+                } else if z0 > 0.0 {
+                    -z
+                } else {
+                    z.abs()
+                }
+            })
+            .fold(0.0, f64::max);
+        let peak_abs_du = (1..traj.len())
+            .map(|k| ((traj.out[k].u - traj.out[k - 1].u) / (traj.t[k] - traj.t[k - 1])).abs())
+            .fold(0.0, f64::max);
         Some(Metrics {
             peak_abs_u: peak,
             t_peak_u: t_peak,
@@ -63,6 +119,16 @@ impl Metrics {
             min_margin_upper,
             max_abs_y,
             decay_rate: decay_rate(traj),
+            iae,
+            ise,
+            rms_z1: if duration > 0.0 {
+                (ise / duration).sqrt()
+            } else {
+                z0.abs()
+            },
+            overshoot,
+            peak_abs_du,
+            energy: integral(traj, |k| traj.out[k].u * traj.out[k].u),
         })
     }
 
@@ -307,6 +373,57 @@ mod tests {
         assert!((m.max_abs_y - 0.1).abs() < 1e-12);
         assert!(m.inside_barrier() && m.constraint_held(0.56) && !m.constraint_held(0.1));
         assert!((m.decay_rate.unwrap() - 2.0).abs() < 1e-9);
+        // z1 = −0.2e^(−2t): IAE = 0.1(1 − e^(−20)), ISE = 0.01(1 − e^(−40)),
+        // no crossing of 0.
+        assert!(
+            (m.iae - 0.1 * (1.0 - (-20.0f64).exp())).abs() < 1e-5,
+            "{}",
+            m.iae
+        );
+        assert!((m.ise - 0.01).abs() < 1e-5, "{}", m.ise);
+        assert!((m.rms_z1 - (0.01f64 / 10.0).sqrt()).abs() < 1e-5);
+        assert_eq!(m.overshoot, 0.0);
+        // u = 5(t − 1)e^(−(t−1)²): u' peaks at t = 1 with 5; ∫u² over
+        // [0, 10] by a fine midpoint rule of the closed form (6.80918).
+        assert!((m.peak_abs_du - 5.0).abs() < 1e-3, "{}", m.peak_abs_du);
+        let energy: f64 = (0..1_000_000)
+            .map(|k| {
+                let s = (k as f64 + 0.5) * 1e-5 - 1.0;
+                25.0 * s * s * (-2.0 * s * s).exp() * 1e-5
+            })
+            .sum();
+        assert!(
+            (m.energy - energy).abs() < 1e-4 * energy,
+            "{} vs {energy}",
+            m.energy
+        );
+        // |u| ≥ 1 where |(t − 1)e^(−(t−1)²)| ≥ 0.2.
+        let f = saturation_fraction(&tr, 1.0);
+        let exact = ts
+            .iter()
+            .filter(|&&t| (5.0 * (t - 1.0) * (-(t - 1.0).powi(2)).exp()).abs() >= 1.0)
+            .count() as f64
+            / 1000.0;
+        assert!((f - exact).abs() < 2e-3, "{f} vs {exact}");
+        assert_eq!(saturation_fraction(&tr, 100.0), 0.0);
+    }
+
+    #[test]
+    fn overshoot_is_the_excursion_past_zero() {
+        let ts = grid(1001, 0.01);
+        // z1 = −0.3 e^(−t) cos 2t crosses 0 upward first.
+        let tr = traj(
+            &ts,
+            |t| -0.3 * (-t).exp() * (2.0 * t).cos(),
+            |_| 0.0,
+            |_| 1.0,
+        );
+        let m = Metrics::of(&tr, &Bounds::new(0.46, 0.06).unwrap()).unwrap();
+        let exact = ts
+            .iter()
+            .map(|&t| -0.3 * (-t).exp() * (2.0 * t).cos())
+            .fold(0.0, f64::max);
+        assert!(exact > 0.05 && m.overshoot == exact, "{}", m.overshoot);
     }
 
     #[test]

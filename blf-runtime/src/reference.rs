@@ -53,6 +53,14 @@ impl<const N: usize, S: Scalar> Reference<N, S> {
         &self.derivatives
     }
 
+    /// The same reference in another float type (rounded to nearest).
+    pub(crate) fn cast<L: Scalar>(&self) -> Reference<N, L> {
+        Reference {
+            yd: L::from_f64(self.yd.to_f64()),
+            derivatives: self.derivatives.map(|d| L::from_f64(d.to_f64())),
+        }
+    }
+
     /// y_d⁽ᵐ⁾ for m = 0..=N, `None` beyond.
     pub fn derivative(&self, m: usize) -> Option<S> {
         if m == 0 {

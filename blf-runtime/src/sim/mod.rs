@@ -34,12 +34,14 @@
 //! ```
 
 use core::fmt;
+use core::marker::PhantomData;
 
 use nalgebra::SVector;
 
 use crate::error::ControlError;
 use crate::law::{Controller, Output, StrictFeedback};
 use crate::reference::Reference;
+use crate::scalar::Scalar;
 use crate::signal::Signal;
 use crate::trajectory::Trajectory;
 
@@ -50,7 +52,8 @@ pub use rig::{Disturbance, Rig};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Method {
     /// Classical 4th-order Runge–Kutta with a fixed step (shortened so that
-    /// it divides the sample interval; halved locally where the law fails).
+    /// it divides the sample interval, or under a hold the hold interval;
+    /// in continuous control halved locally where the law fails).
     Rk4 {
         /// The step size.
         step: f64,
@@ -233,6 +236,14 @@ pub enum SimError {
         /// The law's last error.
         cause: ControlError,
     },
+    /// The law (or the plant's vector field) failed at an instant where no
+    /// smaller step helps: a sample or a hold instant.
+    LawFailed {
+        /// The instant.
+        t: f64,
+        /// The law's error.
+        cause: ControlError,
+    },
     /// More steps than `Settings::max_steps`, with what the last steps
     /// looked like (see the `Display` text for the diagnosis).
     TooManySteps {
@@ -273,6 +284,7 @@ impl fmt::Display for SimError {
             SimError::StepSizeCollapse { t, h, cause } => {
                 write!(f, "step size collapsed to {h:e} at t = {t}: {cause}")
             }
+            SimError::LawFailed { t, cause } => write!(f, "at t = {t}: {cause}"),
             SimError::TooManySteps {
                 t,
                 h,
@@ -346,6 +358,33 @@ type V<const N: usize> = SVector<f64, N>;
 const OFF_SIDE: ControlError = ControlError::NonFiniteResult {
     quantity: "stage across a switch",
 };
+
+/// A law in f64 or f32 seen from the f64 simulator: an f32 law gets the
+/// state and reference rounded to f32, as on an f32 controller board, and
+/// its outputs widened (for f64 both are the identity).
+struct InF64<'a, C, L> {
+    law: &'a C,
+    scalar: PhantomData<L>,
+}
+
+impl<const N: usize, C: Controller<N, L>, L: Scalar> Controller<N> for InF64<'_, C, L> {
+    fn control(&self, x: &[f64; N], r: &Reference<N>) -> Result<Output<N>, ControlError> {
+        let out = self.law.control(&x.map(L::from_f64), &r.cast())?;
+        Ok(Output {
+            u: out.u.to_f64(),
+            z: out.z.map(L::to_f64),
+            alpha: out.alpha.map(L::to_f64),
+            v: out.v.to_f64(),
+            v_dot: out.v_dot.to_f64(),
+        })
+    }
+
+    fn switching_function(&self, x: &[f64; N], r: &Reference<N>) -> Option<f64> {
+        self.law
+            .switching_function(&x.map(L::from_f64), &r.cast())
+            .map(L::to_f64)
+    }
+}
 
 /// The closed loop ẋ = F(x, u(x, y_d(t))).
 struct ClosedLoop<'a, P, C, S, const N: usize> {
@@ -469,6 +508,16 @@ impl StepLog {
     }
 }
 
+/// Maps a failure of the law (or the plant) at one instant, with no step
+/// size involved (a sample, a hold instant), to the run's error.
+fn at_instant(t: f64, cause: ControlError) -> SimError {
+    match cause {
+        ControlError::OutsideBarrier { z1, .. } => SimError::BarrierCrossed { t, z1 },
+        ControlError::NonFiniteState { .. } => SimError::NonFiniteState { t },
+        cause => SimError::LawFailed { t, cause },
+    }
+}
+
 /// Maps a law failure at the minimum step to the run's error.
 fn collapse(t: f64, h: f64, cause: ControlError) -> SimError {
     match cause {
@@ -483,7 +532,7 @@ fn collapse(t: f64, h: f64, cause: ControlError) -> SimError {
 ///
 /// Returns the samples at `settings.sample_times()`, or the error and the
 /// samples taken before it (boxed: a trajectory is large to move around).
-pub fn simulate<const N: usize, P, C, S>(
+pub fn simulate<const N: usize, P, C, S, L>(
     plant: &P,
     law: &C,
     reference: &S,
@@ -492,8 +541,9 @@ pub fn simulate<const N: usize, P, C, S>(
 ) -> Result<Trajectory<N>, Box<SimFailure<N>>>
 where
     P: StrictFeedback<N>,
-    C: Controller<N>,
+    C: Controller<N, L>,
     S: Signal,
+    L: Scalar,
 {
     simulate_on(plant, law, reference, x0, settings, &Rig::new())
 }
@@ -531,7 +581,7 @@ where
 /// assert!(run.z1().all(|z| -0.46 < z && z < 0.06));
 /// # Ok::<(), blf_runtime::Error>(())
 /// ```
-pub fn simulate_on<const N: usize, P, C, S>(
+pub fn simulate_on<const N: usize, P, C, S, L>(
     plant: &P,
     law: &C,
     reference: &S,
@@ -541,12 +591,17 @@ pub fn simulate_on<const N: usize, P, C, S>(
 ) -> Result<Trajectory<N>, Box<SimFailure<N>>>
 where
     P: StrictFeedback<N>,
-    C: Controller<N>,
+    C: Controller<N, L>,
     S: Signal,
+    L: Scalar,
 {
+    let law = InF64 {
+        law,
+        scalar: PhantomData,
+    };
     let sys = ClosedLoop {
         plant,
-        law,
+        law: &law,
         reference,
         rig,
     };
@@ -630,7 +685,7 @@ impl<const N: usize> Recorder<'_, N> {
         if !x.iter().all(|v| v.is_finite()) {
             return Err(SimError::NonFiniteState { t });
         }
-        let (r, mut out) = sys.output(t, x).map_err(|e| collapse(t, 0.0, e))?;
+        let (r, mut out) = sys.output(t, x).map_err(|e| at_instant(t, e))?;
         out.u = match self.u_held {
             Some(u) => u,
             None => sys.rig.saturate(out.u),

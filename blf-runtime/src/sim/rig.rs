@@ -10,7 +10,9 @@
 
 use core::fmt;
 
-use super::{ClosedLoop, Method, Recorder, Settings, SimError, StepLog, V, collapse, dp_step};
+use super::{
+    ClosedLoop, Method, Recorder, Settings, SimError, StepLog, V, at_instant, collapse, dp_step,
+};
 use crate::error::ControlError;
 use crate::law::{Controller, StrictFeedback};
 use crate::signal::Signal;
@@ -128,8 +130,9 @@ impl<const N: usize> Rig<N> {
     }
 
     /// Add d(t, x) to the plant's ẋ (a load, a sine, a state-dependent
-    /// friction the model lacks). It may jump in t (a step load); the
-    /// integrator shortens its steps there.
+    /// friction the model lacks). It may jump in t (a step load):
+    /// Dormand–Prince shortens its steps there, fixed-step RK4 does not
+    /// (its error is then O(step) at the jump).
     pub fn disturbance(
         mut self,
         d: impl Fn(f64, &[f64; N]) -> [f64; N] + Send + Sync + 'static,
@@ -248,6 +251,9 @@ where
         Method::Rk4 { step } => step,
         Method::DormandPrince { h_max, .. } => hold.ts.min(h_max),
     };
+    // Instants closer than this are one (k·ts against a sample time or
+    // t_end, τ against 0 or ts).
+    let tol = |t: f64| 1e-12 * t.abs().max(1.0);
     // The law's output at t_k for the state x there, rate-limited from
     // `previous` and saturated.
     let mut output = |tk: f64, x: &V<N>, previous: f64| -> Result<f64, SimError> {
@@ -257,16 +263,29 @@ where
                 *m += s * rng.sample();
             }
         }
+        let failed = |e| {
+            if tk == 0.0 {
+                SimError::InitialState(e)
+            } else {
+                at_instant(tk, e)
+            }
+        };
         let command = sys
             .law
             .control(&measured, &sys.reference.at::<N>(tk))
-            .map_err(|e| collapse(tk, 0.0, e))?
+            .map_err(failed)?
             .u;
+        if !command.is_finite() {
+            return Err(failed(ControlError::NonFiniteResult { quantity: "u" }));
+        }
         Ok(rig.actuate(command, previous, hold.ts))
     };
+    let ratio = t_end / hold.ts;
+    let on_hold = (ratio.round() * hold.ts - t_end).abs() <= tol(t_end);
+    let holds = if on_hold { ratio.round() } else { ratio.ceil() }.max(1.0) as usize;
+    let no_delay = hold.delay <= tol(hold.ts);
     let mut u_prev = 0.0;
     let mut acting = 0.0;
-    let holds = ((t_end / hold.ts) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
     for k in 0..holds {
         let tk = k as f64 * hold.ts;
         let tk1 = if k + 1 == holds {
@@ -276,7 +295,9 @@ where
         };
         let u = output(tk, &x, u_prev)?;
         let mut arrival = (tk + hold.delay).min(tk1);
-        if tk1 - arrival <= 1e-12 * tk1.max(1.0) {
+        if no_delay {
+            arrival = tk;
+        } else if tk1 - arrival <= tol(tk1) {
             // delay = ts, up to rounding.
             arrival = tk1;
         }
@@ -290,8 +311,7 @@ where
     }
     // The last sample: on a hold instant it shows what acts right after it,
     // as every other sample on one does.
-    let on_hold = ((t_end / hold.ts).round() * hold.ts - t_end).abs() <= 1e-12 * t_end.max(1.0);
-    rec.u_held = Some(match (on_hold, hold.delay == 0.0) {
+    rec.u_held = Some(match (on_hold, no_delay) {
         (true, true) => output(t_end, &x, u_prev)?,
         (true, false) => u_prev,
         (false, _) => acting,
@@ -336,31 +356,47 @@ where
                 } else {
                     ta + (j + 1) as f64 * h
                 };
-                let x1 = super::rk4_field(&field, t, &x, t1 - t).map_err(|e| collapse(t, h, e))?;
+                let x1 = super::rk4_field(&field, t, &x, t1 - t).map_err(|e| at_instant(t, e))?;
                 let (t0, x0) = (t, x);
                 rec.record_until(sys, t1.min(stop), false, |ts| {
-                    super::rk4_field(&field, t0, &x0, ts - t0).map_err(|e| collapse(t0, h, e))
+                    super::rk4_field(&field, t0, &x0, ts - t0).map_err(|e| at_instant(t0, e))
                 })?;
                 (t, x) = (t1, x1);
             }
         }
         Method::DormandPrince { rtol, atol, h_max } => {
-            let mut k1 = field(t, &x).map_err(|e| collapse(t, 0.0, e))?;
-            let mut h = h_next.min(h_max);
+            let mut k1 = field(t, &x).map_err(|e| at_instant(t, e))?;
+            let mut h = h_next.clamp(settings.h_min, h_max);
             let mut last_error = None;
             while t < tb {
                 log.attempt(t, h)?;
-                if h < settings.h_min && tb - t > settings.h_min {
+                // Below h_min, or a rejected step over a remainder that is
+                // already below it: nothing smaller is worth trying.
+                let tail = tb - t <= settings.h_min;
+                if h < settings.h_min && (!tail || last_error.is_some() || h == 0.0) {
                     let cause = last_error.unwrap_or(ControlError::NonFiniteResult {
                         quantity: "local error",
                     });
                     return Err(collapse(t, h, cause));
                 }
-                let h_try = if t + 1.01 * h >= tb { tb - t } else { h };
+                let h_try = if tail || t + 1.01 * h >= tb {
+                    tb - t
+                } else {
+                    h
+                };
                 let step = match dp_step(&field, t, &x, &k1, h_try, (rtol, atol)) {
                     Ok(s) if s.err <= 1.0 => s,
                     Ok(s) => {
                         log.reject(None);
+                        if tail {
+                            return Err(collapse(
+                                t,
+                                h_try,
+                                ControlError::NonFiniteResult {
+                                    quantity: "local error",
+                                },
+                            ));
+                        }
                         let shrink = if s.err.is_finite() {
                             (0.9 * s.err.powf(-0.2)).max(0.2)
                         } else {
@@ -371,12 +407,16 @@ where
                     }
                     Err(e) => {
                         log.reject(Some(e));
+                        if tail {
+                            return Err(collapse(t, h_try, e));
+                        }
                         last_error = Some(e);
                         h = h_try / 4.0;
                         continue;
                     }
                 };
                 log.accept();
+                let cut = h_try < h;
                 let t1 = if h_try == tb - t { tb } else { t + h_try };
                 rec.record_until(sys, t1.min(stop), false, |ts| Ok(step.dense.at(ts)))?;
                 let grow = if step.err > 0.0 {
@@ -385,7 +425,11 @@ where
                     5.0
                 };
                 h = (h_try * grow).min(h_max);
-                *h_next = h;
+                // A step cut short to land on tb says nothing of the next
+                // interval: carry the uncut proposal.
+                if !cut {
+                    *h_next = h;
+                }
                 (t, x, k1) = (t1, step.y, step.k7);
             }
         }
@@ -607,6 +651,51 @@ mod tests {
         assert!(
             mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
             "{mean} {var}"
+        );
+    }
+
+    /// A law that answers NaN: the run stops with a typed error, no panic.
+    struct NanLaw;
+    impl Controller<1> for NanLaw {
+        fn control(&self, x: &[f64; 1], _r: &Reference<1>) -> Result<Output<1>, ControlError> {
+            Ok(Output {
+                u: f64::NAN,
+                z: [x[0]],
+                alpha: [f64::NAN],
+                v: 0.0,
+                v_dot: 0.0,
+            })
+        }
+    }
+
+    #[test]
+    fn awkward_holds_do_not_break_the_run() {
+        let plant = Scalar1 { a: -1.0 };
+        let law = Linear { k: 1.0 };
+        // A delay a hair below ts: 1e-10 s spans, far below a sensible step.
+        let s = Settings::new(0.05, 0.01).unwrap().min_step(1e-9).unwrap();
+        let rig = Rig::new().zoh(1e-3, 1e-3 - 1e-10).unwrap();
+        let run = simulate_on(&plant, &law, &Zero, [1.0], &s, &rig).unwrap();
+        assert_eq!(run.len(), 6);
+        // Ts not dividing t_end, Ts above t_end, sampling coarser than Ts.
+        for (t_end, dt, ts) in [(1.0, 0.1, 0.3), (0.2, 0.1, 0.5), (1.0, 0.25, 0.01)] {
+            let s = Settings::new(t_end, dt).unwrap();
+            let rig = Rig::new().zoh(ts, 0.0).unwrap();
+            let run = simulate_on(&plant, &law, &Zero, [1.0], &s, &rig).unwrap();
+            assert_eq!(run.len(), s.sample_times().count(), "{t_end} {dt} {ts}");
+            assert_eq!(*run.t.last().unwrap(), t_end);
+        }
+        // A NaN u, rate-limited: a typed error at the first instant.
+        let s = Settings::new(1.0, 0.1).unwrap();
+        let rig = Rig::new().zoh(0.1, 0.1).unwrap().rate_limit(1.0).unwrap();
+        let f = simulate_on(&plant, &NanLaw, &Zero, [1.0], &s, &rig).unwrap_err();
+        assert!(
+            matches!(
+                f.error,
+                SimError::InitialState(ControlError::NonFiniteResult { quantity: "u" })
+            ),
+            "{:?}",
+            f.error
         );
     }
 

@@ -1,0 +1,283 @@
+//! "Will this law work on my rig?": the closed loop as on hardware.
+//!
+//! 1. A third-order DC-motor arm (angle, velocity, current) under the unified
+//!    law at 1 kHz zero-order hold, ±12 V saturation, a step load torque,
+//!    encoder/tachometer/current-sensor noise, and an inertia 20 % above the
+//!    one the law was designed with.
+//! 2. How fast must the loop run? The paper's example 1 (a) against the
+//!    hold interval Ts.
+//! 3. Where does saturation break it? Example 1 (a) against u_max.
+//!
+//! `cargo run --release --example hardware [-- --out DIR]` (default
+//! `target/hardware`) prints the metrics and both tables (markdown) and
+//! writes PNG + SVG figures and CSV.
+
+use std::path::{Path, PathBuf};
+
+use blf_runtime::metrics::{Metrics, saturation_fraction, settling_time};
+use blf_runtime::plot::{PlotOptions, Series, plot_summary, plot_tracking_error};
+use blf_runtime::prelude::*;
+use blf_runtime::signal::{Signal, constant, sine};
+use blf_runtime::sim::{Rig, Settings, SimError, simulate, simulate_on};
+
+// Example 1 of the paper, as the paper example declares it.
+#[allow(dead_code)]
+#[path = "paper/cases.rs"]
+mod cases;
+use cases::ex1;
+
+/// The arm, J θ̈ = −mgl sin θ − b θ̇ + Kt i, L di/dt = −R i − Ke θ̇ + u
+/// (u in volts), with inertia `$j`: one source for the model and the rig.
+macro_rules! arm {
+    ($(#[$doc:meta])* $name:ident, $j:literal) => {
+        $(#[$doc])*
+        #[blf_controller]
+        pub mod $name {
+            const J: f64 = $j;
+            const MGL: f64 = 1.0;
+            const B: f64 = 0.05;
+            const KT: f64 = 0.6;
+            const R: f64 = 1.5;
+            const L: f64 = 0.02;
+            pub fn f1(_x1: f64) -> f64 {
+                0.0
+            }
+            pub fn g1(_x1: f64) -> f64 {
+                1.0
+            }
+            pub fn f2(x1: f64, x2: f64) -> f64 {
+                (-MGL * x1.sin() - B * x2) / J
+            }
+            pub fn g2(_x1: f64, _x2: f64) -> f64 {
+                KT / J
+            }
+            pub fn f3(_x1: f64, x2: f64, x3: f64) -> f64 {
+                (-R * x3 - KT * x2) / L
+            }
+            pub fn g3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
+                1.0 / L
+            }
+        }
+    };
+}
+
+arm!(
+    /// The arm as the law is designed.
+    arm,
+    0.05
+);
+arm!(
+    /// The arm as built: the inertia is 20 % larger than the model's.
+    arm_true,
+    0.06
+);
+
+/// The true inertia (kg·m²), for the load torque's effect on θ̈.
+const J_TRUE: f64 = 0.06;
+
+/// The load torque (N·m) that steps in at t = 2 s, on ẋ2 of the true arm.
+const LOAD: f64 = 0.3;
+
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn main() -> Res<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let out = match args.iter().position(|a| a == "--out") {
+        Some(i) => PathBuf::from(args.get(i + 1).ok_or("--out needs a directory")?),
+        None => PathBuf::from("target/hardware"),
+    };
+    std::fs::create_dir_all(&out)?;
+    arm_on_hardware(&out)?;
+    ex1_against_ts(&out)?;
+    ex1_against_u_max()?;
+    println!("figures and CSV are in {}", out.display());
+    Ok(())
+}
+
+fn arm_on_hardware(out: &Path) -> Res<()> {
+    let ky = 0.6;
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let bounds = yd.bounds_for(ky)?;
+    let law = arm::Unified::new(Gains::new([2.0, 10.0, 10.0])?, bounds);
+    let x0 = [-0.25, 0.0, 0.0];
+    let settings = Settings::new(10.0, 1e-3)?;
+    let rig = Rig::new()
+        .zoh(1e-3, 0.0)?
+        .saturation(12.0)?
+        .disturbance(move |t, _x| [0.0, if t >= 2.0 { -LOAD / J_TRUE } else { 0.0 }, 0.0])
+        .noise([2e-4, 5e-3, 5e-3], 1)?;
+    let ideal = simulate(&arm::Plant, &law, &yd, x0, &settings)?;
+    let rig_run = simulate_on(&arm_true::Plant, &law, &yd, x0, &settings, &rig)?;
+    println!(
+        "## DC-motor arm, unified law, kappa = (2, 10, 10), ka = {:.3}, kb = {:.3}\n",
+        bounds.ka(),
+        bounds.kb()
+    );
+    println!(
+        "| run | peak \\|u\\| (V) | max \\|z1\\| (rad) | RMS z1 after 1 s | IAE | ∫u² | saturated | constraint held |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    for (name, run) in [
+        ("ideal: continuous, no limits, exact model", &ideal),
+        (
+            "1 kHz ZOH, ±12 V, 0.3 N·m load at 2 s, noise, J +20 %",
+            &rig_run,
+        ),
+    ] {
+        let m = Metrics::of(run, &bounds).ok_or("empty run")?;
+        let after: Vec<f64> = run
+            .t
+            .iter()
+            .zip(run.z1())
+            .filter(|(t, _)| **t >= 1.0)
+            .map(|(_, z)| z * z)
+            .collect();
+        let rms = (after.iter().sum::<f64>() / after.len() as f64).sqrt();
+        let max_z = run.z1().map(f64::abs).fold(0.0, f64::max);
+        println!(
+            "| {name} | {:.3} | {:.4} | {:.2e} | {:.4} | {:.2} | {:.2} % | {} |",
+            m.peak_abs_u,
+            max_z,
+            rms,
+            m.iae,
+            m.energy,
+            100.0 * saturation_fraction(run, 12.0),
+            if m.constraint_held(ky) && m.inside_barrier() {
+                "yes"
+            } else {
+                "**no**"
+            }
+        );
+    }
+    println!();
+    let series = [
+        Series::new("ideal", &ideal),
+        Series::new("on the rig", &rig_run),
+    ];
+    for ext in ["png", "svg"] {
+        plot_summary(
+            &series,
+            &PlotOptions::new("DC-motor arm: ideal vs 1 kHz, ±12 V, load, noise, J +20 %")
+                .bounds(&bounds)
+                .output_bound(ky),
+            out.join(format!("arm_summary.{ext}")),
+        )?;
+    }
+    blf_runtime::csv::save_csv(&rig_run, out.join("arm_rig.csv"))?;
+    blf_runtime::csv::save_csv(&ideal, out.join("arm_ideal.csv"))?;
+    Ok(())
+}
+
+/// One row of a sweep: the metrics of a run, or why it stopped.
+fn row(
+    label: &str,
+    run: Result<Trajectory2, Box<blf_runtime::sim::SimFailure<2>>>,
+    bounds: &Bounds,
+    u_max: Option<f64>,
+) -> String {
+    match run {
+        Ok(run) => {
+            let Some(m) = Metrics::of(&run, bounds) else {
+                return format!("| {label} | empty run |");
+            };
+            let max_z = run.z1().fold(f64::NEG_INFINITY, f64::max);
+            let settle = settling_time(&run, 1e-3).map_or("never".into(), |s| format!("{s:.3}"));
+            let sat = u_max.map_or(String::new(), |u| {
+                format!(" {:.1} % |", 100.0 * saturation_fraction(&run, u))
+            });
+            format!(
+                "| {label} | {:.3} | {:+.2e} | {settle} |{sat} {} |",
+                m.peak_abs_u,
+                max_z,
+                if m.constraint_held(0.56) && m.inside_barrier() {
+                    "yes"
+                } else {
+                    "**no**"
+                }
+            )
+        }
+        Err(f) => {
+            let why = match f.error {
+                SimError::BarrierCrossed { t, .. } => {
+                    format!("**no**: z1 left the barrier after t = {t:.3} s")
+                }
+                e => format!("**no**: {e}"),
+            };
+            let cols = if u_max.is_some() {
+                "– | – | – | – |"
+            } else {
+                "– | – | – |"
+            };
+            format!("| {label} | {cols} {why} |")
+        }
+    }
+}
+
+type Trajectory2 = blf_runtime::Trajectory<2>;
+
+fn ex1_against_ts(out: &Path) -> Res<()> {
+    let bounds = Bounds::new(0.46, 0.06)?;
+    let law = ex1::Unified::new(Gains::new([1.0, 1.0])?, bounds);
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let x0 = [-0.14, 1.5];
+    let settings = Settings::new(20.0, 1e-3)?;
+    println!("## Example 1 (a), unified law, against the hold interval Ts (no delay)\n");
+    println!(
+        "| Ts | peak \\|u\\| | max z1 (kb = 0.06) | settle 1e-3·\\|z1(0)\\| (s) | constraint held |"
+    );
+    println!("|---|---|---|---|---|");
+    let ideal = simulate(&ex1::Plant, &law, &yd, x0, &settings);
+    println!("{}", row("continuous", ideal.clone(), &bounds, None));
+    let mut kept = Vec::new();
+    for ts in [1e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2] {
+        let rig = Rig::new().zoh(ts, 0.0)?;
+        let run = simulate_on(&ex1::Plant, &law, &yd, x0, &settings, &rig);
+        println!(
+            "{}",
+            row(&format!("{} ms", ts * 1e3), run.clone(), &bounds, None)
+        );
+        if let Ok(run) = run
+            && [1e-3, 1e-2, 2e-2].contains(&ts)
+        {
+            kept.push((format!("Ts = {} ms", ts * 1e3), run));
+        }
+    }
+    println!();
+    let mut series = vec![];
+    if let Ok(ideal) = &ideal {
+        series.push(Series::new("continuous", ideal));
+    }
+    series.extend(kept.iter().map(|(l, r)| Series::new(l.clone(), r)));
+    for ext in ["png", "svg"] {
+        plot_tracking_error(
+            &series,
+            &PlotOptions::new("Example 1 (a), unified: z1 under zero-order hold")
+                .bounds(&bounds)
+                .t_max(6.0),
+            out.join(format!("ex1a_zoh_z1.{ext}")),
+        )?;
+    }
+    Ok(())
+}
+
+fn ex1_against_u_max() -> Res<()> {
+    let bounds = Bounds::new(0.46, 0.06)?;
+    let law = ex1::Unified::new(Gains::new([1.0, 1.0])?, bounds);
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let x0 = [-0.14, 1.5];
+    let settings = Settings::new(20.0, 1e-3)?;
+    println!(
+        "## Example 1 (a), unified law, continuous, against saturation |u| ≤ u_max (no guarantee once saturated)\n"
+    );
+    println!(
+        "| u_max | peak \\|u\\| | max z1 (kb = 0.06) | settle 1e-3·\\|z1(0)\\| (s) | saturated | constraint held |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for u_max in [150.0, 50.0, 10.0, 2.0, 1.0, 0.7, 0.5, 0.3] {
+        let rig = Rig::new().saturation(u_max)?;
+        let run = simulate_on(&ex1::Plant, &law, &yd, x0, &settings, &rig);
+        println!("{}", row(&format!("{u_max}"), run, &bounds, Some(u_max)));
+    }
+    println!();
+    Ok(())
+}
