@@ -49,8 +49,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let m = Metrics::of(&run, &bounds).ok_or("empty run")?;
     let m4 = Metrics::of(&rk4, &bounds).ok_or("empty run")?;
-    let cert = Certificate::new(&gains, &bounds, run.out[0].v);
-    let decay = decay_check(&run, cert.k_tilde).ok_or("V(0) = 0")?;
+    let cert = Certificate::new(&law, run.out[0].v)?;
+    let decay = decay_check(&law, &run)?;
 
     println!(
         "example 1 (a): x(0) = {x0:?}, kappa = (1, 1), ka = {:.4}, kb = {:.4} (from y_d's range and ky = {ky})",

@@ -64,11 +64,71 @@ fn non_finite_inputs() {
     ));
 }
 
+/// g2 = cos x1 vanishes at x1 = π/2: cos(π/2) = 6.1e-17 in f64.
+#[blf_controller]
+mod pendulum {
+    pub fn f1(_x1: f64) -> f64 {
+        0.0
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(x1: f64, _x2: f64) -> f64 {
+        -x1.sin()
+    }
+    pub fn g2(x1: f64, _x2: f64) -> f64 {
+        x1.cos()
+    }
+}
+
+#[test]
+fn input_gain_below_the_floor() {
+    let law = pendulum::Unified::new(
+        Gains::new([1.0, 1.0]).unwrap(),
+        Bounds::new(2.0, 2.0).unwrap(),
+    );
+    assert_eq!(law.g_floor(), 1e-6);
+    let x = [core::f64::consts::FRAC_PI_2, 0.0];
+    let r = Reference::new(1.5, [0.0, 0.0]);
+    // Without the floor u was Ok(-1.75e17).
+    match law.control(&x, &r) {
+        Err(ControlError::SingularInputGain {
+            index: 2,
+            value,
+            floor,
+        }) => assert!(value.abs() < 1e-16 && floor == 1e-6),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(law.u(&x, &r).err(), law.control(&x, &r).err());
+    // At cos x1 = 1e-4: refused with g0 = 1e-3, accepted with the default.
+    let x = [(1e-4f64).acos(), 0.0];
+    assert!(law.control(&x, &r).is_ok());
+    let strict = law.with_g_floor(1e-3).unwrap();
+    assert!(matches!(
+        strict.control(&x, &r),
+        Err(ControlError::SingularInputGain { index: 2, .. })
+    ));
+    assert!(matches!(
+        law.with_g_floor(0.0),
+        Err(ParamError::NotPositive {
+            name: "g_floor",
+            ..
+        })
+    ));
+    assert!(matches!(
+        law.with_g_floor(f64::NAN),
+        Err(ParamError::NonFinite {
+            name: "g_floor",
+            ..
+        })
+    ));
+}
+
 #[test]
 fn singular_input_gain() {
     assert!(matches!(
         law().control(&[0.0, 1.0], &r(0.1)),
-        Err(ControlError::SingularInputGain { index: 1, value }) if value == 0.0
+        Err(ControlError::SingularInputGain { index: 1, value, .. }) if value == 0.0
     ));
     // g2 = cosh(x2) overflows to +inf.
     assert!(matches!(

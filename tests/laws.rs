@@ -244,3 +244,34 @@ fn u_fast_path_matches_control() {
         "u needs no transcendental call in example 1"
     );
 }
+
+/// The certificate and the decay check encode the unified law's guarantee
+/// (Vn ≤ Vn(0)e^(−k̃t), Theorem 3's bounds); every other law is refused
+/// instead of being reported as violating a promise it never made (tan's
+/// Vn·e^(k̃t) "grows" by millions).
+#[test]
+fn guarantee_checks_refuse_laws_without_that_guarantee() {
+    use blf_runtime::metrics::{Certificate, GuaranteeError, decay_check};
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let (g, b) = (
+        Gains::new([2.0, 2.0]).unwrap(),
+        Bounds::new(0.46, 0.06).unwrap(),
+    );
+    let s = Settings::new(5.0, 0.01).unwrap();
+    fn check<C: Controller<2>>(law: &C, yd: &impl Signal, s: &Settings) -> Option<GuaranteeError> {
+        let run = simulate(&ex1::Plant, law, yd, [0.15, 0.3], s).unwrap();
+        let c = Certificate::new(law, run.out[0].v).err();
+        assert_eq!(c, decay_check(law, &run).err());
+        c
+    }
+    assert_eq!(check(&ex1::Unified::new(g, b), &yd, &s), None);
+    for refused in [
+        check(&ex1::Tee2009::new(g, b), &yd, &s),
+        check(&ex1::Sblf::new(g, b), &yd, &s),
+        check(&ex1::Quadratic::new(g, b), &yd, &s),
+        check(&ex1::Tan::new(g, b), &yd, &s),
+        check(&ex1::Universal::new(g, b), &yd, &s),
+    ] {
+        assert_eq!(refused, Some(GuaranteeError::NotOffered));
+    }
+}

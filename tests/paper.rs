@@ -32,7 +32,16 @@ fn example_1a_facts() {
         "V·e^(k̃t) grew by {}",
         unified.decay_increase
     );
-    assert!(unified.certificate.holds_for(&unified.trajectory));
+    assert!(
+        unified
+            .certificate()
+            .unwrap()
+            .holds_for(&unified.trajectory)
+    );
+    assert!(
+        tee.certificate().is_none(),
+        "Tee 2009 gives no such certificate"
+    );
     // Unified settles faster than Tee 2009 in case (a), at every threshold.
     for k in 0..3 {
         let (u, t) = (unified.settle[k].unwrap(), tee.settle[k]);

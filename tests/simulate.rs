@@ -59,9 +59,9 @@ fn guarantees_hold_on_the_paper_cases() {
             m.inside_barrier() && m.constraint_held(0.56),
             "x1(0) = {x1}: {m:?}"
         );
-        let cert = Certificate::new(&gains, &bounds, run.out[0].v);
+        let cert = Certificate::new(&law, run.out[0].v).unwrap();
         assert!(cert.holds_for(&run), "certificate, x1(0) = {x1}");
-        let d = decay_check(&run, cert.k_tilde).unwrap();
+        let d = decay_check(&law, &run).unwrap();
         assert!(
             d.holds(1e-9),
             "V·e^(k̃t) grew by {} at x1(0) = {x1}",

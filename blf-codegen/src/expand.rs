@@ -306,10 +306,11 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (Tok
         }
         let value = em.value(g);
         let index = Literal::usize_unsuffixed(i + 1);
+        // |g| ≥ g0 without a call: two comparisons, no branch.
         checks.push(Check {
             finite: vec![value.clone()],
-            cond: Some(quote!((#value != 0.0))),
-            error: quote!(::blf_runtime::ControlError::SingularInputGain { index: #index, value: f64::from(#value) }),
+            cond: Some(quote!(((#value >= g_floor) | (#value <= -g_floor)))),
+            error: quote!(::blf_runtime::ControlError::SingularInputGain { index: #index, value: f64::from(#value), floor: f64::from(g_floor) }),
         });
     }
     let mut result_check = |id, name: String| {
@@ -369,6 +370,7 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (Tok
         let [#(#kappa),*] = *self.gains.as_array();
         let ka = self.bounds.ka();
         let kb = self.bounds.kb();
+        let g_floor = self.g_floor;
         #field
         #z1_bind
         #switch
@@ -430,7 +432,19 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
                 if !(kappa_tilde > 0.0) {
                     return ::core::result::Result::Err(::blf_runtime::ParamError::NotPositive { name: "kappa_tilde", value: f64::from(kappa_tilde) });
                 }
-                ::core::result::Result::Ok(#name { gains, bounds, kappa_tilde })
+                ::core::result::Result::Ok(#name { gains, bounds, kappa_tilde, g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR })
+            }
+        },
+        _ => quote! {},
+    };
+    let guarantee = match kind {
+        LawKind::Unified(_) => quote! {
+            fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
+                ::core::option::Option::Some(::blf_runtime::Guarantee {
+                    k_tilde: ::blf_runtime::Scalar::to_f64(self.gains.decay_rate()),
+                    ka: ::blf_runtime::Scalar::to_f64(self.bounds.ka()),
+                    kb: ::blf_runtime::Scalar::to_f64(self.bounds.kb()),
+                })
             }
         },
         _ => quote! {},
@@ -450,6 +464,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         pub struct #name {
             gains: ::blf_runtime::Gains<#n, #st>,
             bounds: ::blf_runtime::Bounds<#st>,
+            g_floor: #st,
             #field_decl
         }
 
@@ -487,7 +502,28 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
 
             /// The law with gains κ₁..κₙ and barrier bounds (ka, kb).
             pub fn new(gains: ::blf_runtime::Gains<#n, #st>, bounds: ::blf_runtime::Bounds<#st>) -> Self {
-                #name { gains, bounds, #field_init }
+                #name { gains, bounds, g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #field_init }
+            }
+
+            /// The same law with the floor g₀ of the paper's Assumption 2
+            /// (0 < g₀ ≤ |gᵢ(x)|): `control` and `u` refuse a state where some
+            /// non-constant |gᵢ| < g₀ with `ControlError::SingularInputGain`
+            /// instead of dividing by a near-zero gᵢ. The default is
+            /// `Scalar::G_FLOOR` (1e-6).
+            pub fn with_g_floor(mut self, g_floor: #st) -> ::core::result::Result<Self, ::blf_runtime::ParamError> {
+                if !g_floor.is_finite() {
+                    return ::core::result::Result::Err(::blf_runtime::ParamError::NonFinite { name: "g_floor", value: f64::from(g_floor) });
+                }
+                if !(g_floor > 0.0) {
+                    return ::core::result::Result::Err(::blf_runtime::ParamError::NotPositive { name: "g_floor", value: f64::from(g_floor) });
+                }
+                self.g_floor = g_floor;
+                ::core::result::Result::Ok(self)
+            }
+
+            /// The floor g₀ below which |gᵢ(x)| is refused.
+            pub fn g_floor(&self) -> #st {
+                self.g_floor
             }
 
             #unified_extra
@@ -529,6 +565,8 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             }
 
             #switching
+
+            #guarantee
         }
     };
     (items, cost)

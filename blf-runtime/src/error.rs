@@ -78,12 +78,16 @@ pub enum ControlError {
         /// Upper barrier distance.
         kb: f64,
     },
-    /// The input gain g_index(x) is zero or not finite, so the law would divide by it.
+    /// The input gain g_index(x) is not finite or |g_index(x)| is below the
+    /// law's floor g₀ (Assumption 2 of the paper), so the law would divide
+    /// by a (nearly) zero g.
     SingularInputGain {
         /// 1-based index i of g_i.
         index: usize,
         /// The value of g_i at the state.
         value: f64,
+        /// The law's floor g₀ (`with_g_floor`).
+        floor: f64,
     },
     /// An intermediate or final quantity overflowed or became NaN.
     NonFiniteResult {
@@ -108,9 +112,13 @@ impl fmt::Display for ControlError {
                 f,
                 "tracking error z1 = {z1} is outside the barrier (-{ka}, {kb})"
             ),
-            ControlError::SingularInputGain { index, value } => write!(
+            ControlError::SingularInputGain {
+                index,
+                value,
+                floor,
+            } => write!(
                 f,
-                "input gain g{index}(x) = {value} is zero or not finite; the law divides by it"
+                "input gain g{index}(x) = {value} is not finite or below the floor {floor} in magnitude; the law divides by it"
             ),
             ControlError::NonFiniteResult { quantity } => {
                 write!(f, "{quantity} is not finite at this point")

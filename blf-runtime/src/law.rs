@@ -57,6 +57,43 @@ pub trait Controller<const N: usize, S: Scalar = f64> {
         let _ = (x, r);
         None
     }
+
+    /// What the law's design proves, when it is the unified ABLF's form
+    /// (Theorems 2 and 3 of the paper): Vn(t) ≤ Vn(0)·e^(−k̃t) and a-priori
+    /// bounds on z1 from Vn(0). `None` (the default) for laws whose
+    /// guarantee takes another form (Tee 2009, SBLF, tan, universal,
+    /// quadratic): the metrics that check this form then refuse them.
+    fn guarantee(&self) -> Option<Guarantee> {
+        None
+    }
+}
+
+/// The unified law's guarantee: Vn(t) ≤ Vn(0)·e^(−k̃t), z1 inside (−ka, kb)
+/// with the a-priori bounds of Theorem 3 (see `metrics::Certificate`).
+///
+/// ```
+/// use blf_runtime::prelude::*;
+/// #[blf_controller(laws(unified, tee2009(p = 2)))]
+/// pub mod ex1 {
+///     pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+///     pub fn g1(_x1: f64) -> f64 { 1.0 }
+///     pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
+///     pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
+/// }
+/// let (g, b) = (Gains::new([1.0, 0.25])?, Bounds::new(0.46, 0.06)?);
+/// let unified = ex1::Unified::new(g, b).guarantee().unwrap();
+/// assert_eq!(unified.k_tilde, 0.5); // min(κ1, 2κ2)
+/// assert!(ex1::Tee2009::new(g, b).guarantee().is_none());
+/// # Ok::<(), blf_runtime::ParamError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Guarantee {
+    /// k̃ = min(κ1, 2κ2, …, 2κn): the guaranteed decay rate of Vn.
+    pub k_tilde: f64,
+    /// Lower barrier distance.
+    pub ka: f64,
+    /// Upper barrier distance.
+    pub kb: f64,
 }
 
 /// Operation counts of a generated `control`, as emitted (after sharing of

@@ -47,7 +47,7 @@ mod trajectory;
 
 pub use blf_macros::blf_controller;
 pub use error::{ControlError, Error, ParamError};
-pub use law::{Controller, Cost, Output, StrictFeedback};
+pub use law::{Controller, Cost, Guarantee, Output, StrictFeedback};
 pub use params::{Bounds, Gains};
 pub use reference::Reference;
 pub use scalar::{Scalar, all_finite, cold};

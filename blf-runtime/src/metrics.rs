@@ -3,18 +3,32 @@
 //! Vn(t)·e^(k̃t) never grew ([`decay_check`]).
 //!
 //! ```
-//! use blf_runtime::{Bounds, Gains};
-//! use blf_runtime::metrics::Certificate;
+//! use blf_runtime::prelude::*;
+//! use blf_runtime::metrics::{Certificate, GuaranteeError};
+//!
+//! #[blf_controller(laws(unified, tan))]
+//! pub mod ex1 {
+//!     pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+//!     pub fn g1(_x1: f64) -> f64 { 1.0 }
+//!     pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
+//!     pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
+//! }
+//!
 //! // The paper's example 1 bounds, Vn(0) of z1(0) = -0.30, z_i(0) = 0.
-//! let bounds = Bounds::new(0.46, 0.06)?;
+//! let (gains, bounds) = (Gains::new([1.0, 1.0])?, Bounds::new(0.46, 0.06)?);
 //! let v0 = blf_runtime::barrier::unified_v1(-0.30, 0.46, 0.06);
-//! let c = Certificate::new(&Gains::new([1.0, 1.0])?, &bounds, v0);
+//! let c = Certificate::new(&ex1::Unified::new(gains, bounds), v0)?;
 //! assert!(c.lower > 0.30 && c.lower < 0.46); // −Ka ≤ z1(t), and z1(0) itself is inside
-//! assert!((c.lower - 0.3075).abs() < 5e-4);
-//! # Ok::<(), blf_runtime::ParamError>(())
+//! assert!((c.lower - 0.3075).abs() < 5e-4 && !c.is_vacuous());
+//! // The tan law's design proves something else: no certificate of this form.
+//! let tan = ex1::Tan::new(gains, bounds);
+//! assert_eq!(Certificate::new(&tan, v0), Err(GuaranteeError::NotOffered));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::params::{Bounds, Gains};
+use crate::law::{Controller, Guarantee};
+use crate::params::Bounds;
+use crate::scalar::Scalar;
 use crate::trajectory::Trajectory;
 
 /// Performance figures of one run.
@@ -233,6 +247,33 @@ pub fn decay_rate<const N: usize>(traj: &Trajectory<N>) -> Option<f64> {
     (den > 0.0).then(|| -num / den)
 }
 
+/// Why a check of the unified law's guarantee cannot be made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum GuaranteeError {
+    /// The law's design does not prove Vn(t) ≤ Vn(0)·e^(−k̃t) and Theorem 3's
+    /// bounds (see [`Controller::guarantee`]): checking them against it
+    /// would report a violation of a promise it never made.
+    NotOffered,
+    /// The run is empty, or Vn(0) is zero or not finite: nothing to check.
+    NothingToCheck,
+}
+
+impl core::fmt::Display for GuaranteeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            GuaranteeError::NotOffered => f.write_str(
+                "this law's design gives no exponential decay of Vn nor a-priori bounds of that form (only the unified law does)",
+            ),
+            GuaranteeError::NothingToCheck => {
+                f.write_str("nothing to check: empty run, or Vn(0) is 0 or not finite")
+            }
+        }
+    }
+}
+
+impl std::error::Error for GuaranteeError {}
+
 /// The a-priori guarantees of the unified law (Theorems 2 and 3 of the
 /// paper, with the bases of γa and γb corrected): from Vn(0) alone,
 /// Vn(t) ≤ Vn(0)·e^(−k̃t) and −Ka ≤ z1(t) ≤ Kb for all t ≥ 0.
@@ -246,23 +287,48 @@ pub struct Certificate {
     pub lower: f64,
     /// Kb: z1(t) ≤ Kb.
     pub upper: f64,
+    ka: f64,
+    kb: f64,
 }
 
 impl Certificate {
+    /// The certificate of `law` for a run that starts at Vn(0) = `v0`;
+    /// refused for a law whose design does not give it.
+    ///
     /// γa = (kb/(ka+kb))^kb·e^(−V0), Ka = ka·(1 − γa^(1/ka));
     /// γb = (ka/(ka+kb))^ka·e^(−V0), Kb = kb·(1 − γb^(1/kb)).
-    pub fn new<const N: usize>(gains: &Gains<N>, bounds: &Bounds, v0: f64) -> Certificate {
-        let (ka, kb) = (bounds.ka(), bounds.kb());
+    pub fn new<const N: usize, L: Scalar>(
+        law: &impl Controller<N, L>,
+        v0: f64,
+    ) -> Result<Certificate, GuaranteeError> {
+        let g = law.guarantee().ok_or(GuaranteeError::NotOffered)?;
+        if !(v0.is_finite() && v0 >= 0.0) {
+            return Err(GuaranteeError::NothingToCheck);
+        }
+        Ok(Certificate::from_guarantee(&g, v0))
+    }
+
+    fn from_guarantee(g: &Guarantee, v0: f64) -> Certificate {
+        let (ka, kb) = (g.ka, g.kb);
         let s = ka + kb;
         // In logs: γ^(1/k) = exp((kb·ln(kb/s) − V0)/ka) without underflow trouble.
         let lower = ka * -(((kb * (kb / s).ln()) - v0) / ka).exp_m1();
         let upper = kb * -(((ka * (ka / s).ln()) - v0) / kb).exp_m1();
         Certificate {
-            k_tilde: gains.decay_rate(),
+            k_tilde: g.k_tilde,
             v0,
             lower,
             upper,
+            ka,
+            kb,
         }
+    }
+
+    /// Whether the bounds say no more than the barrier itself (Ka = ka or
+    /// Kb = kb to within 1e-9 relative): Vn(0) is too large for Theorem 3
+    /// to tighten anything, and the certificate is vacuous.
+    pub fn is_vacuous(&self) -> bool {
+        self.lower >= self.ka * (1.0 - 1e-9) || self.upper >= self.kb * (1.0 - 1e-9)
     }
 
     /// Whether z1 stays within [−Ka, Kb] at every sample of `traj`.
@@ -292,9 +358,17 @@ impl DecayCheck {
     }
 }
 
-/// Checks Vn(t)·e^(k̃t) along `traj` (see [`DecayCheck`]); `None` for an
-/// empty run or Vn(0) = 0.
-pub fn decay_check<const N: usize>(traj: &Trajectory<N>, k_tilde: f64) -> Option<DecayCheck> {
+/// Checks Vn(t)·e^(k̃t) along `traj`, a run of `law` (see [`DecayCheck`]),
+/// with the k̃ of the law's [`Guarantee`]; refused for a law that has none.
+pub fn decay_check<const N: usize, L: Scalar>(
+    law: &impl Controller<N, L>,
+    traj: &Trajectory<N>,
+) -> Result<DecayCheck, GuaranteeError> {
+    let g = law.guarantee().ok_or(GuaranteeError::NotOffered)?;
+    decay_check_at(traj, g.k_tilde).ok_or(GuaranteeError::NothingToCheck)
+}
+
+fn decay_check_at<const N: usize>(traj: &Trajectory<N>, k_tilde: f64) -> Option<DecayCheck> {
     let v0 = traj.out.first()?.v;
     if v0 <= 0.0 || !v0.is_finite() {
         return None;
@@ -346,6 +420,22 @@ mod tests {
                     v_dot: 0.0,
                 },
             );
+        }
+        tr
+    }
+
+    /// A run of dimension N with Vn = v(t) (everything else zero).
+    fn traj_n<const N: usize>(ts: &[f64], v: impl Fn(f64) -> f64) -> Trajectory<N> {
+        let mut tr = Trajectory::new();
+        for &t in ts {
+            let out = Output {
+                u: 0.0,
+                z: [0.0; N],
+                alpha: [0.0; N],
+                v: v(t),
+                v_dot: 0.0,
+            };
+            tr.push(t, [0.0; N], Reference::new(0.0, [0.0; N]), out);
         }
         tr
     }
@@ -466,22 +556,50 @@ mod tests {
         assert_eq!(settling_time(&flat, 1e-3), Some(0.0));
     }
 
+    /// A law that claims (or not) the unified law's guarantee.
+    struct Claims(Option<Guarantee>);
+    impl Controller<2> for Claims {
+        fn control(
+            &self,
+            _x: &[f64; 2],
+            _r: &Reference<2>,
+        ) -> Result<Output<2>, crate::error::ControlError> {
+            Err(crate::error::ControlError::NonFiniteResult { quantity: "u" })
+        }
+        fn guarantee(&self) -> Option<Guarantee> {
+            self.0
+        }
+    }
+
     #[test]
     fn certificate_uses_the_corrected_gammas() {
-        let b = Bounds::new(0.46, 0.06).unwrap();
-        let g = Gains::new([1.0, 2.0]).unwrap();
+        let law = Claims(Some(Guarantee {
+            k_tilde: 1.0,
+            ka: 0.46,
+            kb: 0.06,
+        }));
         let v0 = crate::barrier::unified_v1(-0.30, 0.46, 0.06);
-        let c = Certificate::new(&g, &b, v0);
+        let c = Certificate::new(&law, v0).unwrap();
         // DESIGN.md: the corrected form gives Ka = 0.3075 (the printed one 0.261 < 0.30).
         assert!((c.lower - 0.3075).abs() < 5e-4, "{}", c.lower);
         assert!(c.lower < 0.46 && c.upper < 0.06 && c.upper > 0.0);
         assert_eq!(c.k_tilde, 1.0);
         // Both bounds grow with V0 and reach the barriers as V0 → ∞.
-        let c2 = Certificate::new(&g, &b, 50.0);
+        let c2 = Certificate::new(&law, 50.0).unwrap();
         assert!(c2.lower > c.lower && (0.46 - c2.lower) < 1e-12 && (0.06 - c2.upper) < 1e-12);
+        assert!(c2.is_vacuous() && !c.is_vacuous());
+        // No guarantee claimed, or no V0: refused.
+        assert_eq!(
+            Certificate::new(&Claims(None), v0),
+            Err(GuaranteeError::NotOffered)
+        );
+        assert_eq!(
+            Certificate::new(&law, f64::NAN),
+            Err(GuaranteeError::NothingToCheck)
+        );
         // For V0 = V1(z) the bound contains z itself, on both sides.
         for z in [-0.45, -0.3, -0.1, 0.01, 0.03, 0.059] {
-            let c = Certificate::new(&g, &b, crate::barrier::unified_v1(z, 0.46, 0.06));
+            let c = Certificate::new(&law, crate::barrier::unified_v1(z, 0.46, 0.06)).unwrap();
             assert!(
                 -c.lower <= z && z <= c.upper,
                 "z = {z}: [{}, {}]",
@@ -495,7 +613,7 @@ mod tests {
     fn decay_check_detects_growth() {
         let ts = grid(101, 0.1);
         let ok = traj(&ts, |_| 0.0, |_| 0.0, |t| (-2.0 * t).exp());
-        let d = decay_check(&ok, 1.5).unwrap();
+        let d = decay_check_at(&ok, 1.5).unwrap();
         assert!(d.holds(0.0) && d.final_ratio < 1.0);
         assert!((d.t_checked - 10.0).abs() < 1e-12);
         // Below 1e-12·V(0) samples are not checked.
@@ -511,10 +629,26 @@ mod tests {
                 }
             },
         );
-        let d = decay_check(&fast, 1.5).unwrap();
+        let d = decay_check_at(&fast, 1.5).unwrap();
         assert!(d.holds(0.0) && d.t_checked < 2.8, "{d:?}");
         let bad = traj(&ts, |_| 0.0, |_| 0.0, |t| (-t).exp());
-        let d = decay_check(&bad, 1.5).unwrap();
+        let d = decay_check_at(&bad, 1.5).unwrap();
         assert!(!d.holds(1e-3) && d.final_ratio > 1.0);
+        // Through a law: its k̃, or a refusal.
+        let two = traj_n::<2>(&ts, |t| (-2.0 * t).exp());
+        let law = Claims(Some(Guarantee {
+            k_tilde: 1.5,
+            ka: 1.0,
+            kb: 1.0,
+        }));
+        assert!(decay_check(&law, &two).unwrap().holds(0.0));
+        assert_eq!(
+            decay_check(&Claims(None), &two),
+            Err(GuaranteeError::NotOffered)
+        );
+        assert_eq!(
+            decay_check(&law, &Trajectory::new()),
+            Err(GuaranteeError::NothingToCheck)
+        );
     }
 }

@@ -27,6 +27,10 @@ pub trait Scalar:
 {
     /// 0.
     const ZERO: Self;
+    /// The default floor g₀ of a law's input gains (1e-6): below it a
+    /// generated law refuses the state (`ControlError::SingularInputGain`)
+    /// rather than divide by a near-zero gᵢ.
+    const G_FLOOR: Self;
     /// Whether the value is neither NaN nor infinite.
     fn is_finite(self) -> bool;
     /// The value as an `f64` (exact for both types); errors carry `f64`s.
@@ -37,6 +41,7 @@ pub trait Scalar:
 
 impl Scalar for f64 {
     const ZERO: f64 = 0.0;
+    const G_FLOOR: f64 = 1e-6;
     fn is_finite(self) -> bool {
         f64::is_finite(self)
     }
@@ -50,6 +55,7 @@ impl Scalar for f64 {
 
 impl Scalar for f32 {
     const ZERO: f32 = 0.0;
+    const G_FLOOR: f32 = 1e-6;
     fn is_finite(self) -> bool {
         f32::is_finite(self)
     }

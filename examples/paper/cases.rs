@@ -85,7 +85,8 @@ pub struct Outcome<const N: usize> {
     pub settle_scale: f64,
     /// Settling into the absolute bands |z1| ≤ `BANDS`.
     pub settle_band: [Option<f64>; 2],
-    pub certificate: Certificate,
+    /// The a-priori certificate (unified laws only; refused for Tee 2009).
+    pub certificate: Option<Certificate>,
     /// max relative increase of Vn(t)·e^(k̃t) between samples (≤ 0: never grew).
     pub decay_increase: f64,
     /// Up to when the decay was checked (while Vn ≥ 1e-12·Vn(0)).
@@ -94,9 +95,9 @@ pub struct Outcome<const N: usize> {
 }
 
 impl<const N: usize> Outcome<N> {
-    /// The certificate applies to the unified law only.
+    /// The certificate, where the law's design gives one.
     pub fn certificate(&self) -> Option<&Certificate> {
-        (self.design != Design::Tee2009).then_some(&self.certificate)
+        self.certificate.as_ref()
     }
 
     /// z1(0) = 0: settling is measured against max |z1| over the run.
@@ -160,9 +161,8 @@ where
     let trajectory = simulate(plant, law, yd, x0, &settings(dt))
         .map_err(|f| format!("{id} ({}): {f}", design.name()))?;
     let metrics = Metrics::of(&trajectory, &bounds).ok_or_else(|| format!("{id}: empty run"))?;
-    let gains = Gains::new(kappa).map_err(|e| e.to_string())?;
-    let certificate = Certificate::new(&gains, &bounds, trajectory.out[0].v);
-    let (decay_increase, decay_checked_to) = decay_check(&trajectory, certificate.k_tilde)
+    let certificate = Certificate::new(law, trajectory.out[0].v).ok();
+    let (decay_increase, decay_checked_to) = decay_check(law, &trajectory)
         .map_or((f64::NAN, 0.0), |d| (d.max_relative_increase, d.t_checked));
     let settle = FRACTIONS.map(|f| settling_time(&trajectory, f));
     let settle_scale = settling_scale(&trajectory).unwrap_or(0.0);

@@ -441,7 +441,12 @@ fn row<const N: usize>(s: &mut String, o: &Outcome<N>) -> std::fmt::Result {
     let m = &o.metrics;
     let settle = |k: usize| settle_cell(o, k);
     let cert = o.certificate().map_or("–".to_string(), |c| {
-        format!("{:.4} / {:.4}", c.lower, c.upper)
+        let vacuous = if c.is_vacuous() {
+            " (vacuous: the barrier itself)"
+        } else {
+            ""
+        };
+        format!("{:.4} / {:.4}{vacuous}", c.lower, c.upper)
     });
     writeln!(
         s,
