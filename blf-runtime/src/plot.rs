@@ -63,6 +63,9 @@ use plotters::style::{
 
 use crate::{Bounds, Trajectory};
 
+mod heatmap;
+pub use heatmap::{HeatMap, plot_heatmap};
+
 // ---------------------------------------------------------------------------
 // Public API
 // ---------------------------------------------------------------------------

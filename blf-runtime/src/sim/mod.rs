@@ -46,7 +46,9 @@ use crate::signal::Signal;
 use crate::trajectory::Trajectory;
 
 mod rig;
+mod sweep;
 pub use rig::{Disturbance, Rig};
+pub use sweep::{Case, Sweep, grid};
 
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq)]

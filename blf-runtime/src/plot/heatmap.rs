@@ -1,0 +1,261 @@
+//! A heat map of one metric over a two-parameter sweep, on plotters' chart
+//! API (`ChartBuilder`, `configure_mesh`).
+
+use std::path::Path;
+
+use plotters::backend::{BitMapBackend, DrawingBackend, SVGBackend};
+use plotters::chart::ChartBuilder;
+use plotters::coord::Shift;
+use plotters::drawing::{DrawingArea, IntoDrawingArea};
+use plotters::element::{PathElement, Rectangle, Text};
+use plotters::style::colors::colormaps::ViridisRGB;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{BLACK, Color, IntoFont, RGBColor, TextStyle, WHITE};
+
+use super::{Format, PlotError, ensure_font};
+
+/// One metric over a grid of two swept parameters: `values[j][i]` is the
+/// cell at (`x[i]`, `y[j]`); `None` where the run gave no value (it failed).
+/// `marked[j][i]` crosses a cell out (e.g. the constraint was violated).
+///
+/// ```no_run
+/// use blf_runtime::plot::{HeatMap, plot_heatmap};
+/// let map = HeatMap {
+///     title: "peak |u|".into(),
+///     x_label: "x1(0)".into(),
+///     y_label: "κ1".into(),
+///     x: vec![-0.2, 0.0, 0.2],
+///     y: vec![1.0, 2.0],
+///     values: vec![vec![Some(90.0), Some(3.0), None], vec![Some(180.0), Some(5.0), None]],
+///     marked: vec![vec![false, false, true], vec![false, false, true]],
+///     log: true,
+/// };
+/// plot_heatmap(&map, "peak_u.png")?;
+/// # Ok::<(), blf_runtime::plot::PlotError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeatMap {
+    /// Figure title (says what the colour is).
+    pub title: String,
+    /// Label of the x parameter.
+    pub x_label: String,
+    /// Label of the y parameter.
+    pub y_label: String,
+    /// The x values, one per column.
+    pub x: Vec<f64>,
+    /// The y values, one per row.
+    pub y: Vec<f64>,
+    /// `values[j][i]` at (x[i], y[j]).
+    pub values: Vec<Vec<Option<f64>>>,
+    /// Cells to cross out.
+    pub marked: Vec<Vec<bool>>,
+    /// Colour by log10 of the value (for values spanning decades; needs them > 0).
+    pub log: bool,
+}
+
+/// Draws `map` to a `.png` or `.svg` file: coloured cells (viridis), each
+/// with its value printed, failed cells grey with "–", marked cells
+/// crossed out in red.
+///
+/// # Errors
+///
+/// [`PlotError::InvalidInput`] when the grid's sizes disagree or it is
+/// empty, or with `log` a value ≤ 0; the others as for every figure.
+pub fn plot_heatmap(map: &HeatMap, path: impl AsRef<Path>) -> Result<(), PlotError> {
+    let path = path.as_ref();
+    let format = Format::of(path)?;
+    let (nx, ny) = (map.x.len(), map.y.len());
+    let rows_ok =
+        |rows: usize, cols: &dyn Fn(usize) -> usize| rows == ny && (0..ny).all(|j| cols(j) == nx);
+    if nx == 0
+        || ny == 0
+        || !rows_ok(map.values.len(), &|j| map.values[j].len())
+        || !rows_ok(map.marked.len(), &|j| map.marked[j].len())
+    {
+        return Err(PlotError::InvalidInput(format!(
+            "a heat map needs {ny} rows of {nx} values and marks"
+        )));
+    }
+    let shade = |v: f64| if map.log { v.log10() } else { v };
+    let known: Vec<f64> = map.values.iter().flatten().flatten().copied().collect();
+    if map.log && known.iter().any(|&v| v.is_nan() || v <= 0.0) {
+        return Err(PlotError::InvalidInput(
+            "a log-coloured heat map needs values > 0".into(),
+        ));
+    }
+    let (lo, hi) = known
+        .iter()
+        .map(|&v| shade(v))
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    ensure_font()?;
+    let size = (140 + 90 * nx as u32, 130 + 60 * ny as u32);
+    match format {
+        Format::Png => draw_map(
+            map,
+            BitMapBackend::new(path, size).into_drawing_area(),
+            (lo, hi),
+            &shade,
+        ),
+        Format::Svg => draw_map(
+            map,
+            SVGBackend::new(path, size).into_drawing_area(),
+            (lo, hi),
+            &shade,
+        ),
+    }
+}
+
+fn draw_map<DB: DrawingBackend>(
+    map: &HeatMap,
+    area: DrawingArea<DB, Shift>,
+    (lo, hi): (f64, f64),
+    shade: &dyn Fn(f64) -> f64,
+) -> Result<(), PlotError> {
+    let backend = |e: String| PlotError::Backend(e);
+    area.fill(&WHITE).map_err(|e| backend(e.to_string()))?;
+    let (nx, ny) = (map.x.len(), map.y.len());
+    let mut chart = ChartBuilder::on(&area)
+        .caption(&map.title, ("sans-serif", 20).into_font())
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
+        .map_err(|e| backend(e.to_string()))?;
+    let label = |values: &[f64], v: f64| {
+        let k = v.floor() as usize;
+        match values.get(k) {
+            Some(x) if (v - k as f64 - 0.5).abs() < 1e-9 => format!("{x}"),
+            _ => String::new(),
+        }
+    };
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(2 * nx + 1)
+        .y_labels(2 * ny + 1)
+        .x_label_formatter(&|v| label(&map.x, *v))
+        .y_label_formatter(&|v| label(&map.y, *v))
+        .x_desc(map.x_label.as_str())
+        .y_desc(map.y_label.as_str())
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()
+        .map_err(|e| backend(e.to_string()))?;
+    let grey = RGBColor(200, 200, 200);
+    let red = RGBColor(200, 0, 0);
+    for j in 0..ny {
+        for i in 0..nx {
+            let (x0, y0) = (i as f64, j as f64);
+            let cell = [(x0, y0), (x0 + 1.0, y0 + 1.0)];
+            let (fill, text, ink) = match map.values[j][i] {
+                Some(v) => {
+                    let h = if hi > lo {
+                        (shade(v) - lo) / (hi - lo)
+                    } else {
+                        0.5
+                    };
+                    let ink = if h < 0.6 { WHITE } else { BLACK };
+                    (ViridisRGB::get_color(h), format_value(v), ink)
+                }
+                None => (grey, "–".to_string(), BLACK),
+            };
+            let style = TextStyle::from(("sans-serif", 14).into_font())
+                .color(&ink)
+                .pos(Pos::new(HPos::Center, VPos::Center));
+            chart
+                .draw_series([Rectangle::new(cell, fill.filled())])
+                .map_err(|e| backend(e.to_string()))?;
+            chart
+                .draw_series([Text::new(text, (x0 + 0.5, y0 + 0.5), style)])
+                .map_err(|e| backend(e.to_string()))?;
+            if map.marked[j][i] {
+                let s = red.stroke_width(3);
+                let (a, b) = (0.15, 0.85);
+                chart
+                    .draw_series([
+                        PathElement::new(vec![(x0 + a, y0 + a), (x0 + b, y0 + b)], s),
+                        PathElement::new(vec![(x0 + a, y0 + b), (x0 + b, y0 + a)], s),
+                    ])
+                    .map_err(|e| backend(e.to_string()))?;
+            }
+        }
+    }
+    area.present().map_err(|e| backend(e.to_string()))
+}
+
+/// Three significant digits, plainly.
+fn format_value(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e5).contains(&a) {
+        format!("{v:.2e}")
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else {
+        format!("{v:.2}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map() -> HeatMap {
+        HeatMap {
+            title: "peak |u|".into(),
+            x_label: "x1(0)".into(),
+            y_label: "κ1".into(),
+            x: vec![-0.2, 0.0, 0.2],
+            y: vec![1.0, 2.0],
+            values: vec![
+                vec![Some(90.0), Some(3.0), None],
+                vec![Some(1.8e5), Some(5.0), None],
+            ],
+            marked: vec![vec![false, false, true], vec![false, true, true]],
+            log: true,
+        }
+    }
+
+    #[test]
+    fn draws_png_and_svg() {
+        let dir = std::env::temp_dir().join(format!("blf-heatmap-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        plot_heatmap(&map(), dir.join("m.png")).unwrap();
+        plot_heatmap(&map(), dir.join("m.svg")).unwrap();
+        let png = std::fs::read(dir.join("m.png")).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let svg = std::fs::read_to_string(dir.join("m.svg")).unwrap();
+        // Every value is printed, the failed cells as "–".
+        for text in ["90.0", "3.00", "1.80e5", "5.00", "–"] {
+            assert!(svg.contains(text), "{text} missing");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn rejects_bad_grids() {
+        let dir = std::env::temp_dir();
+        let mut m = map();
+        m.values.pop();
+        assert!(matches!(
+            plot_heatmap(&m, dir.join("x.png")),
+            Err(PlotError::InvalidInput(_))
+        ));
+        let mut m = map();
+        m.values[0][0] = Some(0.0);
+        assert!(matches!(
+            plot_heatmap(&m, dir.join("x.png")),
+            Err(PlotError::InvalidInput(_))
+        ));
+        assert!(matches!(
+            plot_heatmap(&map(), dir.join("x.jpg")),
+            Err(PlotError::UnsupportedExtension(_))
+        ));
+        assert_eq!(format_value(119.157), "119");
+        assert_eq!(format_value(0.5), "0.50");
+    }
+}

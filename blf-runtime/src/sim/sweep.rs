@@ -1,0 +1,284 @@
+//! Many runs at once ([`Sweep`]): initial conditions × gains with
+//! [`Sweep::run`], anything else (disturbances, mismatched plants, rigs) with
+//! [`Sweep::map`]. Runs go in parallel on rayon's work-stealing pool; the
+//! results come back in input order, one per case, a failed run as its
+//! typed error (it never aborts the sweep). A rig's noise seed is the same
+//! for every run, so a sweep is deterministic whatever the scheduling.
+//!
+//! ```
+//! use blf_runtime::prelude::*;
+//! use blf_runtime::signal::{constant, sine};
+//! use blf_runtime::sim::{Rig, Settings, Sweep, grid};
+//!
+//! #[blf_controller]
+//! pub mod ex1 {
+//!     pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+//!     pub fn g1(_x1: f64) -> f64 { 1.0 }
+//!     pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
+//!     pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
+//! }
+//!
+//! let bounds = Bounds::new(0.46, 0.06)?;
+//! let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+//! let cases = grid(
+//!     &[[-0.14, 1.5], [0.0, 1.5]],
+//!     &[Gains::new([1.0, 1.0])?, Gains::new([2.0, 2.0])?],
+//! );
+//! let results = Sweep::new().run(
+//!     &ex1::Plant,
+//!     |gains| ex1::Unified::new(*gains, bounds),
+//!     &bounds,
+//!     &yd,
+//!     &Settings::new(2.0, 0.01)?,
+//!     &Rig::new(),
+//!     &cases,
+//! )?;
+//! assert_eq!(results.len(), 4);
+//! assert!(results.iter().all(|r| r.as_ref().is_ok_and(|m| m.inside_barrier())));
+//! # Ok::<(), blf_runtime::Error>(())
+//! ```
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+use super::{Rig, Settings, SimError, simulate_on};
+use crate::error::ControlError;
+use crate::law::{Controller, StrictFeedback};
+use crate::metrics::Metrics;
+use crate::params::{Bounds, Gains};
+use crate::scalar::Scalar;
+use crate::signal::Signal;
+
+/// One run of [`Sweep::run`]: where it starts and the gains of its law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Case<const N: usize> {
+    /// x(0).
+    pub x0: [f64; N],
+    /// κ1..κN.
+    pub gains: Gains<N>,
+}
+
+/// Every initial state with every set of gains, initial state major:
+/// `grid(&[a, b], &[g, h])` is a·g, a·h, b·g, b·h.
+pub fn grid<const N: usize>(x0: &[[f64; N]], gains: &[Gains<N>]) -> Vec<Case<N>> {
+    x0.iter()
+        .flat_map(|&x0| gains.iter().map(move |&gains| Case { x0, gains }))
+        .collect()
+}
+
+type Progress = dyn Fn(usize, usize) + Send + Sync;
+
+/// How a sweep runs: on how many threads, and whom it tells of its progress.
+#[derive(Clone, Default)]
+pub struct Sweep {
+    threads: Option<usize>,
+    progress: Option<Arc<Progress>>,
+}
+
+impl core::fmt::Debug for Sweep {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Sweep")
+            .field("threads", &self.threads)
+            .field("progress", &self.progress.as_ref().map(|_| "<fn>"))
+            .finish()
+    }
+}
+
+impl Sweep {
+    /// On rayon's global pool (as many threads as cores, or
+    /// `RAYON_NUM_THREADS`), silently.
+    pub fn new() -> Self {
+        Sweep::default()
+    }
+
+    /// On a pool of its own with `threads` ≥ 1 threads.
+    pub fn threads(mut self, threads: usize) -> Result<Self, SimError> {
+        if threads == 0 {
+            return Err(SimError::OutOfRange {
+                name: "threads",
+                value: 0.0,
+                rule: ">= 1",
+            });
+        }
+        self.threads = Some(threads);
+        Ok(self)
+    }
+
+    /// Calls `f(done, total)` after each finished run (from the worker
+    /// threads, in completion order: keep it cheap, e.g. a progress bar).
+    pub fn progress(mut self, f: impl Fn(usize, usize) + Send + Sync + 'static) -> Self {
+        self.progress = Some(Arc::new(f));
+        self
+    }
+
+    /// `f` on every case in parallel, the results in the order of `cases`.
+    /// Fails only if a pool of the requested size cannot be made.
+    pub fn map<T, R>(&self, cases: &[T], f: impl Fn(&T) -> R + Sync) -> Result<Vec<R>, SimError>
+    where
+        T: Sync,
+        R: Send,
+    {
+        let done = AtomicUsize::new(0);
+        let total = cases.len();
+        let each = |case: &T| {
+            let r = f(case);
+            let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if let Some(p) = &self.progress {
+                p(k, total);
+            }
+            r
+        };
+        let all = || cases.par_iter().map(each).collect();
+        match self.threads {
+            None => Ok(all()),
+            Some(n) => {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|_| SimError::OutOfRange {
+                        name: "threads",
+                        value: n as f64,
+                        rule: "a thread pool of this size could not be started",
+                    })?;
+                Ok(pool.install(all))
+            }
+        }
+    }
+
+    /// Simulates `law(&case.gains)` from `case.x0` on `plant` through `rig`
+    /// for every case; each result is the run's [`Metrics`] (against
+    /// `bounds`) or the error that stopped it.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run<const N: usize, P, C, S, L>(
+        &self,
+        plant: &P,
+        law: impl Fn(&Gains<N>) -> C + Sync,
+        bounds: &Bounds,
+        reference: &S,
+        settings: &Settings,
+        rig: &Rig<N>,
+        cases: &[Case<N>],
+    ) -> Result<Vec<Result<Metrics, SimError>>, SimError>
+    where
+        P: StrictFeedback<N> + Sync,
+        C: Controller<N, L>,
+        S: Signal + Sync,
+        L: Scalar,
+    {
+        self.map(cases, |case| {
+            let law = law(&case.gains);
+            let run =
+                simulate_on(plant, &law, reference, case.x0, settings, rig).map_err(|f| f.error)?;
+            // A run that succeeded holds at least its t = 0 sample.
+            Metrics::of(&run, bounds).ok_or(SimError::InitialState(ControlError::NonFiniteResult {
+                quantity: "trajectory",
+            }))
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::law::Output;
+    use crate::reference::Reference;
+
+    /// ẋ = u, u = −κ(x − yd): z1 = x(0)·e^(−κt); |x| ≥ 1 is outside.
+    struct Integrator;
+    impl StrictFeedback<1> for Integrator {
+        fn f(&self, _x: &[f64; 1]) -> [f64; 1] {
+            [0.0]
+        }
+        fn g(&self, _x: &[f64; 1]) -> [f64; 1] {
+            [1.0]
+        }
+    }
+    struct P(f64);
+    impl Controller<1> for P {
+        fn control(&self, x: &[f64; 1], r: &Reference<1>) -> Result<Output<1>, ControlError> {
+            let z = x[0] - r.yd();
+            if z.abs() >= 1.0 {
+                return Err(ControlError::OutsideBarrier {
+                    z1: z,
+                    ka: 1.0,
+                    kb: 1.0,
+                });
+            }
+            Ok(Output {
+                u: -self.0 * z,
+                z: [z],
+                alpha: [-self.0 * z],
+                v: 0.5 * z * z,
+                v_dot: -self.0 * z * z,
+            })
+        }
+    }
+    struct Zero;
+    impl Signal for Zero {
+        fn derivative(&self, _t: f64, _k: usize) -> f64 {
+            0.0
+        }
+    }
+
+    #[test]
+    fn results_in_input_order_with_failures_in_place() {
+        let x0 = [[0.5], [1.5], [-0.25]];
+        let gains = [Gains::new([1.0]).unwrap(), Gains::new([3.0]).unwrap()];
+        let cases = grid(&x0, &gains);
+        assert_eq!(cases.len(), 6);
+        assert_eq!(cases[1].x0, [0.5]);
+        assert_eq!(cases[1].gains.as_array(), &[3.0]);
+        let s = Settings::new(1.0, 0.1).unwrap();
+        let b = Bounds::new(1.0, 1.0).unwrap();
+        let calls = Arc::new(AtomicUsize::new(0));
+        let seen = calls.clone();
+        for threads in [1, 2] {
+            let sweep = Sweep::new().threads(threads).unwrap().progress({
+                let seen = seen.clone();
+                move |done, total| {
+                    assert!(done <= total && total == 6);
+                    seen.fetch_add(1, Ordering::Relaxed);
+                }
+            });
+            let out = sweep
+                .run(
+                    &Integrator,
+                    |g| P(g.as_array()[0]),
+                    &b,
+                    &Zero,
+                    &s,
+                    &Rig::new(),
+                    &cases,
+                )
+                .unwrap();
+            for (case, r) in cases.iter().zip(&out) {
+                let (x, k) = (case.x0[0], case.gains.as_array()[0]);
+                match r {
+                    // peak |u| = κ|x(0)| at t = 0; IAE the trapezoidal sum of
+                    // |x0|e^(−κt) over the samples t = 0, 0.1, …, 1.
+                    Ok(m) => {
+                        assert!((m.peak_abs_u - k * x.abs()).abs() < 1e-12);
+                        let z = |j: usize| x.abs() * (-k * j as f64 * 0.1).exp();
+                        let iae: f64 = (1..=10).map(|j| 0.05 * (z(j - 1) + z(j))).sum();
+                        assert!((m.iae - iae).abs() < 1e-8 * iae, "{} vs {iae}", m.iae);
+                    }
+                    Err(e) => {
+                        assert_eq!(x, 1.5, "{e}");
+                        assert!(matches!(e, SimError::InitialState(_)));
+                    }
+                }
+            }
+        }
+        assert_eq!(calls.load(Ordering::Relaxed), 12);
+        assert!(Sweep::new().threads(0).is_err());
+    }
+
+    #[test]
+    fn map_keeps_order() {
+        let v: Vec<u64> = (0..1000).collect();
+        let out = Sweep::new().threads(2).unwrap().map(&v, |k| k * k).unwrap();
+        assert!(out.iter().enumerate().all(|(i, &s)| s == (i * i) as u64));
+    }
+}
