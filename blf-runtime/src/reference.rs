@@ -54,6 +54,7 @@ impl<const N: usize, S: Scalar> Reference<N, S> {
     }
 
     /// The same reference in another float type (rounded to nearest).
+    #[cfg(feature = "sim")]
     pub(crate) fn cast<L: Scalar>(&self) -> Reference<N, L> {
         Reference {
             yd: L::from_f64(self.yd.to_f64()),
