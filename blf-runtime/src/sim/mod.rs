@@ -810,6 +810,7 @@ fn approach<const N: usize, P, C, S>(
     negative: bool,
     mut room: f64,
     rec: &mut Recorder<'_, N>,
+    log: &mut StepLog,
 ) -> Result<(f64, V<N>), SimError>
 where
     P: StrictFeedback<N>,
@@ -820,6 +821,7 @@ where
         let (mut lo, mut hi) = (0.0, room);
         for _ in 0..64 {
             let mid = 0.5 * (lo + hi);
+            log.attempt(t, mid)?;
             if rk4_step_on(sys, t, &x, mid, Some(negative)).is_ok() {
                 lo = mid;
             } else {
@@ -858,6 +860,7 @@ where
 /// surface over its approach speed (1e-12 or less in practice). ε is capped
 /// at 1e-9·max(1, t): a trajectory that only grazes the surface (or creeps
 /// along it) is not crossed, and `None` tells the caller to step on.
+#[allow(clippy::too_many_arguments)]
 fn cross<const N: usize, P, C, S>(
     sys: &ClosedLoop<'_, P, C, S, N>,
     t: f64,
@@ -866,6 +869,7 @@ fn cross<const N: usize, P, C, S>(
     room: f64,
     settings: &Settings,
     rec: &mut Recorder<'_, N>,
+    log: &mut StepLog,
 ) -> Result<Option<(f64, V<N>)>, SimError>
 where
     P: StrictFeedback<N>,
@@ -876,6 +880,7 @@ where
     let cap = room.min(1e-9 * t.abs().max(1.0));
     let mut eps = settings.h_min.max(1e-15 * t.abs().max(1.0));
     while eps <= cap {
+        log.attempt(t, eps)?;
         let xe = x + dx * eps;
         let past = match sys.switching(t + eps, &xe) {
             Some(v) => v == 0.0 || (v < 0.0) != sign0,
@@ -905,15 +910,16 @@ fn switch_over<const N: usize, P, C, S>(
     horizon: f64,
     settings: &Settings,
     rec: &mut Recorder<'_, N>,
+    log: &mut StepLog,
 ) -> Result<(f64, V<N>, bool), SimError>
 where
     P: StrictFeedback<N>,
     C: Controller<N>,
     S: Signal,
 {
-    let (ta, xa) = approach(sys, t, x, negative, room, rec)?;
+    let (ta, xa) = approach(sys, t, x, negative, room, rec, log)?;
     Ok(
-        match cross(sys, ta, xa, negative, horizon - ta, settings, rec)? {
+        match cross(sys, ta, xa, negative, horizon - ta, settings, rec, log)? {
             Some((tc, xc)) => (tc, xc, false),
             None => (ta, xa, true),
         },
@@ -960,7 +966,7 @@ where
             if crosses(s0, s1) && !graze {
                 // Up to the switch with every stage on the old side, then across it.
                 let negative = s0.unwrap_or(0.0) < 0.0;
-                (t, x, graze) = switch_over(sys, t, x, negative, h, t_sample, settings, rec)?;
+                (t, x, graze) = switch_over(sys, t, x, negative, h, t_sample, settings, rec, &mut log)?;
                 continue;
             }
             graze = false;
@@ -1193,6 +1199,7 @@ where
             let mut shrink = 1e-6;
             for _ in 0..20 {
                 let h_event = lo * h_try * (1.0 - shrink);
+                log.attempt(t, h_event)?;
                 if h_event <= settings.h_min {
                     break;
                 }
@@ -1214,7 +1221,7 @@ where
                 Some(s) => s,
                 None => {
                     // The switch is right at the start: approach and cross it from here.
-                    (t, y, graze) = switch_over(sys, t, y, negative, h_try, t_end, settings, rec)?;
+                    (t, y, graze) = switch_over(sys, t, y, negative, h_try, t_end, settings, rec, &mut log)?;
                     k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
                     continue;
                 }
@@ -1242,7 +1249,7 @@ where
             && t < t_end
         {
             let room = (h_try - step.dense.h).max(settings.h_min);
-            (t, y, graze) = switch_over(sys, t, y, negative, room, t_end, settings, rec)?;
+            (t, y, graze) = switch_over(sys, t, y, negative, room, t_end, settings, rec, &mut log)?;
             // FSAL's k7 is on the old branch: start the new segment afresh.
             k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
         }
