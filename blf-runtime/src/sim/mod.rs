@@ -966,7 +966,8 @@ where
             if crosses(s0, s1) && !graze {
                 // Up to the switch with every stage on the old side, then across it.
                 let negative = s0.unwrap_or(0.0) < 0.0;
-                (t, x, graze) = switch_over(sys, t, x, negative, h, t_sample, settings, rec, &mut log)?;
+                (t, x, graze) =
+                    switch_over(sys, t, x, negative, h, t_sample, settings, rec, &mut log)?;
                 continue;
             }
             graze = false;
@@ -1221,7 +1222,8 @@ where
                 Some(s) => s,
                 None => {
                     // The switch is right at the start: approach and cross it from here.
-                    (t, y, graze) = switch_over(sys, t, y, negative, h_try, t_end, settings, rec, &mut log)?;
+                    (t, y, graze) =
+                        switch_over(sys, t, y, negative, h_try, t_end, settings, rec, &mut log)?;
                     k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
                     continue;
                 }
