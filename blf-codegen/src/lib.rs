@@ -6,7 +6,7 @@
 //! Stages, one module each: [`attr`] and [`parse`] (syn → items), [`check`]
 //! (strict-feedback form, signatures), [`lower`] (bodies → [`expr`] IR),
 //! [`diff`] (∂/∂v and the Lie derivative), [`design`] (backstepping),
-//! [`emit`] and [`expand`] (straight-line Rust). Each phase collects all its
+//! [`emit`] and [`expand`](mod@expand) (straight-line Rust). Each phase collects all its
 //! errors before the next one runs.
 //!
 //! ```

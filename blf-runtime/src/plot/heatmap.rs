@@ -45,7 +45,7 @@ pub struct HeatMap {
     pub x: Vec<f64>,
     /// The y values, one per row.
     pub y: Vec<f64>,
-    /// `values[j][i]` at (x[i], y[j]).
+    /// `values[j][i]` at (`x[i]`, `y[j]`).
     pub values: Vec<Vec<Option<f64>>>,
     /// Cells to cross out.
     pub marked: Vec<Vec<bool>>,
