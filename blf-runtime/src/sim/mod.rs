@@ -45,9 +45,15 @@ use crate::scalar::Scalar;
 use crate::signal::Signal;
 use crate::trajectory::Trajectory;
 
+mod dopri5;
 mod rig;
+mod rk4;
+mod step_control;
 mod sweep;
+mod switching;
+
 pub use rig::{Disturbance, Rig};
+use step_control::{Stage, at_instant};
 pub use sweep::{Case, Sweep, grid};
 
 /// The integration method.
@@ -246,6 +252,13 @@ pub enum SimError {
         /// The law's error.
         cause: ControlError,
     },
+    /// The integrator could not keep the steps before a switch of a
+    /// switched law on one branch (the law's switching function changes
+    /// sign too erratically to locate).
+    SwitchNotCrossed {
+        /// Time of the last good solver state.
+        t: f64,
+    },
     /// More steps than `Settings::max_steps`, with what the last steps
     /// looked like (see the `Display` text for the diagnosis).
     TooManySteps {
@@ -287,6 +300,10 @@ impl fmt::Display for SimError {
                 write!(f, "step size collapsed to {h:e} at t = {t}: {cause}")
             }
             SimError::LawFailed { t, cause } => write!(f, "at t = {t}: {cause}"),
+            SimError::SwitchNotCrossed { t } => write!(
+                f,
+                "could not step up to a switch of the law after t = {t} on one branch"
+            ),
             SimError::TooManySteps {
                 t,
                 h,
@@ -356,11 +373,6 @@ impl<const N: usize> std::error::Error for SimFailure<N> {
 
 type V<const N: usize> = SVector<f64, N>;
 
-/// Internal marker: a stage left the branch it must stay on (never returned to users).
-const OFF_SIDE: ControlError = ControlError::NonFiniteResult {
-    quantity: "stage across a switch",
-};
-
 /// A law in f64 or f32 seen from the f64 simulator: an f32 law gets the
 /// state and reference rounded to f32, as on an f32 controller board, and
 /// its outputs widened (for f64 both are the identity).
@@ -407,7 +419,7 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
         self.law.control(&x, &r).map(|out| (r, out))
     }
 
-    fn rhs(&self, t: f64, x: &V<N>) -> Result<V<N>, ControlError>
+    fn rhs(&self, t: f64, x: &V<N>) -> Result<V<N>, Stage>
     where
         P: StrictFeedback<N>,
         C: Controller<N>,
@@ -418,7 +430,7 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
     }
 
     /// ẋ = F(x, u) + d(t, x) for a given u.
-    fn field(&self, t: f64, x: &V<N>, u: f64) -> Result<V<N>, ControlError>
+    fn field(&self, t: f64, x: &V<N>, u: f64) -> Result<V<N>, Stage>
     where
         P: StrictFeedback<N>,
     {
@@ -430,14 +442,16 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
         if dx.iter().all(|v| v.is_finite()) {
             Ok(dx)
         } else {
-            Err(ControlError::NonFiniteResult { quantity: "dx/dt" })
+            Err(Stage::Law(ControlError::NonFiniteResult {
+                quantity: "dx/dt",
+            }))
         }
     }
 
-    /// The right-hand side, refused (`OFF_SIDE`) where the switching
+    /// The right-hand side, refused (`Stage::OffSide`) where the switching
     /// function is not on `side` (true: negative): keeps every stage of a
     /// step on one branch of a switched law.
-    fn rhs_on(&self, t: f64, x: &V<N>, side: Option<bool>) -> Result<V<N>, ControlError>
+    fn rhs_on(&self, t: f64, x: &V<N>, side: Option<bool>) -> Result<V<N>, Stage>
     where
         P: StrictFeedback<N>,
         C: Controller<N>,
@@ -447,7 +461,7 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
             && let Some(v) = self.switching(t, x)
             && (v == 0.0 || (v < 0.0) != negative)
         {
-            return Err(OFF_SIDE);
+            return Err(Stage::OffSide);
         }
         self.rhs(t, x)
     }
@@ -460,72 +474,6 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
         let r = self.reference.at::<N>(t);
         let x: [f64; N] = (*x).into();
         self.law.switching_function(&x, &r)
-    }
-}
-
-/// Counts steps against `Settings::max_steps` and remembers the last 64
-/// outcomes, so that running out of steps can say why.
-struct StepLog {
-    max: usize,
-    taken: usize,
-    /// Bit k set: the (k+1)-th last step was rejected.
-    rejected: u64,
-    cause: Option<ControlError>,
-}
-
-impl StepLog {
-    fn new(settings: &Settings) -> Self {
-        StepLog {
-            max: settings.max_steps,
-            taken: 0,
-            rejected: 0,
-            cause: None,
-        }
-    }
-
-    /// One more step of size `h` from `t`, if the budget allows.
-    fn attempt(&mut self, t: f64, h: f64) -> Result<(), SimError> {
-        self.taken += 1;
-        if self.taken > self.max {
-            return Err(SimError::TooManySteps {
-                t,
-                h,
-                recent_rejections: self.rejected.count_ones(),
-                cause: self.cause,
-            });
-        }
-        Ok(())
-    }
-
-    fn accept(&mut self) {
-        self.rejected <<= 1;
-    }
-
-    /// Rejected by the law (`Some`) or by the error control (`None`).
-    fn reject(&mut self, cause: Option<ControlError>) {
-        self.rejected = (self.rejected << 1) | 1;
-        if cause.is_some() {
-            self.cause = cause;
-        }
-    }
-}
-
-/// Maps a failure of the law (or the plant) at one instant, with no step
-/// size involved (a sample, a hold instant), to the run's error.
-fn at_instant(t: f64, cause: ControlError) -> SimError {
-    match cause {
-        ControlError::OutsideBarrier { z1, .. } => SimError::BarrierCrossed { t, z1 },
-        ControlError::NonFiniteState { .. } => SimError::NonFiniteState { t },
-        cause => SimError::LawFailed { t, cause },
-    }
-}
-
-/// Maps a law failure at the minimum step to the run's error.
-fn collapse(t: f64, h: f64, cause: ControlError) -> SimError {
-    match cause {
-        ControlError::OutsideBarrier { z1, .. } => SimError::BarrierCrossed { t, z1 },
-        ControlError::NonFiniteState { .. } => SimError::NonFiniteState { t },
-        cause => SimError::StepSizeCollapse { t, h, cause },
     }
 }
 
@@ -646,9 +594,9 @@ where
     };
     let result = match (rig.hold, settings.method) {
         (Some(hold), _) => rig::run(&sys, x0v, hold, settings, &mut rec),
-        (None, Method::Rk4 { step }) => rk4(&sys, x0v, step, settings, &mut rec),
+        (None, Method::Rk4 { step }) => rk4::rk4(&sys, x0v, step, settings, &mut rec),
         (None, Method::DormandPrince { rtol, atol, h_max }) => {
-            dopri(&sys, x0v, rtol, atol, h_max, settings, &mut rec)
+            dopri5::dopri(&sys, x0v, rtol, atol, h_max, settings, &mut rec)
         }
     };
     match result {
@@ -735,535 +683,6 @@ impl<const N: usize> Recorder<'_, N> {
         }
         Ok(())
     }
-}
-
-fn rk4_step<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
-    t: f64,
-    x: &V<N>,
-    h: f64,
-) -> Result<V<N>, ControlError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    rk4_field(&|t, x| sys.rhs(t, x), t, x, h)
-}
-
-fn rk4_step_on<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
-    t: f64,
-    x: &V<N>,
-    h: f64,
-    side: Option<bool>,
-) -> Result<V<N>, ControlError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    let next = rk4_field(&|t, x| sys.rhs_on(t, x, side), t, x, h)?;
-    if side.is_some() && sys.rhs_on(t + h, &next, side).is_err() {
-        return Err(OFF_SIDE);
-    }
-    Ok(next)
-}
-
-/// One classical RK4 step of ẋ = `field`(t, x).
-fn rk4_field<const N: usize>(
-    field: &impl Fn(f64, &V<N>) -> Result<V<N>, ControlError>,
-    t: f64,
-    x: &V<N>,
-    h: f64,
-) -> Result<V<N>, ControlError> {
-    let k1 = field(t, x)?;
-    let k2 = field(t + 0.5 * h, &(x + k1 * (0.5 * h)))?;
-    let k3 = field(t + 0.5 * h, &(x + k2 * (0.5 * h)))?;
-    let k4 = field(t + h, &(x + k3 * h))?;
-    let next = x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
-    if next.iter().all(|v| v.is_finite()) {
-        Ok(next)
-    } else {
-        Err(ControlError::NonFiniteState {
-            index: 0,
-            value: f64::NAN,
-        })
-    }
-}
-
-/// Sign change of the switching function strictly inside a step.
-fn crosses(s0: Option<f64>, s1: Option<f64>) -> bool {
-    matches!((s0, s1), (Some(a), Some(b)) if a != 0.0 && b != 0.0 && (a < 0.0) != (b < 0.0))
-}
-
-/// Integrates up to a switching surface from the old side (`negative`:
-/// the switching function is negative there) with RK4 steps whose every
-/// stage stays on the old side: the longest such step (bisection within
-/// `room`) leaves a gap of O(h²) to the surface, the next one O(h⁴), and
-/// so on until the gap is negligible. The samples it passes are
-/// re-integrated from the start of their step.
-fn approach<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
-    mut t: f64,
-    mut x: V<N>,
-    negative: bool,
-    mut room: f64,
-    rec: &mut Recorder<'_, N>,
-    log: &mut StepLog,
-) -> Result<(f64, V<N>), SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    for _ in 0..8 {
-        let (mut lo, mut hi) = (0.0, room);
-        for _ in 0..64 {
-            let mid = 0.5 * (lo + hi);
-            log.attempt(t, mid)?;
-            if rk4_step_on(sys, t, &x, mid, Some(negative)).is_ok() {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        match rk4_step_on(sys, t, &x, lo, Some(negative)) {
-            Ok(next) if lo > 0.0 => {
-                let t_next = t + lo;
-                rec.record_through(sys, t_next, |ts| {
-                    if ts >= t_next {
-                        return Ok(next);
-                    }
-                    // A shorter step from the same start stays on the old
-                    // side in practice; if not, the plain step is as accurate.
-                    rk4_step_on(sys, t, &x, ts - t, Some(negative))
-                        .or_else(|_| rk4_step(sys, t, &x, ts - t))
-                        .map_err(|e| collapse(t, ts - t, e))
-                })?;
-                x = next;
-                t = t_next;
-                room = (2.0 * lo).min(room - lo);
-                if lo <= 1e-13 * t.abs().max(1.0) {
-                    break;
-                }
-            }
-            _ => break,
-        }
-    }
-    Ok((t, x))
-}
-
-/// Steps across a switching surface from a point just before it: explicit
-/// Euler steps of growing length ε until the switching function changes
-/// sign. The error is ε·|jump of ẋ|, with ε about the distance to the
-/// surface over its approach speed (1e-12 or less in practice). ε is capped
-/// at 1e-9·max(1, t): a trajectory that only grazes the surface (or creeps
-/// along it) is not crossed, and `None` tells the caller to step on.
-#[allow(clippy::too_many_arguments)]
-fn cross<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
-    t: f64,
-    x: V<N>,
-    sign0: bool,
-    room: f64,
-    settings: &Settings,
-    rec: &mut Recorder<'_, N>,
-    log: &mut StepLog,
-) -> Result<Option<(f64, V<N>)>, SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    let dx = sys.rhs(t, &x).map_err(|e| collapse(t, 0.0, e))?;
-    let cap = room.min(1e-9 * t.abs().max(1.0));
-    let mut eps = settings.h_min.max(1e-15 * t.abs().max(1.0));
-    while eps <= cap {
-        log.attempt(t, eps)?;
-        let xe = x + dx * eps;
-        let past = match sys.switching(t + eps, &xe) {
-            Some(v) => v == 0.0 || (v < 0.0) != sign0,
-            None => true,
-        };
-        if past {
-            // The Euler step is the path: samples on it are exact for it.
-            rec.record_through(sys, t + eps, |ts| Ok(x + dx * (ts - t)))?;
-            return Ok(Some((t + eps, xe)));
-        }
-        eps *= 2.0;
-    }
-    Ok(None)
-}
-
-/// A switch ahead within `room`: approach it on the old branch, then cross
-/// it (at most up to `horizon`). Returns where the new segment starts and
-/// whether the surface was only grazed (then the next step is taken as it
-/// comes). Every sample passed on the way is written.
-#[allow(clippy::too_many_arguments)]
-fn switch_over<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
-    t: f64,
-    x: V<N>,
-    negative: bool,
-    room: f64,
-    horizon: f64,
-    settings: &Settings,
-    rec: &mut Recorder<'_, N>,
-    log: &mut StepLog,
-) -> Result<(f64, V<N>, bool), SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    let (ta, xa) = approach(sys, t, x, negative, room, rec, log)?;
-    Ok(
-        match cross(sys, ta, xa, negative, horizon - ta, settings, rec, log)? {
-            Some((tc, xc)) => (tc, xc, false),
-            None => (ta, xa, true),
-        },
-    )
-}
-
-fn rk4<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
-    mut x: V<N>,
-    step: f64,
-    settings: &Settings,
-    rec: &mut Recorder<'_, N>,
-) -> Result<(), SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    let mut t = 0.0;
-    let mut log = StepLog::new(settings);
-    let mut graze = false;
-    while let Some(t_sample) = rec.peek() {
-        // Steps that divide the interval exactly, so samples fall on steps.
-        let n_sub = ((t_sample - t) / step).ceil().max(1.0);
-        let h_nominal = (t_sample - t) / n_sub;
-        while t < t_sample {
-            let mut h = h_nominal.min(t_sample - t);
-            let target = t + h;
-            // Shrink locally while the law fails inside the step.
-            let next = loop {
-                log.attempt(t, h)?;
-                match rk4_step(sys, t, &x, h) {
-                    Ok(next) => break next,
-                    Err(e) if h / 2.0 < settings.h_min => return Err(collapse(t, h, e)),
-                    Err(e) => {
-                        log.reject(Some(e));
-                        h /= 2.0;
-                    }
-                }
-            };
-            log.accept();
-            let s0 = sys.switching(t, &x);
-            let s1 = sys.switching(t + h, &next);
-            if crosses(s0, s1) && !graze {
-                // Up to the switch with every stage on the old side, then across it.
-                let negative = s0.unwrap_or(0.0) < 0.0;
-                (t, x, graze) =
-                    switch_over(sys, t, x, negative, h, t_sample, settings, rec, &mut log)?;
-                continue;
-            }
-            graze = false;
-            x = next;
-            t = if h == target - t { target } else { t + h };
-        }
-        t = t_sample;
-        // Unless a switch landed exactly on it and wrote it already.
-        if rec.peek() == Some(t_sample) {
-            rec.record(sys, t_sample, &x)?;
-        }
-    }
-    Ok(())
-}
-
-// Dormand–Prince 5(4) coefficients.
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const B1: f64 = 35.0 / 384.0;
-const B3: f64 = 500.0 / 1113.0;
-const B4: f64 = 125.0 / 192.0;
-const B5: f64 = -2187.0 / 6784.0;
-const B6: f64 = 11.0 / 84.0;
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
-// Dense output (Hairer's continuous extension of order 4).
-const D1: f64 = -12715105075.0 / 11282082432.0;
-const D3: f64 = 87487479700.0 / 32700410799.0;
-const D4: f64 = -10690763975.0 / 1880347072.0;
-const D5: f64 = 701980252875.0 / 199316789632.0;
-const D6: f64 = -1453857185.0 / 822651844.0;
-const D7: f64 = 69997945.0 / 29380423.0;
-
-/// One accepted Dormand–Prince step and its dense output.
-struct Dense<const N: usize> {
-    t: f64,
-    h: f64,
-    r: [V<N>; 5],
-}
-
-impl<const N: usize> Dense<N> {
-    fn at(&self, t: f64) -> V<N> {
-        let th = (t - self.t) / self.h;
-        let th1 = 1.0 - th;
-        let [r1, r2, r3, r4, r5] = &self.r;
-        r1 + (r2 + (r3 + (r4 + r5 * th1) * th) * th1) * th
-    }
-}
-
-struct DpStep<const N: usize> {
-    y: V<N>,
-    k7: V<N>,
-    err: f64,
-    dense: Dense<N>,
-}
-
-/// One Dormand–Prince step of ẋ = `field`(t, x) from (t, y) with ẋ(t) = k1.
-fn dp_step<const N: usize>(
-    field: &impl Fn(f64, &V<N>) -> Result<V<N>, ControlError>,
-    t: f64,
-    y: &V<N>,
-    k1: &V<N>,
-    h: f64,
-    (rtol, atol): (f64, f64),
-) -> Result<DpStep<N>, ControlError> {
-    let k2 = field(t + C2 * h, &(y + k1 * (h * A21)))?;
-    let k3 = field(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h))?;
-    let k4 = field(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h))?;
-    let k5 = field(
-        t + C5 * h,
-        &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h),
-    )?;
-    let k6 = field(
-        t + h,
-        &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h),
-    )?;
-    let y1 = y + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * h;
-    if !y1.iter().all(|v| v.is_finite()) {
-        return Err(ControlError::NonFiniteState {
-            index: 0,
-            value: f64::NAN,
-        });
-    }
-    let k7 = field(t + h, &y1)?;
-    let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
-    let mut sum = 0.0;
-    for i in 0..N {
-        let sk = atol + rtol * y[i].abs().max(y1[i].abs());
-        sum += (e[i] / sk).powi(2);
-    }
-    let err = (sum / N as f64).sqrt();
-    let ydiff = y1 - y;
-    let bspl = k1 * h - ydiff;
-    let dense = Dense {
-        t,
-        h,
-        r: [
-            *y,
-            ydiff,
-            bspl,
-            ydiff - k7 * h - bspl,
-            (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h,
-        ],
-    };
-    Ok(DpStep {
-        y: y1,
-        k7,
-        err,
-        dense,
-    })
-}
-
-fn dopri<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
-    mut y: V<N>,
-    rtol: f64,
-    atol: f64,
-    h_max: f64,
-    settings: &Settings,
-    rec: &mut Recorder<'_, N>,
-) -> Result<(), SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    const SAFE: f64 = 0.9;
-    const BETA: f64 = 0.04;
-    const EXPO1: f64 = 0.2 - BETA * 0.75;
-    let t_end = settings.t_end;
-    let mut t = 0.0;
-    let mut k1 = sys.rhs(t, &y).map_err(SimError::InitialState)?;
-    // Initial step: Hairer's heuristic, h ~ 0.01·|y|/|y'|.
-    let scale = |v: &V<N>, y: &V<N>| {
-        let mut s = 0.0;
-        for i in 0..N {
-            s += (v[i] / (atol + rtol * y[i].abs())).powi(2);
-        }
-        (s / N as f64).sqrt()
-    };
-    let (d0, d1) = (scale(&y, &y), scale(&k1, &y));
-    let mut h = if d0 < 1e-5 || d1 < 1e-5 {
-        1e-6
-    } else {
-        0.01 * d0 / d1
-    };
-    h = h.min(h_max).min(t_end).max(settings.h_min);
-    let mut facold = 1e-4f64;
-    let mut log = StepLog::new(settings);
-    let mut last_error: Option<ControlError> = None;
-    // After a surface was grazed (not crossed), the next step is taken as is.
-    let mut graze = false;
-    while t < t_end {
-        log.attempt(t, h)?;
-        if h < settings.h_min {
-            return Err(match last_error {
-                Some(e) => collapse(t, h, e),
-                None => SimError::StepSizeCollapse {
-                    t,
-                    h,
-                    cause: ControlError::NonFiniteResult {
-                        quantity: "local error",
-                    },
-                },
-            });
-        }
-        let h_try = if t + 1.01 * h >= t_end { t_end - t } else { h };
-        let step = match dp_step(&|t, x| sys.rhs(t, x), t, &y, &k1, h_try, (rtol, atol)) {
-            Ok(s) if s.err.is_finite() => s,
-            Ok(_) => {
-                log.reject(None);
-                h = h_try / 4.0;
-                continue;
-            }
-            Err(e) => {
-                // The law failed at a stage: retry smaller.
-                log.reject(Some(e));
-                last_error = Some(e);
-                h = h_try / 4.0;
-                continue;
-            }
-        };
-        let fac11 = step.err.powf(EXPO1);
-        if step.err > 1.0 {
-            log.reject(None);
-            h = h_try / (1.0 / 0.2f64).min(fac11 / SAFE);
-            continue;
-        }
-        log.accept();
-        // Accepted. A switch inside the step: stop just before it with
-        // every stage on the old branch, approach and cross it, restart.
-        let s0 = sys.switching(t, &y);
-        let s1 = sys.switching(t + h_try, &step.y);
-        let mut switch = None;
-        let graze_now = std::mem::replace(&mut graze, false);
-        let step = if crosses(s0, s1) && !graze_now {
-            let negative = s0.unwrap_or(0.0) < 0.0;
-            let (mut lo, mut hi) = (0.0, 1.0);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                let tm = t + mid * h_try;
-                match sys.switching(tm, &step.dense.at(tm)) {
-                    Some(s) if s != 0.0 && (s < 0.0) == negative => lo = mid,
-                    _ => hi = mid,
-                }
-            }
-            switch = Some(negative);
-            let mut landed = None;
-            let mut shrink = 1e-6;
-            for _ in 0..20 {
-                let h_event = lo * h_try * (1.0 - shrink);
-                log.attempt(t, h_event)?;
-                if h_event <= settings.h_min {
-                    break;
-                }
-                if let Ok(s) = dp_step(
-                    &|t, x| sys.rhs_on(t, x, Some(negative)),
-                    t,
-                    &y,
-                    &k1,
-                    h_event,
-                    (rtol, atol),
-                ) && s.err.is_finite()
-                {
-                    landed = Some(s);
-                    break;
-                }
-                shrink *= 2.0;
-            }
-            match landed {
-                Some(s) => s,
-                None => {
-                    // The switch is right at the start: approach and cross it from here.
-                    (t, y, graze) =
-                        switch_over(sys, t, y, negative, h_try, t_end, settings, rec, &mut log)?;
-                    k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
-                    continue;
-                }
-            }
-        } else {
-            step
-        };
-        let t_new = if step.dense.h == t_end - t {
-            t_end
-        } else {
-            t + step.dense.h
-        };
-        rec.record_through(sys, t_new, |ts| {
-            Ok(if ts == t_new {
-                step.y
-            } else {
-                step.dense.at(ts)
-            })
-        })?;
-        last_error = None;
-        y = step.y;
-        k1 = step.k7;
-        t = t_new;
-        if let Some(negative) = switch
-            && t < t_end
-        {
-            let room = (h_try - step.dense.h).max(settings.h_min);
-            (t, y, graze) = switch_over(sys, t, y, negative, room, t_end, settings, rec, &mut log)?;
-            // FSAL's k7 is on the old branch: start the new segment afresh.
-            k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
-        }
-        let fac = (fac11 / facold.powf(BETA)).clamp(1.0 / 10.0, 1.0 / 0.2) / SAFE;
-        facold = step.err.max(1e-4);
-        h = (step.dense.h / fac).min(h_max);
-    }
-    // Any sample left (rounding at t_end) is taken at the final state.
-    while let Some(ts) = rec.peek() {
-        rec.record(sys, ts, &y)?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]

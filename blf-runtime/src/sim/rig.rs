@@ -10,9 +10,10 @@
 
 use core::fmt;
 
-use super::{
-    ClosedLoop, Method, Recorder, Settings, SimError, StepLog, V, at_instant, collapse, dp_step,
-};
+use super::dopri5::dp_step;
+use super::rk4::rk4_field;
+use super::step_control::{Stage, StepLog, at_instant, collapse};
+use super::{ClosedLoop, Method, Recorder, Settings, SimError, V};
 use crate::error::ControlError;
 use crate::law::{Controller, StrictFeedback};
 use crate::signal::Signal;
@@ -356,10 +357,10 @@ where
                 } else {
                     ta + (j + 1) as f64 * h
                 };
-                let x1 = super::rk4_field(&field, t, &x, t1 - t).map_err(|e| at_instant(t, e))?;
+                let x1 = rk4_field(&field, t, &x, t1 - t).map_err(|e| at_instant(t, e))?;
                 let (t0, x0) = (t, x);
                 rec.record_until(sys, t1.min(stop), false, |ts| {
-                    super::rk4_field(&field, t0, &x0, ts - t0).map_err(|e| at_instant(t0, e))
+                    rk4_field(&field, t0, &x0, ts - t0).map_err(|e| at_instant(t0, e))
                 })?;
                 (t, x) = (t1, x1);
             }
@@ -374,9 +375,9 @@ where
                 // already below it: nothing smaller is worth trying.
                 let tail = tb - t <= settings.h_min;
                 if h < settings.h_min && (!tail || last_error.is_some() || h == 0.0) {
-                    let cause = last_error.unwrap_or(ControlError::NonFiniteResult {
+                    let cause = last_error.unwrap_or(Stage::Law(ControlError::NonFiniteResult {
                         quantity: "local error",
-                    });
+                    }));
                     return Err(collapse(t, h, cause));
                 }
                 let h_try = if tail || t + 1.01 * h >= tb {

@@ -1,0 +1,118 @@
+//! Classical fourth-order Runge–Kutta: one step of any vector field, the
+//! steps that keep a switched law's stages on one branch, and the
+//! fixed-step driver.
+
+use super::step_control::{Stage, StepLog, collapse};
+use super::switching::{crosses, switch_over};
+use super::{ClosedLoop, Recorder, Settings, SimError, V};
+use crate::law::{Controller, StrictFeedback};
+use crate::signal::Signal;
+
+pub(super) fn rk4_step<const N: usize, P, C, S>(
+    sys: &ClosedLoop<'_, P, C, S, N>,
+    t: f64,
+    x: &V<N>,
+    h: f64,
+) -> Result<V<N>, Stage>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
+    rk4_field(&|t, x| sys.rhs(t, x), t, x, h)
+}
+
+pub(super) fn rk4_step_on<const N: usize, P, C, S>(
+    sys: &ClosedLoop<'_, P, C, S, N>,
+    t: f64,
+    x: &V<N>,
+    h: f64,
+    side: Option<bool>,
+) -> Result<V<N>, Stage>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
+    let next = rk4_field(&|t, x| sys.rhs_on(t, x, side), t, x, h)?;
+    if side.is_some() && sys.rhs_on(t + h, &next, side).is_err() {
+        return Err(Stage::OffSide);
+    }
+    Ok(next)
+}
+
+/// One classical RK4 step of ẋ = `field`(t, x).
+pub(super) fn rk4_field<const N: usize>(
+    field: &impl Fn(f64, &V<N>) -> Result<V<N>, Stage>,
+    t: f64,
+    x: &V<N>,
+    h: f64,
+) -> Result<V<N>, Stage> {
+    let k1 = field(t, x)?;
+    let k2 = field(t + 0.5 * h, &(x + k1 * (0.5 * h)))?;
+    let k3 = field(t + 0.5 * h, &(x + k2 * (0.5 * h)))?;
+    let k4 = field(t + h, &(x + k3 * h))?;
+    let next = x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    if next.iter().all(|v| v.is_finite()) {
+        Ok(next)
+    } else {
+        Err(Stage::NonFinite)
+    }
+}
+
+pub(super) fn rk4<const N: usize, P, C, S>(
+    sys: &ClosedLoop<'_, P, C, S, N>,
+    mut x: V<N>,
+    step: f64,
+    settings: &Settings,
+    rec: &mut Recorder<'_, N>,
+) -> Result<(), SimError>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
+    let mut t = 0.0;
+    let mut log = StepLog::new(settings);
+    let mut graze = false;
+    while let Some(t_sample) = rec.peek() {
+        // Steps that divide the interval exactly, so samples fall on steps.
+        let n_sub = ((t_sample - t) / step).ceil().max(1.0);
+        let h_nominal = (t_sample - t) / n_sub;
+        while t < t_sample {
+            let mut h = h_nominal.min(t_sample - t);
+            let target = t + h;
+            // Shrink locally while the law fails inside the step.
+            let next = loop {
+                log.attempt(t, h)?;
+                match rk4_step(sys, t, &x, h) {
+                    Ok(next) => break next,
+                    Err(e) if h / 2.0 < settings.h_min => return Err(collapse(t, h, e)),
+                    Err(e) => {
+                        log.reject(Some(e));
+                        h /= 2.0;
+                    }
+                }
+            };
+            log.accept();
+            let s0 = sys.switching(t, &x);
+            let s1 = sys.switching(t + h, &next);
+            if crosses(s0, s1) && !graze {
+                // Up to the switch with every stage on the old side, then across it.
+                let negative = s0.unwrap_or(0.0) < 0.0;
+                (t, x, graze) =
+                    switch_over(sys, t, x, negative, h, t_sample, settings, rec, &mut log)?;
+                continue;
+            }
+            graze = false;
+            x = next;
+            t = if h == target - t { target } else { t + h };
+        }
+        t = t_sample;
+        // Unless a switch landed exactly on it and wrote it already.
+        if rec.peek() == Some(t_sample) {
+            rec.record(sys, t_sample, &x)?;
+        }
+    }
+    Ok(())
+}
