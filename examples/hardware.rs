@@ -114,7 +114,7 @@ fn arm_on_hardware(out: &Path) -> Res<()> {
         bounds.kb()
     );
     println!(
-        "| run | peak \\|u\\| (V) | max \\|z1\\| (rad) | RMS z1 after 1 s | IAE | ∫u² | saturated | constraint held |"
+        "| run | peak \\|u\\| (V) | max \\|z1\\| (rad) | RMS z1 after 1 s | IAE | ∫u² | time at \\|u\\| ≥ 12 V | constraint held |"
     );
     println!("|---|---|---|---|---|---|---|---|");
     for (name, run) in [

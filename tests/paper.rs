@@ -152,7 +152,8 @@ fn switched_samples_follow_the_vector_field() {
     for (id, x0, kappa, bounds) in plan1 {
         let o = ex1_case(&id, Design::Tee2009, x0, kappa, bounds, dt).unwrap();
         let law = ex1::Tee2009::new(Gains::new(kappa).unwrap(), bounds);
-        // Example 1 under Tee switches 20 times or more in 20 s.
+        // Example 1 under Tee switches 23 to 108 times in 20 s (the SciPy
+        // check counts them); 10 leaves room for sampling.
         assert!(check(&id, &o, &ex1::Plant, &law, &yd1()) >= 10, "{id}");
     }
     for x1 in [-0.8, -0.65, -0.26, -0.15] {

@@ -251,6 +251,37 @@ impl From<std::io::Error> for Error {
 mod tests {
     use super::*;
 
+    /// `?` carries the simulator's, the plotter's and file errors into
+    /// `blf_runtime::Error`.
+    #[cfg(feature = "plot")]
+    #[test]
+    fn question_mark_through_sim_plot_and_io() {
+        fn plot() -> Result<(), Error> {
+            crate::plot::plot_lines(&[], &crate::plot::PlotOptions::new("t"), "x", "y", "a.png")?;
+            Ok(())
+        }
+        fn io() -> Result<(), Error> {
+            std::fs::read("/nonexistent/blf/file")?;
+            Ok(())
+        }
+        fn sim() -> Result<(), Error> {
+            crate::sim::Settings::new(-1.0, 0.1)?;
+            Ok(())
+        }
+        assert!(matches!(
+            plot(),
+            Err(Error::Plot(crate::plot::PlotError::Empty))
+        ));
+        assert!(matches!(io(), Err(Error::Io(_))));
+        let e = sim().unwrap_err();
+        assert!(matches!(
+            e,
+            Error::Sim(crate::sim::SimError::InvalidSetting { name: "t_end", .. })
+        ));
+        assert!(e.to_string().starts_with("simulation failed"));
+        assert!(core::error::Error::source(&e).is_some());
+    }
+
     #[test]
     fn messages_name_the_parameter() {
         let e = ParamError::Gain {

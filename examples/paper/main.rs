@@ -6,7 +6,7 @@
 //! (default `target/paper`) writes PNG + SVG figures, the CSV behind each,
 //! `report.md` and `summary.json`. The runs are sampled every 1 ms (what the
 //! metrics use); their CSV files hold every `CSV_STRIDE`-th sample unless
-//! `--full-csv` is given (about 11 MB instead of 200 MB).
+//! `--full-csv` is given (the output folder is 13 MB instead of 199 MB).
 
 mod cases;
 

@@ -7,8 +7,14 @@
 //!   step size collapses the run stops with a typed [`SimError`] and the
 //!   trajectory up to that point ([`SimFailure`]).
 //! * A switched law (one whose [`Controller::switching_function`] is
-//!   `Some`) is integrated up to each switch exactly: the crossing is located
-//!   on the dense output and the step is shortened to land on it.
+//!   `Some`) is integrated up to each switch with every stage on the old
+//!   branch (Dormand–Prince locates the crossing on its dense output and
+//!   shortens the step to land just before it; both methods then close the
+//!   gap with RK4 steps found by bisection), then crossed with one Euler
+//!   step of at most 1e-9·max(1, t). Every sample is the solution at its
+//!   own time, also inside that approach.
+//! * [`simulate_on`] runs the loop through a [`Rig`] (zero-order hold,
+//!   saturation, disturbances, noise); [`Sweep`] runs many in parallel.
 //! * The initial state is validated before anything else.
 //!
 //! ```

@@ -275,6 +275,67 @@ mod tests {
         assert!(Sweep::new().threads(0).is_err());
     }
 
+    /// ẋ = u against a plant 20 % off: the mismatch case of a sweep.
+    struct Heavy;
+    impl StrictFeedback<1> for Heavy {
+        fn f(&self, _x: &[f64; 1]) -> [f64; 1] {
+            [0.0]
+        }
+        fn g(&self, _x: &[f64; 1]) -> [f64; 1] {
+            [0.8]
+        }
+    }
+
+    #[test]
+    fn sweeps_over_rigs_and_plants_are_deterministic_for_a_seed() {
+        // Cases: (noise seed, load d, mismatched plant?).
+        let cases: Vec<(u64, f64, bool)> = (0..8)
+            .map(|k| (k % 3, 0.1 * (k % 2) as f64, k % 4 == 0))
+            .collect();
+        let s = Settings::new(2.0, 0.05).unwrap();
+        let go = |threads: usize| {
+            Sweep::new()
+                .threads(threads)
+                .unwrap()
+                .map(&cases, |&(seed, load, heavy)| {
+                    let rig = Rig::new()
+                        .zoh(0.01, 0.0)?
+                        .noise([0.01], seed)?
+                        .disturbance(move |_t, _x| [load]);
+                    let run = if heavy {
+                        simulate_on(&Heavy, &P(2.0), &Zero, [0.5], &s, &rig)
+                    } else {
+                        simulate_on(&Integrator, &P(2.0), &Zero, [0.5], &s, &rig)
+                    };
+                    run.map(|r| r.x).map_err(|f| f.error)
+                })
+                .unwrap()
+        };
+        let (a, b) = (go(2), go(1));
+        assert_eq!(a, b, "the same seeds give the same runs on 1 and 2 threads");
+        let x = |k: usize| a[k].as_ref().unwrap();
+        // Cases 0 and 3 share seed 0 and load 0 but 0 is on the heavy plant.
+        assert_ne!(x(0), x(3));
+        // The load leaves an offset d/κ = 0.05 at the end (g = 1).
+        let end = |k: usize| x(k).last().unwrap()[0];
+        assert!((end(1) - 0.05).abs() < 0.03, "{}", end(1));
+        assert!(end(2).abs() < 0.03, "{}", end(2));
+        // A disturbance that is NaN is a typed error, not a NaN state.
+        let bad = Rig::new().disturbance(|_t, _x| [f64::NAN]);
+        let f = simulate_on(&Integrator, &P(1.0), &Zero, [0.5], &s, &bad).unwrap_err();
+        assert!(
+            matches!(
+                f.error,
+                SimError::StepSizeCollapse {
+                    cause: ControlError::NonFiniteResult { quantity: "dx/dt" },
+                    ..
+                } | SimError::InitialState(ControlError::NonFiniteResult { quantity: "dx/dt" })
+            ),
+            "{:?}",
+            f.error
+        );
+    }
+
     #[test]
     fn map_keeps_order() {
         let v: Vec<u64> = (0..1000).collect();
