@@ -292,22 +292,22 @@ impl<'a> Emitter<'a> {
             Node::Powi(a, k) => {
                 let x = self.value(a);
                 let math = &self.math;
-                (quote!(::blf_runtime::#math::powi(#x, #k)), Prec::Atom)
+                (quote!(::blf_runtime::__private::#math::powi(#x, #k)), Prec::Atom)
             }
             Node::Powf(a, c) => {
                 let (x, e) = (self.value(a), self.value(c));
                 let math = &self.math;
-                (quote!(::blf_runtime::#math::powf(#x, #e)), Prec::Atom)
+                (quote!(::blf_runtime::__private::#math::powf(#x, #e)), Prec::Atom)
             }
             Node::Call(f, a) => {
                 let x = self.value(a);
                 if f == Func::Phi {
                     let phi = &self.phi;
-                    (quote!(::blf_runtime::barrier::#phi(#x)), Prec::Atom)
+                    (quote!(::blf_runtime::__private::#phi(#x)), Prec::Atom)
                 } else {
                     let name = Ident::new(f.name(), Span::call_site());
                     let math = &self.math;
-                    (quote!(::blf_runtime::#math::#name(#x)), Prec::Atom)
+                    (quote!(::blf_runtime::__private::#math::#name(#x)), Prec::Atom)
                 }
             }
         }

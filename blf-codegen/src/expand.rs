@@ -222,8 +222,8 @@ fn checked(checks: &[Check], skip: &[TokenStream], scalar: crate::attr::Scalar) 
     });
     let last = &last.error;
     quote! {
-        if !(::blf_runtime::all_finite::<#st, _>([#(#finite),*]) #(& #conds)*) {
-            return ::core::result::Result::Err(::blf_runtime::cold(|| {
+        if !(::blf_runtime::__private::all_finite::<#st, _>([#(#finite),*]) #(& #conds)*) {
+            return ::core::result::Result::Err(::blf_runtime::__private::cold(|| {
                 #(#replay)*
                 #last
             }));

@@ -74,7 +74,7 @@ pub enum Func {
 }
 
 impl Func {
-    /// The name in `::blf_runtime::math` (or `::blf_runtime::barrier` for φ).
+    /// The name in `::blf_runtime::__private::math` (or `__private::phi` for φ).
     pub fn name(self) -> &'static str {
         match self {
             Func::Sqrt => "sqrt",

@@ -1,5 +1,5 @@
 //! Rewrites the plant functions' math to the runtime's portable functions:
-//! `x1.sin()` and `f64::sin(x1)` become `::blf_runtime::math::sin(x1)`, and
+//! `x1.sin()` and `f64::sin(x1)` become `::blf_runtime::__private::math::sin(x1)`, and
 //! `std::f64::consts::PI` becomes `::core::f64::consts::PI`. The values are
 //! the same (with `std` the runtime calls the same methods); without `std`
 //! they go through `libm`, so a plant module builds in a `#![no_std]` crate.
@@ -24,7 +24,7 @@ impl Portable {
     fn math_path(&self, name: &Ident) -> Expr {
         let name = Ident::new(&name.to_string(), name.span());
         let math = self.scalar.math();
-        parse_quote!(::blf_runtime::#math::#name)
+        parse_quote!(::blf_runtime::__private::#math::#name)
     }
 }
 
@@ -104,8 +104,8 @@ mod tests {
         };
         rewrite(&mut f, Scalar::F32);
         let text = f.block.to_token_stream().to_string().replace(' ', "");
-        assert!(text.contains("::blf_runtime::math32::sin(x1)"), "{text}");
-        assert!(text.contains("::blf_runtime::math32::cos(x1)"), "{text}");
+        assert!(text.contains("::blf_runtime::__private::math32::sin(x1)"), "{text}");
+        assert!(text.contains("::blf_runtime::__private::math32::cos(x1)"), "{text}");
         assert!(text.contains("::core::f32::consts::PI"), "{text}");
     }
 
@@ -119,18 +119,18 @@ mod tests {
         };
         rewrite(&mut f, Scalar::F64);
         let text = f.block.to_token_stream().to_string().replace(' ', "");
-        assert!(text.contains("::blf_runtime::math::sin(x1)"), "{text}");
+        assert!(text.contains("::blf_runtime::__private::math::sin(x1)"), "{text}");
         assert!(
-            text.contains("::blf_runtime::math::powi(::blf_runtime::math::cos(x2),2)"),
+            text.contains("::blf_runtime::__private::math::powi(::blf_runtime::__private::math::cos(x2),2)"),
             "{text}"
         );
-        assert!(text.contains("::blf_runtime::math::powf(x2,1.5)"), "{text}");
+        assert!(text.contains("::blf_runtime::__private::math::powf(x2,1.5)"), "{text}");
         assert!(text.contains("::core::f64::consts::PI"), "{text}");
-        assert!(text.contains("::blf_runtime::math::recip(x1)"), "{text}");
+        assert!(text.contains("::blf_runtime::__private::math::recip(x1)"), "{text}");
         assert!(!text.contains(".sin("), "{text}");
         let mut g: ItemFn = parse_quote! { fn g1(x1: f64) -> f64 { (1.0 + x1 * x1).sqrt() } };
         rewrite(&mut g, Scalar::F64);
         let text = g.block.to_token_stream().to_string().replace(' ', "");
-        assert_eq!(text, "{::blf_runtime::math::sqrt(1.0+x1*x1)}");
+        assert_eq!(text, "{::blf_runtime::__private::math::sqrt(1.0+x1*x1)}");
     }
 }

@@ -52,6 +52,7 @@ pub fn phi(x: f64) -> f64 {
 
 /// φ in `f32`, for laws generated with `scalar = f32`: evaluated in `f64`
 /// and rounded once, so it is correctly rounded but for rare ties.
+#[doc(hidden)]
 #[inline]
 pub fn phi32(x: f32) -> f32 {
     phi(f64::from(x)) as f32

@@ -29,8 +29,8 @@ pub mod barrier;
 pub mod csv;
 mod error;
 mod law;
+#[doc(hidden)]
 pub mod math;
-pub use math::math32;
 #[cfg(feature = "sim")]
 pub mod metrics;
 mod params;
@@ -50,9 +50,20 @@ pub use error::{ControlError, Error, ParamError};
 pub use law::{Controller, Cost, Guarantee, Output, StrictFeedback};
 pub use params::{Bounds, Gains};
 pub use reference::Reference;
-pub use scalar::{Scalar, all_finite, cold};
+pub use scalar::Scalar;
 #[cfg(feature = "sim")]
 pub use trajectory::Trajectory;
+
+/// What generated code calls and nothing else should: the portable
+/// elementary functions the plant bodies are rewritten to (`math`,
+/// `math32`), φ, and the one-branch check helpers. Not API: it may change
+/// in any release.
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::barrier::{phi, phi32};
+    pub use crate::math::{self, math32};
+    pub use crate::scalar::{all_finite, cold};
+}
 
 /// Everything a user of a generated law needs, in one import.
 pub mod prelude {

@@ -72,7 +72,7 @@ impl Scalar for f32 {
 /// inputs and results with one call, so the hot path has a single branch.
 ///
 /// ```
-/// use blf_runtime::all_finite;
+/// use blf_runtime::__private::all_finite;
 /// assert!(all_finite([1.0, -2.5e300, 0.0]));
 /// assert!(!all_finite([1.0, f64::INFINITY]));
 /// assert!(!all_finite([f32::NAN, 1.0f32]));
@@ -92,7 +92,7 @@ pub fn all_finite<S: Scalar, const K: usize>(values: [S; K]) -> bool {
 /// dozen instructions the caller's compiler is willing to inline.
 ///
 /// ```
-/// let e = blf_runtime::cold(|| blf_runtime::ControlError::NonFiniteResult { quantity: "u" });
+/// let e = blf_runtime::__private::cold(|| blf_runtime::ControlError::NonFiniteResult { quantity: "u" });
 /// assert!(matches!(e, blf_runtime::ControlError::NonFiniteResult { .. }));
 /// ```
 #[cold]
