@@ -126,7 +126,7 @@ fn arm_on_hardware(out: &Path) -> Res<()> {
     ] {
         let m = Metrics::of(run, &bounds).ok_or("empty run")?;
         let after: Vec<f64> = run
-            .t
+            .t()
             .iter()
             .zip(run.z1())
             .filter(|(t, _)| **t >= 1.0)

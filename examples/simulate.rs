@@ -49,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let m = Metrics::of(&run, &bounds).ok_or("empty run")?;
     let m4 = Metrics::of(&rk4, &bounds).ok_or("empty run")?;
-    let cert = Certificate::new(&law, run.out[0].v)?;
+    let cert = Certificate::new(&law, run.out()[0].v)?;
     let decay = decay_check(&law, &run)?;
 
     println!(

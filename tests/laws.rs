@@ -260,7 +260,7 @@ fn guarantee_checks_refuse_laws_without_that_guarantee() {
     let s = Settings::new(5.0, 0.01).unwrap();
     fn check<C: Controller<2>>(law: &C, yd: &impl Signal, s: &Settings) -> Option<GuaranteeError> {
         let run = simulate(&ex1::Plant, law, yd, [0.15, 0.3], s).unwrap();
-        let c = Certificate::new(law, run.out[0].v).err();
+        let c = Certificate::new(law, run.out()[0].v).err();
         assert_eq!(c, decay_check(law, &run).err());
         c
     }

@@ -82,9 +82,9 @@ fn switched_samples_follow_the_vector_field() {
         assert!(tr.len() > 1000, "{id}: {} samples", tr.len());
         let mut switches = 0;
         for k in 1..tr.len() {
-            let (t0, t1) = (tr.t[k - 1], tr.t[k]);
-            let (a, b) = (tr.x[k - 1], tr.x[k]);
-            if (tr.out[k - 1].z[0] < 0.0) != (tr.out[k].z[0] < 0.0) {
+            let (t0, t1) = (tr.t()[k - 1], tr.t()[k]);
+            let (a, b) = (tr.x()[k - 1], tr.x()[k]);
+            if (tr.out()[k - 1].z[0] < 0.0) != (tr.out()[k].z[0] < 0.0) {
                 switches += 1;
             }
             let mut max_dx = [0.0f64; N];

@@ -26,8 +26,8 @@ fn dormand_prince_and_rk4_agree_on_example_1() {
     .unwrap();
     let rk = simulate(&ex1::Plant, &law, &yd, [-0.14, 1.5], &s.rk4(2e-4).unwrap()).unwrap();
     assert_eq!(dp.len(), 2001);
-    assert_eq!(dp.t, rk.t);
-    for (a, b) in dp.x.iter().zip(&rk.x) {
+    assert_eq!(dp.t(), rk.t());
+    for (a, b) in dp.x().iter().zip(rk.x()) {
         assert!(
             (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-7,
             "{a:?} vs {b:?}"
@@ -59,7 +59,7 @@ fn guarantees_hold_on_the_paper_cases() {
             m.inside_barrier() && m.constraint_held(0.56),
             "x1(0) = {x1}: {m:?}"
         );
-        let cert = Certificate::new(&law, run.out[0].v).unwrap();
+        let cert = Certificate::new(&law, run.out()[0].v).unwrap();
         assert!(cert.holds_for(&run), "certificate, x1(0) = {x1}");
         let d = decay_check(&law, &run).unwrap();
         assert!(
@@ -118,9 +118,9 @@ fn a_law_runs_on_a_plant_it_was_not_designed_on() {
     let nominal = simulate(&ex1::Plant, &law, &yd, [-0.14, 1.5], &s).unwrap();
     let off = simulate(&ex1_off::Plant, &law, &yd, [-0.14, 1.5], &s).unwrap();
     let gap = nominal
-        .x
+        .x()
         .iter()
-        .zip(&off.x)
+        .zip(off.x())
         .map(|(a, b)| (a[1] - b[1]).abs())
         .fold(0.0, f64::max);
     assert!(gap > 1e-3, "the mismatch changed nothing: {gap:e}");

@@ -292,12 +292,18 @@ impl<'a> Emitter<'a> {
             Node::Powi(a, k) => {
                 let x = self.value(a);
                 let math = &self.math;
-                (quote!(::blf_runtime::__private::#math::powi(#x, #k)), Prec::Atom)
+                (
+                    quote!(::blf_runtime::__private::#math::powi(#x, #k)),
+                    Prec::Atom,
+                )
             }
             Node::Powf(a, c) => {
                 let (x, e) = (self.value(a), self.value(c));
                 let math = &self.math;
-                (quote!(::blf_runtime::__private::#math::powf(#x, #e)), Prec::Atom)
+                (
+                    quote!(::blf_runtime::__private::#math::powf(#x, #e)),
+                    Prec::Atom,
+                )
             }
             Node::Call(f, a) => {
                 let x = self.value(a);
@@ -307,7 +313,10 @@ impl<'a> Emitter<'a> {
                 } else {
                     let name = Ident::new(f.name(), Span::call_site());
                     let math = &self.math;
-                    (quote!(::blf_runtime::__private::#math::#name(#x)), Prec::Atom)
+                    (
+                        quote!(::blf_runtime::__private::#math::#name(#x)),
+                        Prec::Atom,
+                    )
                 }
             }
         }

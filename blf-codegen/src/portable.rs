@@ -104,8 +104,14 @@ mod tests {
         };
         rewrite(&mut f, Scalar::F32);
         let text = f.block.to_token_stream().to_string().replace(' ', "");
-        assert!(text.contains("::blf_runtime::__private::math32::sin(x1)"), "{text}");
-        assert!(text.contains("::blf_runtime::__private::math32::cos(x1)"), "{text}");
+        assert!(
+            text.contains("::blf_runtime::__private::math32::sin(x1)"),
+            "{text}"
+        );
+        assert!(
+            text.contains("::blf_runtime::__private::math32::cos(x1)"),
+            "{text}"
+        );
         assert!(text.contains("::core::f32::consts::PI"), "{text}");
     }
 
@@ -119,14 +125,25 @@ mod tests {
         };
         rewrite(&mut f, Scalar::F64);
         let text = f.block.to_token_stream().to_string().replace(' ', "");
-        assert!(text.contains("::blf_runtime::__private::math::sin(x1)"), "{text}");
         assert!(
-            text.contains("::blf_runtime::__private::math::powi(::blf_runtime::__private::math::cos(x2),2)"),
+            text.contains("::blf_runtime::__private::math::sin(x1)"),
             "{text}"
         );
-        assert!(text.contains("::blf_runtime::__private::math::powf(x2,1.5)"), "{text}");
+        assert!(
+            text.contains(
+                "::blf_runtime::__private::math::powi(::blf_runtime::__private::math::cos(x2),2)"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.contains("::blf_runtime::__private::math::powf(x2,1.5)"),
+            "{text}"
+        );
         assert!(text.contains("::core::f64::consts::PI"), "{text}");
-        assert!(text.contains("::blf_runtime::__private::math::recip(x1)"), "{text}");
+        assert!(
+            text.contains("::blf_runtime::__private::math::recip(x1)"),
+            "{text}"
+        );
         assert!(!text.contains(".sin("), "{text}");
         let mut g: ItemFn = parse_quote! { fn g1(x1: f64) -> f64 { (1.0 + x1 * x1).sqrt() } };
         rewrite(&mut g, Scalar::F64);

@@ -66,35 +66,22 @@ fn push_f64(line: &mut String, v: f64) {
 ///
 /// # Errors
 ///
-/// Any error of `w`, or [`io::ErrorKind::InvalidInput`] when the vectors of
-/// `traj` (`t`, `x`, `reference`, `out`) do not all have the same length.
+/// Any error of `w`.
 pub fn write_csv<const N: usize, W: Write>(traj: &Trajectory<N>, w: W) -> io::Result<()> {
-    let len = traj.t.len();
-    if traj.x.len() != len || traj.reference.len() != len || traj.out.len() != len {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!(
-                "inconsistent trajectory: {} times, {} states, {} references, {} outputs",
-                len,
-                traj.x.len(),
-                traj.reference.len(),
-                traj.out.len()
-            ),
-        ));
-    }
+    let len = traj.len();
     let mut w = BufWriter::new(w);
     let mut line = header(N);
     line.push('\n');
     w.write_all(line.as_bytes())?;
     for k in 0..len {
         line.clear();
-        let out = &traj.out[k];
-        push_f64(&mut line, traj.t[k]);
-        for &v in traj.x[k].iter().chain(&out.z).chain(&out.alpha) {
+        let out = &traj.out()[k];
+        push_f64(&mut line, traj.t()[k]);
+        for &v in traj.x()[k].iter().chain(&out.z).chain(&out.alpha) {
             line.push(',');
             push_f64(&mut line, v);
         }
-        for v in [out.u, out.v, out.v_dot, traj.reference[k].yd()] {
+        for v in [out.u, out.v, out.v_dot, traj.reference()[k].yd()] {
             line.push(',');
             push_f64(&mut line, v);
         }
@@ -186,12 +173,12 @@ mod tests {
         for (k, line) in lines.enumerate() {
             let vals: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
             assert_eq!(vals.len(), cols);
-            let o = &t.out[k];
-            let mut expected = vec![t.t[k]];
-            expected.extend(t.x[k]);
+            let o = &t.out()[k];
+            let mut expected = vec![t.t()[k]];
+            expected.extend(t.x()[k]);
             expected.extend(o.z);
             expected.extend(o.alpha);
-            expected.extend([o.u, o.v, o.v_dot, t.reference[k].yd()]);
+            expected.extend([o.u, o.v, o.v_dot, t.reference()[k].yd()]);
             for (got, want) in vals.iter().zip(&expected) {
                 assert_eq!(got.to_bits(), want.to_bits(), "{got} vs {want} in {line}");
             }
@@ -235,14 +222,6 @@ mod tests {
         line.clear();
         push_f64(&mut line, f64::NAN);
         assert!(line.parse::<f64>().unwrap().is_nan());
-    }
-
-    #[test]
-    fn inconsistent_lengths_are_rejected() {
-        let mut t = traj::<2>(3);
-        t.out.pop();
-        let err = write_csv(&t, Vec::new()).unwrap_err();
-        assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
     }
 
     #[test]

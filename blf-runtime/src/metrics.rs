@@ -65,7 +65,7 @@ pub struct Metrics {
 /// ∫ f(sample) dt by the trapezoidal rule over the samples.
 fn integral<const N: usize>(traj: &Trajectory<N>, f: impl Fn(usize) -> f64) -> f64 {
     (1..traj.len())
-        .map(|k| 0.5 * (traj.t[k] - traj.t[k - 1]) * (f(k) + f(k - 1)))
+        .map(|k| 0.5 * (traj.t()[k] - traj.t()[k - 1]) * (f(k) + f(k - 1)))
         .sum()
 }
 
@@ -73,13 +73,13 @@ fn integral<const N: usize>(traj: &Trajectory<N>, f: impl Fn(usize) -> f64) -> f
 /// sample stands for the interval up to the next one). A saturated BLF law
 /// has no guarantee; this says how much of the run was spent so.
 pub fn saturation_fraction<const N: usize>(traj: &Trajectory<N>, u_max: f64) -> f64 {
-    let duration = match (traj.t.first(), traj.t.last()) {
+    let duration = match (traj.t().first(), traj.t().last()) {
         (Some(a), Some(b)) if b > a => b - a,
         _ => return 0.0,
     };
     let saturated = (1..traj.len())
-        .filter(|&k| traj.out[k - 1].u.abs() >= u_max * (1.0 - 1e-12))
-        .map(|k| traj.t[k] - traj.t[k - 1])
+        .filter(|&k| traj.out()[k - 1].u.abs() >= u_max * (1.0 - 1e-12))
+        .map(|k| traj.t()[k] - traj.t()[k - 1])
         .fold(0.0, |a, b| a + b);
     saturated / duration
 }
@@ -90,8 +90,8 @@ impl Metrics {
         if traj.is_empty() {
             return None;
         }
-        let (mut peak, mut t_peak) = (0.0f64, traj.t[0]);
-        for (t, o) in traj.t.iter().zip(&traj.out) {
+        let (mut peak, mut t_peak) = (0.0f64, traj.t()[0]);
+        for (t, o) in traj.t().iter().zip(traj.out()) {
             if o.u.abs() > peak {
                 peak = o.u.abs();
                 t_peak = *t;
@@ -106,10 +106,10 @@ impl Metrics {
             .map(|z| bounds.kb() - z)
             .fold(f64::INFINITY, f64::min);
         let max_abs_y = traj.y().map(f64::abs).fold(0.0, f64::max);
-        let z1 = |k: usize| traj.out[k].z[0];
+        let z1 = |k: usize| traj.out()[k].z[0];
         let iae = integral(traj, |k| z1(k).abs());
         let ise = integral(traj, |k| z1(k) * z1(k));
-        let duration = traj.t[traj.len() - 1] - traj.t[0];
+        let duration = traj.t()[traj.len() - 1] - traj.t()[0];
         let z0 = z1(0);
         let overshoot = traj
             .z1()
@@ -124,7 +124,9 @@ impl Metrics {
             })
             .fold(0.0, f64::max);
         let peak_abs_du = (1..traj.len())
-            .map(|k| ((traj.out[k].u - traj.out[k - 1].u) / (traj.t[k] - traj.t[k - 1])).abs())
+            .map(|k| {
+                ((traj.out()[k].u - traj.out()[k - 1].u) / (traj.t()[k] - traj.t()[k - 1])).abs()
+            })
             .fold(0.0, f64::max);
         Some(Metrics {
             peak_abs_u: peak,
@@ -142,7 +144,7 @@ impl Metrics {
             },
             overshoot,
             peak_abs_du,
-            energy: integral(traj, |k| traj.out[k].u * traj.out[k].u),
+            energy: integral(traj, |k| traj.out()[k].u * traj.out()[k].u),
         })
     }
 
@@ -196,12 +198,12 @@ pub fn settling_time<const N: usize>(traj: &Trajectory<N>, fraction: f64) -> Opt
 /// if |z1| is still above it at the last sample or the run is empty.
 pub fn settling_time_within<const N: usize>(traj: &Trajectory<N>, band: f64) -> Option<f64> {
     let z: Vec<f64> = traj.z1().map(f64::abs).collect();
-    let t0 = *traj.t.first()?;
+    let t0 = *traj.t().first()?;
     match z.iter().rposition(|&v| v > band) {
         None => Some(t0),
         Some(k) if k + 1 == z.len() => None,
         Some(k) => {
-            let (t0, t1, z0, z1) = (traj.t[k], traj.t[k + 1], z[k], z[k + 1]);
+            let (t0, t1, z0, z1) = (traj.t()[k], traj.t()[k + 1], z[k], z[k + 1]);
             Some(t0 + (t1 - t0) * (z0 - band) / (z0 - z1))
         }
     }
@@ -225,7 +227,7 @@ pub fn decay_rate<const N: usize>(traj: &Trajectory<N>) -> Option<f64> {
         return None;
     }
     let points: Vec<(f64, f64)> = traj
-        .t
+        .t()
         .iter()
         .zip(&envelope)
         .filter(|&(_, &e)| e > 1e-9 * e0)
@@ -369,15 +371,15 @@ pub fn decay_check<const N: usize, L: Scalar>(
 }
 
 fn decay_check_at<const N: usize>(traj: &Trajectory<N>, k_tilde: f64) -> Option<DecayCheck> {
-    let v0 = traj.out.first()?.v;
+    let v0 = traj.out().first()?.v;
     if v0 <= 0.0 || !v0.is_finite() {
         return None;
     }
     let floor = 1e-12 * v0;
     let w: Vec<(f64, f64)> = traj
-        .t
+        .t()
         .iter()
-        .zip(&traj.out)
+        .zip(traj.out())
         .take_while(|(_, o)| o.v >= floor)
         .map(|(t, o)| (*t, o.v * (k_tilde * t).exp()))
         .collect();

@@ -523,18 +523,21 @@ fn time_window<const N: usize>(
     }
     for s in series {
         let t = s.traj;
-        if t.x.len() != t.t.len() || t.out.len() != t.t.len() || t.reference.len() != t.t.len() {
+        if t.x().len() != t.t().len()
+            || t.out().len() != t.t().len()
+            || t.reference().len() != t.t().len()
+        {
             return Err(PlotError::InvalidInput(format!(
                 "series {:?}: {} times, {} states, {} references, {} outputs",
                 s.label,
-                t.t.len(),
-                t.x.len(),
-                t.reference.len(),
-                t.out.len()
+                t.t().len(),
+                t.x().len(),
+                t.reference().len(),
+                t.out().len()
             )));
         }
     }
-    let (lo, hi) = finite_range(series.iter().flat_map(|s| s.traj.t.iter().copied()))
+    let (lo, hi) = finite_range(series.iter().flat_map(|s| s.traj.t().iter().copied()))
         .ok_or(PlotError::Empty)?;
     window_end(lo, hi, opts.t_max)
 }
@@ -594,7 +597,7 @@ fn series_lines<const N: usize>(
         .enumerate()
         .map(|(i, s)| Line {
             label: s.label.clone(),
-            runs: runs((0..s.traj.len()).map(|k| (s.traj.t[k], value(s.traj, k)))),
+            runs: runs((0..s.traj.len()).map(|k| (s.traj.t()[k], value(s.traj, k)))),
             color: palette(i),
             dashed: i >= PALETTE.len(),
         })
@@ -643,7 +646,7 @@ fn error_panel<const N: usize>(
     if N == 0 {
         return Err(PlotError::Empty);
     }
-    let lines = series_lines(series, |t, k| t.out[k].z[0]);
+    let lines = series_lines(series, |t, k| t.out()[k].z[0]);
     let mut hlines = Vec::new();
     if let Some(kb) = opts.kb {
         hlines.push(HLine {
@@ -668,7 +671,7 @@ fn error_panel<const N: usize>(
 }
 
 fn control_panel<const N: usize>(series: &[Series<'_, N>]) -> Result<Panel, PlotError> {
-    let lines = series_lines(series, |t, k| t.out[k].u);
+    let lines = series_lines(series, |t, k| t.out()[k].u);
     Ok(Panel {
         legend: lines.len() > 1,
         lines,
@@ -684,20 +687,20 @@ fn output_panel<const N: usize>(
     if N == 0 {
         return Err(PlotError::Empty);
     }
-    let mut lines = series_lines(series, |t, k| t.x[k][0]);
+    let mut lines = series_lines(series, |t, k| t.x()[k][0]);
     // One dashed black y_d if all series follow the same reference, else
     // one per series in its colour.
     let same = series.windows(2).all(|w| {
-        w[0].traj.t == w[1].traj.t
+        w[0].traj.t() == w[1].traj.t()
             && w[0]
                 .traj
-                .reference
+                .reference()
                 .iter()
-                .zip(&w[1].traj.reference)
+                .zip(w[1].traj.reference())
                 .all(|(a, b)| a.yd().to_bits() == b.yd().to_bits())
     });
     let yd_runs = |s: &Series<'_, N>| {
-        runs((0..s.traj.len()).map(|k| (s.traj.t[k], s.traj.reference[k].yd())))
+        runs((0..s.traj.len()).map(|k| (s.traj.t()[k], s.traj.reference()[k].yd())))
     };
     if same {
         lines.push(Line {

@@ -3,18 +3,16 @@
 use crate::law::Output;
 use crate::reference::Reference;
 
-/// Samples of a closed-loop run: at each time `t[k]` the state `x[k]`, the
-/// reference `reference[k]` and the law's output `out[k]` there.
+/// Samples of a closed-loop run: at each time `t()[k]` the state `x()[k]`,
+/// the reference `reference()[k]` and the law's output `out()[k]` there.
+/// Built sample by sample with [`push`](Trajectory::push), so the four
+/// always have the same length.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trajectory<const N: usize> {
-    /// Sample times, increasing.
-    pub t: Vec<f64>,
-    /// States x1..xN.
-    pub x: Vec<[f64; N]>,
-    /// y_d and its derivatives.
-    pub reference: Vec<Reference<N>>,
-    /// u, z, α, V, V̇ of the law.
-    pub out: Vec<Output<N>>,
+    pub(crate) t: Vec<f64>,
+    pub(crate) x: Vec<[f64; N]>,
+    pub(crate) reference: Vec<Reference<N>>,
+    pub(crate) out: Vec<Output<N>>,
 }
 
 impl<const N: usize> Trajectory<N> {
@@ -26,6 +24,36 @@ impl<const N: usize> Trajectory<N> {
             reference: Vec::new(),
             out: Vec::new(),
         }
+    }
+
+    /// An empty trajectory with room for `n` samples.
+    pub fn with_capacity(n: usize) -> Self {
+        Trajectory {
+            t: Vec::with_capacity(n),
+            x: Vec::with_capacity(n),
+            reference: Vec::with_capacity(n),
+            out: Vec::with_capacity(n),
+        }
+    }
+
+    /// Sample times, increasing.
+    pub fn t(&self) -> &[f64] {
+        &self.t
+    }
+
+    /// States x1..xN at each sample.
+    pub fn x(&self) -> &[[f64; N]] {
+        &self.x
+    }
+
+    /// y_d and its derivatives at each sample.
+    pub fn reference(&self) -> &[Reference<N>] {
+        &self.reference
+    }
+
+    /// u, z, α, V, V̇ of the law at each sample.
+    pub fn out(&self) -> &[Output<N>] {
+        &self.out
     }
 
     /// Appends one sample.
@@ -46,7 +74,7 @@ impl<const N: usize> Trajectory<N> {
     /// for k in 0..=10 {
     ///     run.push(k as f64, [0.0], Reference::new(0.0, [0.0]), out);
     /// }
-    /// assert_eq!(run.decimate(4).t, [0.0, 4.0, 8.0, 10.0]);
+    /// assert_eq!(run.decimate(4).t(), [0.0, 4.0, 8.0, 10.0]);
     /// ```
     pub fn decimate(&self, stride: usize) -> Trajectory<N> {
         let stride = stride.max(1);

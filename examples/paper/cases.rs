@@ -102,7 +102,7 @@ impl<const N: usize> Outcome<N> {
 
     /// z1(0) = 0: settling is measured against max |z1| over the run.
     pub fn starts_on_reference(&self) -> bool {
-        self.trajectory.out[0].z[0] == 0.0
+        self.trajectory.out()[0].z[0] == 0.0
     }
 
     /// |y| ≥ ky or z1 on/over a barrier at some sample.
@@ -161,7 +161,7 @@ where
     let trajectory = simulate(plant, law, yd, x0, &settings(dt))
         .map_err(|f| format!("{id} ({}): {f}", design.name()))?;
     let metrics = Metrics::of(&trajectory, &bounds).ok_or_else(|| format!("{id}: empty run"))?;
-    let certificate = Certificate::new(law, trajectory.out[0].v).ok();
+    let certificate = Certificate::new(law, trajectory.out()[0].v).ok();
     let (decay_increase, decay_checked_to) = decay_check(law, &trajectory)
         .map_or((f64::NAN, 0.0), |d| (d.max_relative_increase, d.t_checked));
     let settle = FRACTIONS.map(|f| settling_time(&trajectory, f));

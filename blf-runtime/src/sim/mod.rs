@@ -360,7 +360,7 @@ impl<const N: usize> fmt::Debug for SimFailure<N> {
         f.debug_struct("SimFailure")
             .field("error", &self.error)
             .field("samples", &self.trajectory.len())
-            .field("last_t", &self.trajectory.t.last())
+            .field("last_t", &self.trajectory.t().last())
             .finish()
     }
 }
@@ -561,12 +561,7 @@ where
         reference,
         rig,
     };
-    let mut traj = Trajectory::new();
-    let capacity = settings.sample_times().count();
-    traj.t.reserve(capacity);
-    traj.x.reserve(capacity);
-    traj.reference.reserve(capacity);
-    traj.out.reserve(capacity);
+    let mut traj = Trajectory::with_capacity(settings.sample_times().count());
     let fail = |error, trajectory| Err(Box::new(SimFailure { error, trajectory }));
     if let Err(e) = rig.validate() {
         return fail(e, traj);
@@ -771,14 +766,14 @@ mod tests {
             )
             .unwrap();
             assert_eq!(run.len(), 101);
-            for (t, x) in run.t.iter().zip(&run.x) {
+            for (t, x) in run.t().iter().zip(run.x()) {
                 let e = exact(*t);
                 assert!(
                     (x[0] - e[0]).abs() < tol && (x[1] - e[1]).abs() < tol,
                     "{settings:?} t = {t}: {x:?} vs {e:?}"
                 );
             }
-            assert_eq!(*run.t.last().unwrap(), 5.0);
+            assert_eq!(*run.t().last().unwrap(), 5.0);
         }
     }
 
@@ -793,9 +788,9 @@ mod tests {
             .unwrap();
         let run = simulate(&Linear, &Pd { switched: false }, &Zero, [1.0, 0.0], &s).unwrap();
         let worst = run
-            .t
+            .t()
             .iter()
-            .zip(&run.x)
+            .zip(run.x())
             .map(|(t, x)| (x[0] - exact(*t)[0]).abs())
             .fold(0.0, f64::max);
         assert!(worst < 1e-8, "dense output error {worst:e}");
@@ -816,7 +811,7 @@ mod tests {
         .unwrap();
         let rk = simulate(&Linear, &law, &Zero, [1.0, 0.0], &s.rk4(1e-4).unwrap()).unwrap();
         let rk_fine = simulate(&Linear, &law, &Zero, [1.0, 0.0], &s.rk4(2e-5).unwrap()).unwrap();
-        for ((a, b), c) in dp.x.iter().zip(&rk.x).zip(&rk_fine.x) {
+        for ((a, b), c) in dp.x().iter().zip(rk.x()).zip(rk_fine.x()) {
             assert!((b[0] - c[0]).abs() < 1e-11, "RK4 converged: {b:?} vs {c:?}");
             assert!(
                 (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
@@ -843,7 +838,7 @@ mod tests {
             s.dormand_prince(1e-12, 1e-14).unwrap(),
         ] {
             let run = simulate(&Linear, &law, &Zero, [1.0, 0.0], &settings).unwrap();
-            let x = run.x.last().unwrap();
+            let x = run.x().last().unwrap();
             assert!(
                 (x[0] - exact[0]).abs() < 1e-11 && (x[1] - exact[1]).abs() < 1e-11,
                 "{settings:?}: {x:?} vs {exact:?}"
@@ -917,7 +912,7 @@ mod tests {
                 "{:?}",
                 f.error
             );
-            assert!(f.trajectory.len() >= 10 && f.trajectory.t.iter().all(|&t| t <= 1.0));
+            assert!(f.trajectory.len() >= 10 && f.trajectory.t().iter().all(|&t| t <= 1.0));
             assert!(f.to_string().contains("barrier"));
         }
     }

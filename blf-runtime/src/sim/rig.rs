@@ -515,15 +515,15 @@ mod tests {
                 let (mut x, mut u_prev) = (1.0f64, 0.0f64);
                 for j in 0..run.len() {
                     assert!(
-                        (run.x[j][0] - x).abs() < 1e-10 * x.abs().max(1.0),
+                        (run.x()[j][0] - x).abs() < 1e-10 * x.abs().max(1.0),
                         "delay {delay}, {settings:?}, t = {}: {} vs {x}",
-                        run.t[j],
-                        run.x[j][0]
+                        run.t()[j],
+                        run.x()[j][0]
                     );
                     let u = -k * x;
                     // The recorded u is the one acting right after t_k.
                     let acting = if delay > 0.0 { u_prev } else { u };
-                    assert!((run.out[j].u - acting).abs() < 1e-9, "t = {}", run.t[j]);
+                    assert!((run.out()[j].u - acting).abs() < 1e-9, "t = {}", run.t()[j]);
                     x = flow(a, ts - delay, flow(a, delay, x, u_prev), u);
                     u_prev = u;
                 }
@@ -545,15 +545,15 @@ mod tests {
         assert_eq!(run.len(), 101);
         let mut x_hold = 1.0;
         for j in 0..run.len() {
-            let t = run.t[j];
+            let t = run.t()[j];
             let kh = ((t + 1e-12) / ts).floor();
             if j > 0 && (t - kh * ts).abs() < 1e-12 {
-                x_hold = run.x[j][0];
+                x_hold = run.x()[j][0];
             }
             let u = -k * x_hold;
             let exact = flow(a, t - kh * ts, x_hold, u);
-            assert!((run.x[j][0] - exact).abs() < 1e-11, "t = {t}");
-            assert!((run.out[j].u - u).abs() < 1e-10, "t = {t}");
+            assert!((run.x()[j][0] - exact).abs() < 1e-11, "t = {t}");
+            assert!((run.out()[j].u - u).abs() < 1e-10, "t = {t}");
         }
     }
 
@@ -572,7 +572,7 @@ mod tests {
         .unwrap();
         assert!(run.u().all(|u| u.abs() <= 0.5));
         // Saturated at −0.5 until x = 0.25 at t = 1.5, then linear decay.
-        assert!((run.x[100][0] - 0.5).abs() < 1e-9, "{}", run.x[100][0]);
+        assert!((run.x()[100][0] - 0.5).abs() < 1e-9, "{}", run.x()[100][0]);
         assert!((run.u().nth(100).unwrap() + 0.5).abs() < 1e-12);
         let rate = Rig::new()
             .zoh(0.01, 0.0)
@@ -613,7 +613,7 @@ mod tests {
             &rig,
         )
         .unwrap();
-        for (t, x) in run.t.iter().zip(&run.x) {
+        for (t, x) in run.t().iter().zip(run.x()) {
             let exact = if *t <= 1.0 { 0.0 } else { -(1.0 - t).exp_m1() };
             assert!((x[0] - exact).abs() < 1e-8, "t = {t}: {} vs {exact}", x[0]);
         }
@@ -640,9 +640,9 @@ mod tests {
         };
         let (a, b, c) = (go(1), go(1), go(2));
         assert_eq!(a, b);
-        assert_ne!(a.x, c.x);
+        assert_ne!(a.x(), c.x());
         // u = −(x + n): the noise is visible in u − (−x), with σ ≈ 0.01.
-        let n: Vec<f64> = a.x.iter().zip(a.u()).map(|(x, u)| -u - x[0]).collect();
+        let n: Vec<f64> = a.x().iter().zip(a.u()).map(|(x, u)| -u - x[0]).collect();
         let rms = (n.iter().map(|v| v * v).sum::<f64>() / n.len() as f64).sqrt();
         assert!(rms > 0.005 && rms < 0.02, "{rms}");
         let mut g = Gaussian { state: 3 };
@@ -684,7 +684,7 @@ mod tests {
             let rig = Rig::new().zoh(ts, 0.0).unwrap();
             let run = simulate_on(&plant, &law, &Zero, [1.0], &s, &rig).unwrap();
             assert_eq!(run.len(), s.sample_times().count(), "{t_end} {dt} {ts}");
-            assert_eq!(*run.t.last().unwrap(), t_end);
+            assert_eq!(*run.t().last().unwrap(), t_end);
         }
         // A NaN u, rate-limited: a typed error at the first instant.
         let s = Settings::new(1.0, 0.1).unwrap();

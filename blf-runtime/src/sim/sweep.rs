@@ -307,7 +307,7 @@ mod tests {
                     } else {
                         simulate_on(&Integrator, &P(2.0), &Zero, [0.5], &s, &rig)
                     };
-                    run.map(|r| r.x).map_err(|f| f.error)
+                    run.map(|r| r.x().to_vec()).map_err(|f| f.error)
                 })
                 .unwrap()
         };
