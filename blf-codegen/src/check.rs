@@ -31,6 +31,19 @@ fn is_scalar(ty: &Type, scalar: Scalar) -> bool {
     }
 }
 
+/// ", …" pointing at `scalar = f32` when `ty` is the other float type.
+fn scalar_hint(ty: &Type, scalar: Scalar) -> &'static str {
+    let other = match scalar {
+        Scalar::F64 => Scalar::F32,
+        Scalar::F32 => Scalar::F64,
+    };
+    match (is_scalar(ty, other), scalar) {
+        (true, Scalar::F64) => "; for an f32 plant write `#[blf_controller(scalar = f32)]`",
+        (true, Scalar::F32) => "; this plant is `scalar = f32`: every function computes in f32",
+        _ => "",
+    }
+}
+
 /// Checks the signature of the function named `{kind}{index}`.
 fn check_signature<'a>(
     item: &'a ItemFn,
@@ -91,9 +104,10 @@ fn check_signature<'a>(
                     errors.push_spanned(
                         &pt.ty,
                         format!(
-                            "parameter {} of `{name}` (x{}) must have type `{t}`",
+                            "parameter {} of `{name}` (x{}) must have type `{t}`{}",
                             k + 1,
-                            k + 1
+                            k + 1,
+                            scalar_hint(&pt.ty, scalar)
                         ),
                     );
                 }
@@ -118,7 +132,10 @@ fn check_signature<'a>(
     }
     match &sig.output {
         ReturnType::Type(_, ty) if is_scalar(ty, scalar) => {}
-        ReturnType::Type(_, ty) => errors.push_spanned(ty, format!("`{name}` must return `{t}`")),
+        ReturnType::Type(_, ty) => errors.push_spanned(
+            ty,
+            format!("`{name}` must return `{t}`{}", scalar_hint(ty, scalar)),
+        ),
         ReturnType::Default => errors.push(syn::Error::new(
             sig.paren_token.span.close(),
             format!("`{name}` must return `{t}`: add `-> {t}`"),
@@ -232,7 +249,56 @@ pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
             ),
         ));
     }
-    let order = fns.iter().map(|f| f.index).max().unwrap_or(0);
+    // f0, g01, …: named like plant functions but not one of them.
+    for item in items {
+        if let syn::Item::Fn(func) = item {
+            let n = func.sig.ident.to_string();
+            let digits = n.strip_prefix(['f', 'g']).unwrap_or("");
+            if !digits.is_empty()
+                && digits.bytes().all(|b| b.is_ascii_digit())
+                && crate::parse::plant_fn_name(&func.sig.ident).is_none()
+            {
+                errors.push_spanned(
+                    &func.sig.ident,
+                    format!(
+                        "`{n}` is not a plant function: the indices start at 1 and have no leading zero (f1, g1, …, fn, gn); rename it"
+                    ),
+                );
+            }
+        }
+    }
+    let max_of = |kind: Kind| {
+        fns.iter()
+            .filter(|f| f.kind == kind)
+            .map(|f| f.index)
+            .max()
+            .unwrap_or(0)
+    };
+    let (max_f, max_g) = (max_of(Kind::F), max_of(Kind::G));
+    // An f3 in a plant whose g stop at g2 (or the other way round): the
+    // plant has the lower order and the extra functions are strays.
+    let order = if max_f != max_g && max_f.min(max_g) > 0 {
+        let order = max_f.min(max_g);
+        let (short, long) = if max_f < max_g {
+            ('f', Kind::G)
+        } else {
+            ('g', Kind::F)
+        };
+        for pf in fns.iter().filter(|f| f.index > order && f.kind == long) {
+            let i = pf.index;
+            let l = long.letter();
+            errors.push_spanned(
+                &pf.item.sig.ident,
+                format!(
+                    "`{l}{i}` has no `{short}{i}`: the {short} functions stop at {short}{order}, so this is a plant of order {order}; remove `{l}{i}` or add `{short}{i}`"
+                ),
+            );
+        }
+        order
+    } else {
+        max_f.max(max_g)
+    };
+    let fns: Vec<_> = fns.into_iter().filter(|f| f.index <= order).collect();
     let mut f: Vec<Option<CheckedFn<'_>>> = (0..order).map(|_| None).collect();
     let mut g: Vec<Option<CheckedFn<'_>>> = (0..order).map(|_| None).collect();
     let mut seen = vec![[false; 2]; order];

@@ -154,7 +154,48 @@ pub fn expand(attr: TokenStream, item: TokenStream) -> TokenStream {
         Ok(tokens) => tokens,
         Err(e) => {
             let errors = e.into_compile_error();
+            let item = with_float_literals(item);
             quote!(#errors #item)
         }
     }
+}
+
+/// The module as written, with the integer literals of its function bodies
+/// (reported by the macro with their fix, `2` → `2.0`) written as floats,
+/// so that rustc does not follow each with an error listing every type
+/// that can be multiplied. `powi` exponents stay integers.
+fn with_float_literals(item: TokenStream) -> TokenStream {
+    use syn::visit_mut::VisitMut;
+    struct Floats;
+    impl VisitMut for Floats {
+        fn visit_expr_method_call_mut(&mut self, call: &mut syn::ExprMethodCall) {
+            self.visit_expr_mut(&mut call.receiver);
+            if call.method != "powi" {
+                for arg in &mut call.args {
+                    self.visit_expr_mut(arg);
+                }
+            }
+        }
+        fn visit_lit_mut(&mut self, lit: &mut syn::Lit) {
+            if let syn::Lit::Int(i) = lit
+                && i.suffix().is_empty()
+            {
+                let float = format!("{}.0", i.base10_digits());
+                *lit = syn::Lit::Float(syn::LitFloat::new(&float, i.span()));
+            }
+        }
+    }
+    let Ok(mut module) = syn::parse2::<syn::ItemMod>(item.clone()) else {
+        return item;
+    };
+    let float = |ty: &syn::Type| matches!(ty, syn::Type::Path(p) if p.path.is_ident("f64") || p.path.is_ident("f32"));
+    for it in module.content.iter_mut().flat_map(|(_, items)| items) {
+        // Only bodies that compute a float: `-> i32 { 1 }` stays as it is.
+        if let syn::Item::Fn(f) = it
+            && matches!(&f.sig.output, syn::ReturnType::Type(_, ty) if float(ty))
+        {
+            Floats.visit_block_mut(&mut f.block);
+        }
+    }
+    quote!(#module)
 }

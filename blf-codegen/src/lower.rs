@@ -35,6 +35,26 @@ const NON_SMOOTH: &[&str] = &[
     "minimum",
 ];
 
+/// What to write instead of a non-smooth method (eps > 0 small, k large).
+fn smooth_hint(name: &str) -> &'static str {
+    match name {
+        "abs" => "use a smooth approximation such as `(x * x + eps).sqrt()`",
+        "min" | "minimum" => {
+            "use a smooth approximation such as `0.5 * (a + b - ((a - b).powi(2) + eps).sqrt())` for `a.min(b)`"
+        }
+        "max" | "maximum" => {
+            "use a smooth approximation such as `0.5 * (a + b + ((a - b).powi(2) + eps).sqrt())` for `a.max(b)`"
+        }
+        "clamp" => {
+            "use a smooth approximation such as the smooth max and min composed, or `lo + (hi - lo) * 0.5 * (1.0 + (k * (x - 0.5 * (lo + hi))).tanh())` for `x.clamp(lo, hi)`"
+        }
+        "signum" | "copysign" => {
+            "use a smooth approximation such as `(k * x).tanh()` for `x.signum()`"
+        }
+        _ => "it has no smooth approximation: model the quantity as continuous",
+    }
+}
+
 /// Known constants of `f64::consts`.
 fn float_const(name: &str) -> Option<f64> {
     use std::f64::consts as c;
@@ -182,7 +202,19 @@ impl Lowerer<'_, '_> {
             Lit::Float(f) if f.suffix().is_empty() || f.suffix() == t => {
                 f.base10_parse::<f64>().ok()
             }
-            Lit::Int(i) if i.suffix().is_empty() || i.suffix() == t => i.base10_parse::<f64>().ok(),
+            // `3f64` is a float literal in Rust.
+            Lit::Int(i) if i.suffix() == t => i.base10_parse::<f64>().ok(),
+            Lit::Int(i) if i.suffix().is_empty() => {
+                // Rust does not turn an integer into a float: rustc would
+                // answer with every type that can be multiplied.
+                return self.error(
+                    lit,
+                    format!(
+                        "integer literal `{i}` in an {t} expression: write `{}.0`",
+                        i.base10_digits()
+                    ),
+                );
+            }
             Lit::Float(_) | Lit::Int(_) => {
                 return self.error(
                     lit,
@@ -234,6 +266,18 @@ impl Lowerer<'_, '_> {
             );
         }
         let segments: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
+        if let [first, .., last] = segments.as_slice()
+            && matches!(first.as_str(), "super" | "crate" | "self")
+        {
+            return self.error(
+                expr,
+                format!(
+                    "`{}` refers outside the plant module: the macro sees only the module's own items; move `const {last}: {}` into the module",
+                    segments.join("::"),
+                    self.scalar.name()
+                ),
+            );
+        }
         let tail = segments.iter().map(String::as_str).collect::<Vec<_>>();
         let is_consts =
             matches!(tail.as_slice(), ["std" | "core", t, "consts", _] if *t == self.scalar.name());
@@ -329,7 +373,8 @@ impl Lowerer<'_, '_> {
             n if NON_SMOOTH.contains(&n) => self.error(
                 method,
                 format!(
-                    "`{n}` is not smooth: the law differentiates f_i and g_i up to n times, so kinks and jumps are not allowed; use a smooth approximation (e.g. `(x * x + eps).sqrt()` for `abs`)"
+                    "`{n}` is not smooth: the law differentiates f_i and g_i up to n times, so kinks and jumps are not allowed; {}",
+                    smooth_hint(n)
                 ),
             ),
             n => self.error(method, format!("unknown method `{n}` in a plant function; supported: {SUPPORTED}")),
@@ -530,7 +575,7 @@ mod tests {
                     let c = f64::cos(q);
                     s * s - c / 2.0 + A * q.powi(3) + (1.0 + q * q).powf(P) + q.exp() - (2.0 + q).ln()
                         + (3.0 + q).log10() + q.tan() + q.sinh() * q.cosh() - q.tanh() + q.atan()
-                        + (1.0 + q).sqrt() + (2.0 + q).recip() + -q + std::f64::consts::PI * q + 3
+                        + (1.0 + q).sqrt() + (2.0 + q).recip() + -q + std::f64::consts::PI * q + 3f64
                 }
                 fn g1(x1: f64) -> f64 {
                     let y = x1 * 2.0;

@@ -8,7 +8,7 @@ mod plant {
     fn f2(x1: f64, x2: f64) -> f64 {
         match x2 { _ => x1 % 2.0 }
     }
-    fn g2(_x1: f64, _x2: f64) -> f64 { 1.0 }
+    fn g2(_x1: f64, x2: f64) -> f64 { 1.0 + x2.clamp(0.0, 1.0) }
 }
 
 fn main() {}
