@@ -71,7 +71,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!(
         "  decay rate of |z1|  {:.4} 1/s",
-        m.decay_rate.unwrap_or(f64::NAN)
+        m.fitted_decay_rate.unwrap_or(f64::NAN)
     );
     println!("  min margin to -ka   {:.6}", m.min_margin_lower);
     println!("  min margin to kb    {:.6}", m.min_margin_upper);

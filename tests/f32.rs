@@ -82,9 +82,9 @@ fn rel(a: f32, b: f64) -> f64 {
 fn f32_laws_match_the_f64_laws() {
     let mut rng = common::Rng(32);
     let b64 = Bounds::new(0.21, 0.61).unwrap();
-    let b32 = Bounds::new_f32(0.21, 0.61).unwrap();
+    let b32 = Bounds::new(0.21, 0.61).unwrap();
     let g64 = Gains::new([1.0, 1.0, 1.0]).unwrap();
-    let g32 = Gains::new_f32([1.0, 1.0, 1.0]).unwrap();
+    let g32 = Gains::new([1.0, 1.0, 1.0]).unwrap();
     let (u32_law, u64_law) = (
         ex2_f32::Unified::new(g32, b32),
         ex2_f64::Unified::new(
@@ -119,7 +119,7 @@ fn f32_laws_match_the_f64_laws() {
         }
         let x64 = x.map(f64::from);
         let r64 = Reference::new(f64::from(yd), d.map(f64::from));
-        let r32 = Reference::new_f32(yd, d);
+        let r32 = Reference::new(yd, d);
         for (k, (a, b)) in [
             (u32_law.control(&x, &r32), u64_law.control(&x64, &r64)),
             (t32.control(&x, &r32), t64.control(&x64, &r64)),
@@ -141,9 +141,9 @@ fn f32_laws_match_the_f64_laws() {
 
 #[test]
 fn f32_laws_are_complete() {
-    let b = Bounds::new_f32(0.46, 0.06).unwrap();
-    let g = Gains::new_f32([1.0, 1.0]).unwrap();
-    let r = Reference::new_f32(0.2, [0.3, 0.0]);
+    let b = Bounds::new(0.46, 0.06).unwrap();
+    let g = Gains::new([1.0, 1.0]).unwrap();
+    let r = Reference::new(0.2, [0.3, 0.0]);
     let x = [-0.14f32, 1.5];
     let u = ex1_f32::Unified::new(g, b).control(&x, &r).unwrap().u;
     assert!((f64::from(u) - -119.1574856857446).abs() < 1e-3, "{u}");
@@ -171,8 +171,8 @@ fn f32_laws_are_complete() {
 #[test]
 fn f32_law_never_returns_a_nan() {
     let law = ex2_f32::Unified::new(
-        Gains::new_f32([1.0, 1.0, 1.0]).unwrap(),
-        Bounds::new_f32(0.21, 0.61).unwrap(),
+        Gains::new([1.0, 1.0, 1.0]).unwrap(),
+        Bounds::new(0.21, 0.61).unwrap(),
     );
     let specials = [
         0.0f32,
@@ -198,7 +198,7 @@ fn f32_law_never_returns_a_nan() {
             }
         };
         let x = [pick(1.0), pick(2.0), pick(2.0)];
-        let r = Reference::new_f32(-0.7, [pick(1.0), pick(1.0), pick(1.0)]);
+        let r = Reference::new(-0.7, [pick(1.0), pick(1.0), pick(1.0)]);
         if let Ok(out) = law.control(&x, &r) {
             ok += 1;
             assert!(
@@ -221,8 +221,8 @@ fn f32_law_simulates_against_the_f64_plant() {
     use blf_runtime::sim::{Rig, Settings, simulate, simulate_on};
     let yd = constant(-0.2) + sine(0.3, 1.0, 0.0) - cosine(0.5, 1.0, 0.0);
     let law32 = ex2_f32::Unified::new(
-        Gains::new_f32([1.0, 1.0, 1.0]).unwrap(),
-        Bounds::new_f32(0.21, 0.61).unwrap(),
+        Gains::new([1.0, 1.0, 1.0]).unwrap(),
+        Bounds::new(0.21, 0.61).unwrap(),
     );
     let law64 = ex2_f64::Unified::new(
         Gains::new([1.0, 1.0, 1.0]).unwrap(),

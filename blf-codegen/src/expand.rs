@@ -426,12 +426,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
                 bounds: ::blf_runtime::Bounds<#st>,
                 kappa_tilde: #st,
             ) -> ::core::result::Result<Self, ::blf_runtime::ParamError> {
-                if !kappa_tilde.is_finite() {
-                    return ::core::result::Result::Err(::blf_runtime::ParamError::NonFinite { name: "kappa_tilde", value: f64::from(kappa_tilde) });
-                }
-                if !(kappa_tilde > 0.0) {
-                    return ::core::result::Result::Err(::blf_runtime::ParamError::NotPositive { name: "kappa_tilde", value: f64::from(kappa_tilde) });
-                }
+                let kappa_tilde = ::blf_runtime::__private::positive("kappa_tilde", kappa_tilde)?;
                 ::core::result::Result::Ok(#name { gains, bounds, kappa_tilde, g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR })
             }
         },
@@ -441,7 +436,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         LawKind::Unified(_) => quote! {
             fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
                 ::core::option::Option::Some(::blf_runtime::Guarantee {
-                    k_tilde: ::blf_runtime::Scalar::to_f64(self.gains.decay_rate()),
+                    k_tilde: ::blf_runtime::Scalar::to_f64(self.gains.k_tilde()),
                     ka: ::blf_runtime::Scalar::to_f64(self.bounds.ka()),
                     kb: ::blf_runtime::Scalar::to_f64(self.bounds.kb()),
                 })
@@ -511,13 +506,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             /// instead of dividing by a near-zero gᵢ. The default is
             /// `Scalar::G_FLOOR` (1e-6).
             pub fn with_g_floor(mut self, g_floor: #st) -> ::core::result::Result<Self, ::blf_runtime::ParamError> {
-                if !g_floor.is_finite() {
-                    return ::core::result::Result::Err(::blf_runtime::ParamError::NonFinite { name: "g_floor", value: f64::from(g_floor) });
-                }
-                if !(g_floor > 0.0) {
-                    return ::core::result::Result::Err(::blf_runtime::ParamError::NotPositive { name: "g_floor", value: f64::from(g_floor) });
-                }
-                self.g_floor = g_floor;
+                self.g_floor = ::blf_runtime::__private::positive("g_floor", g_floor)?;
                 ::core::result::Result::Ok(self)
             }
 

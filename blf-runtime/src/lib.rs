@@ -62,6 +62,7 @@ pub use trajectory::Trajectory;
 pub mod __private {
     pub use crate::barrier::{phi, phi32};
     pub use crate::math::{self, math32};
+    pub use crate::params::positive;
     pub use crate::scalar::{all_finite, cold};
 }
 

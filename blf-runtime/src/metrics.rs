@@ -44,8 +44,8 @@ pub struct Metrics {
     pub min_margin_upper: f64,
     /// max |y| = max |x1|.
     pub max_abs_y: f64,
-    /// The fitted exponential decay rate of |z1| (see [`decay_rate`]).
-    pub decay_rate: Option<f64>,
+    /// The fitted exponential decay rate of |z1| (see [`fitted_decay_rate`]).
+    pub fitted_decay_rate: Option<f64>,
     /// IAE = ∫|z1| dt (trapezoidal rule over the samples).
     pub iae: f64,
     /// ISE = ∫z1² dt.
@@ -134,7 +134,7 @@ impl Metrics {
             min_margin_lower,
             min_margin_upper,
             max_abs_y,
-            decay_rate: decay_rate(traj),
+            fitted_decay_rate: fitted_decay_rate(traj),
             iae,
             ise,
             rms_z1: if duration > 0.0 {
@@ -214,7 +214,7 @@ pub fn settling_time_within<const N: usize>(traj: &Trajectory<N>, band: f64) -> 
 /// oscillation and zero crossings do not matter), over the samples where E
 /// is above 1e-9·E(0) (below that, solver tolerances dominate). `None`
 /// without at least three such samples spanning a positive time.
-pub fn decay_rate<const N: usize>(traj: &Trajectory<N>) -> Option<f64> {
+pub fn fitted_decay_rate<const N: usize>(traj: &Trajectory<N>) -> Option<f64> {
     let z: Vec<f64> = traj.z1().map(f64::abs).collect();
     let mut envelope = vec![0.0; z.len()];
     let mut m = 0.0f64;
@@ -464,7 +464,7 @@ mod tests {
         assert!((m.min_margin_upper - 0.06).abs() < 1e-4);
         assert!((m.max_abs_y - 0.1).abs() < 1e-12);
         assert!(m.inside_barrier() && m.constraint_held(0.56) && !m.constraint_held(0.1));
-        assert!((m.decay_rate.unwrap() - 2.0).abs() < 1e-9);
+        assert!((m.fitted_decay_rate.unwrap() - 2.0).abs() < 1e-9);
         // z1 = −0.2e^(−2t): IAE = 0.1(1 − e^(−20)), ISE = 0.01(1 − e^(−40)),
         // no crossing of 0.
         assert!(
@@ -531,7 +531,7 @@ mod tests {
         let s = settling_time(&tr, 1e-2).unwrap();
         // The last peak above 3e-3 lies before −ln(1e-2) = 4.605.
         assert!(s < 4.61 && s > 4.0, "{s}");
-        assert!((decay_rate(&tr).unwrap() - 1.0).abs() < 0.05);
+        assert!((fitted_decay_rate(&tr).unwrap() - 1.0).abs() < 0.05);
         assert_eq!(settling_time(&tr, 1e-9), None, "not reached within 10 s");
         assert_eq!(settling_time(&tr, 2.0), Some(0.0));
         // The absolute band: 0.3·e^(−t) ≤ 3e-3 from t = ln 100 on.

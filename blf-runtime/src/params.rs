@@ -11,8 +11,8 @@ use crate::scalar::Scalar;
 /// let gains = Gains::new([1.0, 2.0])?;
 /// assert_eq!(gains.as_array(), &[1.0, 2.0]);
 /// assert!(Gains::new([1.0, 0.0]).is_err());
-/// let single: Gains<2, f32> = Gains::new_f32([1.0, 2.0])?;
-/// assert_eq!(single.decay_rate(), 1.0f32);
+/// let single: Gains<2, f32> = Gains::new([1.0, 2.0])?;
+/// assert_eq!(single.k_tilde(), 1.0f32);
 /// # Ok::<(), blf_runtime::ParamError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,35 +20,13 @@ pub struct Gains<const N: usize, S: Scalar = f64> {
     kappa: [S; N],
 }
 
-impl<const N: usize> Gains<N, f64> {
-    /// Checks that every κ_i is finite and > 0.
-    pub fn new(kappa: [f64; N]) -> Result<Self, ParamError> {
-        Self::checked(kappa)
-    }
-
-    /// The same gain for every step.
-    pub fn uniform(kappa: f64) -> Result<Self, ParamError> {
-        Self::checked([kappa; N])
-    }
-}
-
-impl<const N: usize> Gains<N, f32> {
-    /// [`Gains::new`] for a law generated with `scalar = f32`.
-    pub fn new_f32(kappa: [f32; N]) -> Result<Self, ParamError> {
-        Self::checked(kappa)
-    }
-
-    /// [`Gains::uniform`] for a law generated with `scalar = f32`.
-    pub fn uniform_f32(kappa: f32) -> Result<Self, ParamError> {
-        Self::checked([kappa; N])
-    }
-}
-
 impl<const N: usize, S: Scalar> Gains<N, S> {
-    /// Checks that every κ_i is finite and > 0, in either scalar type.
-    pub fn checked(kappa: [S; N]) -> Result<Self, ParamError> {
+    /// Checks that every κ_i is finite and > 0. The scalar type follows
+    /// the law (`f64`, or `f32` for `scalar = f32`); plain literals are
+    /// `f64`.
+    pub fn new(kappa: [S; N]) -> Result<Self, ParamError> {
         for (i, &k) in kappa.iter().enumerate() {
-            if !(k.is_finite() && k > S::ZERO) {
+            if positive("kappa", k).is_err() {
                 return Err(ParamError::Gain {
                     index: i + 1,
                     value: k.to_f64(),
@@ -58,14 +36,20 @@ impl<const N: usize, S: Scalar> Gains<N, S> {
         Ok(Gains { kappa })
     }
 
+    /// The same gain for every step.
+    pub fn uniform(kappa: S) -> Result<Self, ParamError> {
+        Self::new([kappa; N])
+    }
+
     /// κ1..κN.
     pub const fn as_array(&self) -> &[S; N] {
         &self.kappa
     }
 
-    /// min(κ1, 2κ2, …, 2κN): the guaranteed exponential decay rate k̃ of Vn
-    /// for the unified law (Theorem 2 of the paper).
-    pub fn decay_rate(&self) -> S {
+    /// k̃ = min(κ1, 2κ2, …, 2κN): the guaranteed exponential decay rate of
+    /// Vn for the unified law (Theorem 2 of the paper). The rate a run shows
+    /// is `metrics::fitted_decay_rate`.
+    pub fn k_tilde(&self) -> S {
         let mut rate: Option<S> = None;
         for (i, &k) in self.kappa.iter().enumerate() {
             let r = if i == 0 { k } else { k + k };
@@ -81,8 +65,10 @@ impl<const N: usize, S: Scalar> Gains<N, S> {
 ///
 /// ```
 /// use blf_runtime::Bounds;
-/// // |y| < 0.56 with -0.1 < y_d < 0.5 (the paper's example 1)
-/// let b = Bounds::from_output(0.56, 0.1, 0.5)?;
+/// // |y| < 0.56 with -0.1 < y_d < 0.5 (the paper's example 1). The type
+/// // is usually fixed by the law that takes `b`; before that, a float method
+/// // on its values needs it named (`Bounds` is `Bounds<f64>`).
+/// let b: Bounds = Bounds::from_output(0.56, 0.1, 0.5)?;
 /// assert!((b.ka() - 0.46).abs() < 1e-15 && (b.kb() - 0.06).abs() < 1e-15);
 /// assert!(Bounds::new(0.46, -1.0).is_err());
 /// # Ok::<(), blf_runtime::ParamError>(())
@@ -93,7 +79,10 @@ pub struct Bounds<S: Scalar = f64> {
     kb: S,
 }
 
-fn positive<S: Scalar>(name: &'static str, value: S) -> Result<S, ParamError> {
+/// `value` if finite and > 0, else the matching error naming `name`: the
+/// one check behind every positive parameter (gains, bounds, a law's κ̃1
+/// and g₀, the simulator's settings).
+pub fn positive<S: Scalar>(name: &'static str, value: S) -> Result<S, ParamError> {
     if !value.is_finite() {
         Err(ParamError::NonFinite {
             name,
@@ -120,42 +109,18 @@ fn finite<S: Scalar>(name: &'static str, value: S) -> Result<S, ParamError> {
     }
 }
 
-impl Bounds<f64> {
-    /// ka, kb directly; both finite and > 0.
-    pub fn new(ka: f64, kb: f64) -> Result<Self, ParamError> {
-        Self::checked(ka, kb)
-    }
-
-    /// From the output constraint |y| < ky and the reference range
-    /// −y_lb < y_d < y_ub: ka = ky − y_lb, kb = ky − y_ub.
-    pub fn from_output(ky: f64, y_lb: f64, y_ub: f64) -> Result<Self, ParamError> {
-        Self::checked_from_output(ky, y_lb, y_ub)
-    }
-}
-
-impl Bounds<f32> {
-    /// [`Bounds::new`] for a law generated with `scalar = f32`.
-    pub fn new_f32(ka: f32, kb: f32) -> Result<Self, ParamError> {
-        Self::checked(ka, kb)
-    }
-
-    /// [`Bounds::from_output`] for a law generated with `scalar = f32`.
-    pub fn from_output_f32(ky: f32, y_lb: f32, y_ub: f32) -> Result<Self, ParamError> {
-        Self::checked_from_output(ky, y_lb, y_ub)
-    }
-}
-
 impl<S: Scalar> Bounds<S> {
-    /// ka, kb, both finite and > 0, in either scalar type.
-    pub fn checked(ka: S, kb: S) -> Result<Self, ParamError> {
+    /// ka, kb directly; both finite and > 0 (in the law's scalar type).
+    pub fn new(ka: S, kb: S) -> Result<Self, ParamError> {
         Ok(Bounds {
             ka: positive("ka", ka)?,
             kb: positive("kb", kb)?,
         })
     }
 
-    /// [`Bounds::from_output`] in either scalar type.
-    pub fn checked_from_output(ky: S, y_lb: S, y_ub: S) -> Result<Self, ParamError> {
+    /// From the output constraint |y| < ky and the reference range
+    /// −y_lb < y_d < y_ub: ka = ky − y_lb, kb = ky − y_ub.
+    pub fn from_output(ky: S, y_lb: S, y_ub: S) -> Result<Self, ParamError> {
         let ky = positive("ky", ky)?;
         let y_lb = finite("y_lb", y_lb)?;
         let y_ub = finite("y_ub", y_ub)?;
@@ -218,30 +183,30 @@ mod tests {
             Gains::new([0.0, 1.0]),
             Err(ParamError::Gain { index: 1, .. })
         ));
-        assert_eq!(Gains::new([1.0, 3.0]).map(|g| g.decay_rate()), Ok(1.0));
-        assert_eq!(Gains::new([1.0, 0.25]).map(|g| g.decay_rate()), Ok(0.5));
+        assert_eq!(Gains::new([1.0, 3.0]).map(|g| g.k_tilde()), Ok(1.0));
+        assert_eq!(Gains::new([1.0, 0.25]).map(|g| g.k_tilde()), Ok(0.5));
     }
 
     #[test]
     fn f32_constructors_validate_too() {
         assert!(matches!(
-            Gains::new_f32([1.0, f32::NAN]),
+            Gains::new([1.0, f32::NAN]),
             Err(ParamError::Gain { index: 2, .. })
         ));
         assert!(
-            matches!(Bounds::new_f32(0.5, -1.0), Err(ParamError::NotPositive { name: "kb", value }) if value == -1.0)
+            matches!(Bounds::new(0.5, -1.0), Err(ParamError::NotPositive { name: "kb", value }) if value == -1.0)
         );
         assert!(matches!(
-            Bounds::from_output_f32(1.0, 1.5, 0.0),
+            Bounds::from_output(1.0, 1.5, 0.0),
             Err(ParamError::NotPositive {
                 name: "ka = ky - y_lb",
                 ..
             })
         ));
-        let b = Bounds::new_f32(0.46, 0.06).unwrap();
+        let b = Bounds::new(0.46, 0.06).unwrap();
         assert!((b.kappa_tilde_paper() - 0.46f32 * 0.46 / 0.06).abs() < 1e-5);
         assert_eq!(
-            Gains::uniform_f32(2.0).map(|g: Gains<3, f32>| g.decay_rate()),
+            Gains::uniform(2.0).map(|g: Gains<3, f32>| g.k_tilde()),
             Ok(2.0)
         );
     }
@@ -271,7 +236,7 @@ mod tests {
             Bounds::from_output(1.0, f64::INFINITY, 0.0),
             Err(ParamError::NonFinite { name: "y_lb", .. })
         ));
-        let b = Bounds::new(0.46, 0.06).unwrap();
+        let b: Bounds = Bounds::new(0.46, 0.06).unwrap();
         assert!((b.kappa_tilde_paper() - 0.46 * 0.46 / 0.06).abs() < 1e-14);
         assert!(b.contains(0.0) && !b.contains(0.06) && !b.contains(-0.46));
     }

@@ -20,29 +20,21 @@ pub struct Reference<const N: usize, S: Scalar = f64> {
     derivatives: [S; N],
 }
 
-impl<const N: usize> Reference<N, f64> {
-    /// y_d and `[y_d′, …, y_d⁽ᴺ⁾]`. Values are checked by the law that uses them.
-    pub const fn new(yd: f64, derivatives: [f64; N]) -> Self {
+impl<const N: usize, S: Scalar> Reference<N, S> {
+    /// y_d and `[y_d′, …, y_d⁽ᴺ⁾]` (in the law's scalar type; plain literals
+    /// are `f64`). Values are checked by the law that uses them.
+    pub const fn new(yd: S, derivatives: [S; N]) -> Self {
         Reference { yd, derivatives }
     }
 
     /// A constant set point: every derivative is zero.
-    pub const fn constant(yd: f64) -> Self {
+    pub const fn constant(yd: S) -> Self {
         Reference {
             yd,
-            derivatives: [0.0; N],
+            derivatives: [S::ZERO; N],
         }
     }
-}
 
-impl<const N: usize> Reference<N, f32> {
-    /// [`Reference::new`] for a law generated with `scalar = f32`.
-    pub const fn new_f32(yd: f32, derivatives: [f32; N]) -> Self {
-        Reference { yd, derivatives }
-    }
-}
-
-impl<const N: usize, S: Scalar> Reference<N, S> {
     /// y_d itself.
     pub const fn yd(&self) -> S {
         self.yd

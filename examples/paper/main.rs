@@ -460,7 +460,8 @@ fn row<const N: usize>(s: &mut String, o: &Outcome<N>) -> std::fmt::Result {
         settle(0),
         settle(1),
         settle(2),
-        m.decay_rate.map_or("–".into(), |r| format!("{r:.3}")),
+        m.fitted_decay_rate
+            .map_or("–".into(), |r| format!("{r:.3}")),
         m.min_margin_lower,
         m.min_margin_upper,
         m.max_abs_y,
@@ -530,7 +531,7 @@ fn claims(s: &mut String, o1: &[Outcome<2>], o2: &[Outcome<3>]) -> std::fmt::Res
             verdict(r.is_some_and(|r| (2.4..=3.6).contains(&r)))
         )?;
     }
-    let rates = (u.metrics.decay_rate, t.metrics.decay_rate);
+    let rates = (u.metrics.fitted_decay_rate, t.metrics.fitted_decay_rate);
     if let (Some(a), Some(b)) = rates {
         writeln!(
             s,
@@ -683,7 +684,7 @@ fn case_json<const N: usize>(o: &Outcome<N>) -> Value {
         "settle_scale_is_max_abs_z1": o.starts_on_reference(),
         "settle_abs_1e-3": o.settle_band[0],
         "settle_abs_1e-4": o.settle_band[1],
-        "decay_rate": m.decay_rate,
+        "decay_rate": m.fitted_decay_rate,
         "min_margin_lower": m.min_margin_lower,
         "min_margin_upper": m.min_margin_upper,
         "max_abs_y": m.max_abs_y,

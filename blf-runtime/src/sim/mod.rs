@@ -94,11 +94,7 @@ pub struct Settings {
 }
 
 fn positive(name: &'static str, value: f64) -> Result<f64, SimError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(SimError::InvalidSetting { name, value })
-    }
+    crate::params::positive(name, value).map_err(|_| SimError::InvalidSetting { name, value })
 }
 
 impl Settings {

@@ -61,12 +61,12 @@ pub mod pendulum32 {
 
 /// One f32 control step.
 pub fn step32(x: &[f32; 2], yd: f32) -> Result<f32, ControlError> {
-    let (Ok(gains), Ok(bounds)) = (Gains::new_f32([2.0, 2.0]), Bounds::new_f32(0.3, 0.2)) else {
+    let (Ok(gains), Ok(bounds)) = (Gains::new([2.0, 2.0]), Bounds::new(0.3, 0.2)) else {
         return Err(ControlError::NonFiniteResult {
             quantity: "parameters",
         });
     };
     pendulum32::Unified::new(gains, bounds)
-        .control(x, &Reference::new_f32(yd, [0.0, 0.0]))
+        .control(x, &Reference::new(yd, [0.0, 0.0]))
         .map(|out| out.u)
 }
