@@ -159,7 +159,10 @@ fn arm_on_hardware(out: &Path) -> Res<()> {
             &series,
             &PlotOptions::new("DC-motor arm: ideal vs 1 kHz, ±12 V, load, noise, J +20 %")
                 .bounds(&bounds)
-                .output_bound(ky),
+                .output_bound(ky)
+                .units("rad", "V")
+                .zoom_u()
+                .size(1000, 900),
             out.join(format!("arm_summary.{ext}")),
         )?;
     }
