@@ -107,7 +107,13 @@ fn check_signature<'a>(
                             "parameter {} of `{name}` (x{}) must have type `{t}`{}",
                             k + 1,
                             k + 1,
-                            scalar_hint(&pt.ty, scalar)
+                            // Only when the whole signature is in the other type.
+                            match &sig.output {
+                                ReturnType::Type(_, ty) if !scalar_hint(ty, scalar).is_empty() => {
+                                    scalar_hint(&pt.ty, scalar)
+                                }
+                                _ => "",
+                            }
                         ),
                     );
                 }

@@ -168,6 +168,16 @@ fn with_float_literals(item: TokenStream) -> TokenStream {
     use syn::visit_mut::VisitMut;
     struct Floats;
     impl VisitMut for Floats {
+        fn visit_expr_call_mut(&mut self, call: &mut syn::ExprCall) {
+            // `f64::powi(x, 2)`: the exponent stays an integer.
+            let powi = matches!(&*call.func, syn::Expr::Path(p) if p.path.segments.last().is_some_and(|s| s.ident == "powi"));
+            self.visit_expr_mut(&mut call.func);
+            for (k, arg) in call.args.iter_mut().enumerate() {
+                if !(powi && k == 1) {
+                    self.visit_expr_mut(arg);
+                }
+            }
+        }
         fn visit_expr_method_call_mut(&mut self, call: &mut syn::ExprMethodCall) {
             self.visit_expr_mut(&mut call.receiver);
             if call.method != "powi" {

@@ -46,10 +46,13 @@ fn smooth_hint(name: &str) -> &'static str {
             "use a smooth approximation such as `0.5 * (a + b + ((a - b).powi(2) + eps).sqrt())` for `a.max(b)`"
         }
         "clamp" => {
-            "use a smooth approximation such as the smooth max and min composed, or `lo + (hi - lo) * 0.5 * (1.0 + (k * (x - 0.5 * (lo + hi))).tanh())` for `x.clamp(lo, hi)`"
+            "use a smooth approximation such as `m + h * ((x - m) / h).tanh()` with m = (lo + hi) / 2, h = (hi - lo) / 2 for `x.clamp(lo, hi)`"
         }
-        "signum" | "copysign" => {
-            "use a smooth approximation such as `(k * x).tanh()` for `x.signum()`"
+        "signum" => {
+            "use a smooth approximation such as `(k * x).tanh()` with a large k for `x.signum()`"
+        }
+        "copysign" => {
+            "use a smooth approximation such as `(a * a + eps).sqrt() * (k * b).tanh()` with a large k for `a.copysign(b)`"
         }
         _ => "it has no smooth approximation: model the quantity as continuous",
     }
@@ -266,8 +269,16 @@ impl Lowerer<'_, '_> {
             );
         }
         let segments: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
+        if let [first, last] = segments.as_slice()
+            && first == "self"
+        {
+            return self.error(
+                expr,
+                format!("write `{last}` instead of `self::{last}`: plant bodies name the module's consts directly"),
+            );
+        }
         if let [first, .., last] = segments.as_slice()
-            && matches!(first.as_str(), "super" | "crate" | "self")
+            && matches!(first.as_str(), "super" | "crate")
         {
             return self.error(
                 expr,

@@ -983,11 +983,12 @@ fn render(fig: &Figure, opts: &PlotOptions, format: Format, path: &Path) -> Resu
             std::fs::write(path, svg)?;
         }
         Format::Png => {
-            // Three times the size (two for large figures), averaged down.
-            let s: u32 = if u64::from(w) * u64::from(h) <= 4 << 20 {
-                3
-            } else {
-                2
+            // Three times the size (less for large figures: the buffer
+            // stays below about 150 MB), averaged down.
+            let s: u32 = match u64::from(w) * u64::from(h) {
+                n if n <= 4 << 20 => 3,
+                n if n <= 12 << 20 => 2,
+                _ => 1,
             };
             let (bw, bh) = (w * s, h * s);
             let mut big = vec![255u8; 3 * bw as usize * bh as usize];
@@ -1069,7 +1070,19 @@ fn draw<DB: DrawingBackend>(
         (sample, gap, w.saturating_sub(px(60))),
     )?;
     let title = if fig.title.is_empty() { px(6) } else { px(46) };
-    let (top, area) = root.split_vertically(title + px(30) * rows.len() as u32);
+    let head = title + px(30) * rows.len() as u32;
+    let (_, total) = root.dim_in_pixel();
+    let need = u64::from(head) + u64::from(px(62)) + u64::from(px(60)) * fig.panels.len() as u64;
+    if u64::from(total) < need {
+        return Err(PlotError::InvalidInput(format!(
+            "a height of {} px is too small for {} panel(s), the title and {} legend row(s): give at least {} px",
+            total / s,
+            fig.panels.len(),
+            rows.len(),
+            need.div_ceil(u64::from(s))
+        )));
+    }
+    let (top, area) = root.split_vertically(head);
     if !fig.title.is_empty() {
         let style = TextStyle::from(font(26)).pos(Pos::new(HPos::Center, VPos::Center));
         top.draw_text(&plain(&fig.title), &style, ((w / 2) as i32, px(25) as i32))
@@ -1135,6 +1148,13 @@ fn draw<DB: DrawingBackend>(
             lo.abs().max(1.0) * 0.1
         };
         let (y0, y1) = (lo - pad, hi + pad);
+        if !(y1 - y0).is_finite() {
+            // plotters' tick search never ends on an infinite range.
+            return Err(PlotError::InvalidInput(format!(
+                "the y range [{lo:e}, {hi:e}] of '{}' is too wide to draw",
+                panel.y_label
+            )));
+        }
         let mut chart = ChartBuilder::on(part)
             .margin_top(px(8))
             .margin_bottom(if last { 0 } else { px(8) })
@@ -1426,6 +1446,21 @@ mod tests {
             plot_lines(&short, &opts, "x", "y", dir.join("e.svg")),
             Err(PlotError::InvalidInput(_))
         ));
+        // A y range that overflows, a figure too small for its parts: errors,
+        // not a hang or a broken layout.
+        let wide = [Curve::new("c", vec![0.0, 1.0], vec![0.0, 1.7e308])];
+        let r = plot_lines(&wide, &opts, "x", "y", dir.join("w.svg"));
+        assert!(matches!(r, Err(PlotError::InvalidInput(_))), "{r:?}");
+        let two = [Series::new("a", &a), Series::new("b", &a)];
+        let r = plot_summary(
+            &two,
+            &opts.clone().title("t").size(100, 100),
+            dir.join("s.png"),
+        );
+        assert!(
+            matches!(&r, Err(PlotError::InvalidInput(m)) if m.contains("too small")),
+            "{r:?}"
+        );
         // A directory where the file should go: an I/O error.
         std::fs::create_dir_all(dir.join("taken.png")).unwrap();
         assert!(matches!(

@@ -36,7 +36,7 @@ impl<const N: usize> Trajectory<N> {
         }
     }
 
-    /// Sample times, increasing.
+    /// Sample times, in the order pushed (increasing for a simulated run).
     pub fn t(&self) -> &[f64] {
         &self.t
     }

@@ -91,6 +91,16 @@ pub fn plot_heatmap(map: &HeatMap, path: impl AsRef<Path>) -> Result<(), PlotErr
             (a.min(v), b.max(v))
         });
     ensure_font()?;
+    if nx > 80 || ny > 120 {
+        return Err(PlotError::InvalidInput(format!(
+            "a heat map of {nx} × {ny} cells is too large to print its values (at most 80 × 120)"
+        )));
+    }
+    if let Some(parent) = path.parent()
+        && !parent.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(parent)?;
+    }
     let size = (140 + 90 * nx as u32, 130 + 60 * ny as u32);
     match format {
         Format::Png => draw_map(
