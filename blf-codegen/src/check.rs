@@ -226,6 +226,24 @@ fn check_names(items: &[syn::Item], errors: &mut Errors) {
     }
 }
 
+/// Checks the attribute's laws against the plant: Tee 2009 needs p ≥ n.
+pub fn check_laws(laws: &[crate::attr::Law], order: usize) -> syn::Result<()> {
+    let mut errors = Errors::default();
+    for law in laws {
+        if let crate::attr::Law::Tee2009 { p, span } = law
+            && (*p as usize) < order
+        {
+            errors.push(syn::Error::new(
+                *span,
+                format!(
+                    "`p = {p}` is below the plant's order {order}: Tee 2009 needs an even p ≥ n (and p ≥ n + 1 for a continuous u)"
+                ),
+            ));
+        }
+    }
+    errors.finish(())
+}
+
 /// Infers the order and checks every plant function.
 pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
     let t = scalar.name();

@@ -72,21 +72,7 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
     };
     let scalar = args.scalar;
     let model = check::check(&ast, scalar)?;
-    let mut errors = errors::Errors::default();
-    for law in &args.laws {
-        if let attr::Law::Tee2009 { p, span } = law
-            && (*p as usize) < model.order
-        {
-            errors.push(syn::Error::new(
-                *span,
-                format!(
-                    "`p = {p}` is below the plant's order {}: Tee 2009 needs an even p ≥ n (and p ≥ n + 1 for a continuous u)",
-                    model.order
-                ),
-            ));
-        }
-    }
-    errors.finish(())?;
+    check::check_laws(&args.laws, model.order)?;
     let consts = ast.consts();
     let mut graph = expr::Graph::new();
     let (f, g) = lower::lower(&model, &consts, scalar, &mut graph)?;
