@@ -292,6 +292,7 @@ impl<'a> Emitter<'a> {
             Node::Powi(a, k) => {
                 let x = self.value(a);
                 let math = &self.math;
+                let k = proc_macro2::Literal::i32_unsuffixed(k);
                 (
                     quote!(::blf_runtime::__private::#math::powi(#x, #k)),
                     Prec::Atom,

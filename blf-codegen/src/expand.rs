@@ -231,6 +231,28 @@ fn checked(checks: &[Check], skip: &[TokenStream], scalar: crate::attr::Scalar) 
     }
 }
 
+/// `value` as an `f64` for an error: itself in f64 code, widened in f32.
+fn wide(value: &TokenStream, scalar: crate::attr::Scalar) -> TokenStream {
+    match scalar {
+        crate::attr::Scalar::F64 => value.clone(),
+        crate::attr::Scalar::F32 => quote!(f64::from(#value)),
+    }
+}
+
+/// `#[doc]` attributes, one per line of `text`, as raw strings (so that
+/// `cargo expand` shows κ̃ and not an escape sequence).
+fn docs(text: &str) -> TokenStream {
+    text.lines()
+        .map(|line| {
+            let hashes = if line.contains("\"#") { "##" } else { "#" };
+            let lit: Literal = format!("r{hashes}\" {line}\"{hashes}")
+                .parse()
+                .unwrap_or_else(|_| Literal::string(line));
+            quote!(#[doc = #lit])
+        })
+        .collect()
+}
+
 /// The body of `control` for one law, and its cost.
 /// With `only_u`, the body of the `u` fast path: the same checks, but only
 /// what u needs (no Vn, V̇n) and `Ok(u)`.
@@ -260,20 +282,20 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (Tok
     let mut checks: Vec<Check> = Vec::new();
     for (i, x) in x.iter().enumerate() {
         let index = Literal::usize_unsuffixed(i + 1);
-        checks.push(Check::finite(
-            quote!(#x),
-            quote!(::blf_runtime::ControlError::NonFiniteState { index: #index, value: f64::from(#x) }),
-        ));
+        checks.push(Check::finite(quote!(#x), {
+            let v = wide(&quote!(#x), plan.scalar);
+            quote!(::blf_runtime::ControlError::NonFiniteState { index: #index, value: #v })
+        }));
     }
     for (order, yd) in std::iter::once(format_ident!("yd0"))
         .chain(yd_derivs.iter().cloned())
         .enumerate()
     {
         let order = Literal::usize_unsuffixed(order);
-        checks.push(Check::finite(
-            quote!(#yd),
-            quote!(::blf_runtime::ControlError::NonFiniteReference { order: #order, value: f64::from(#yd) }),
-        ));
+        checks.push(Check::finite(quote!(#yd), {
+            let v = wide(&quote!(#yd), plan.scalar);
+            quote!(::blf_runtime::ControlError::NonFiniteReference { order: #order, value: #v })
+        }));
     }
 
     let z1_bind = em.bindings(&[law.z[0]]);
@@ -281,7 +303,14 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (Tok
     let bound = |lower: TokenStream, upper: TokenStream| Check {
         finite: Vec::new(),
         cond: Some(quote!(((-#lower < #z1) & (#z1 < #upper)))),
-        error: quote!(::blf_runtime::ControlError::OutsideBarrier { z1: f64::from(#z1), ka: f64::from(#lower), kb: f64::from(#upper) }),
+        error: {
+            let (z, a, b) = (
+                wide(&z1, plan.scalar),
+                wide(&lower, plan.scalar),
+                wide(&upper, plan.scalar),
+            );
+            quote!(::blf_runtime::ControlError::OutsideBarrier { z1: #z, ka: #a, kb: #b })
+        },
     };
     match shape.barrier {
         Barrier::Asymmetric => checks.push(bound(quote!(ka), quote!(kb))),
@@ -310,7 +339,10 @@ fn control_body(plan: &Plan<'_>, law: &Law, shape: &Shape, only_u: bool) -> (Tok
         checks.push(Check {
             finite: vec![value.clone()],
             cond: Some(quote!(((#value >= g_floor) | (#value <= -g_floor)))),
-            error: quote!(::blf_runtime::ControlError::SingularInputGain { index: #index, value: f64::from(#value), floor: f64::from(g_floor) }),
+            error: {
+                let (v, f) = (wide(&value, plan.scalar), wide(&quote!(g_floor), plan.scalar));
+                quote!(::blf_runtime::ControlError::SingularInputGain { index: #index, value: #v, floor: #f })
+            },
         });
     }
     let mut result_check = |id, name: String| {
@@ -400,22 +432,25 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         call,
     } = cost;
     let name = format_ident!("{}", kind.struct_name());
-    let doc = &shape.doc;
+    let doc_attrs = docs(&shape.doc);
     let cost_doc = format!(
         "Operation counts of `{name}::control` as generated: {add} add/sub/neg, {mul} mul, {div} div, {call} calls ({} in all).",
         cost.total()
     );
+    let cost_doc_attrs = docs(&cost_doc);
+    let lit = Literal::usize_unsuffixed;
+    let (add, mul, div, call) = (lit(add), lit(mul), lit(div), lit(call));
+    let (uadd, umul, udiv, ucall) = (lit(uadd), lit(umul), lit(udiv), lit(ucall));
     let (field_decl, field_init, field_get) = match &shape.field {
-        Some((f, value, fdoc)) => (
-            quote! { #f: #st, },
-            quote! { #f: #value, },
+        Some((f, value, fdoc)) => (quote! { #f: #st, }, quote! { #f: #value, }, {
+            let fdoc_attrs = docs(fdoc);
             quote! {
-                #[doc = #fdoc]
-                pub fn #f(&self) -> #st {
-                    self.#f
-                }
-            },
-        ),
+            #fdoc_attrs
+            pub fn #f(&self) -> #st {
+                self.#f
+            }
+            }
+        }),
         None => (quote! {}, quote! {}, quote! {}),
     };
     let unified_extra = match kind {
@@ -454,7 +489,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         quote! {}
     };
     let items = quote! {
-        #[doc = #doc]
+        #doc_attrs
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             gains: ::blf_runtime::Gains<#n, #st>,
@@ -464,7 +499,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         }
 
         impl #name {
-            #[doc = #cost_doc]
+            #cost_doc_attrs
             pub const COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #add, mul: #mul, div: #div, call: #call };
 
             /// Operation counts of the `u` fast path.
@@ -602,17 +637,19 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
     let order_doc = format!(
         "Order n = {order} of the plant: the number of states, inferred from f1..f{order} and g1..g{order}."
     );
-    let cost_doc =
-        format!("Operation counts of `{main}::control` (each law also has its own `COST`).");
+    let cost_doc_attrs = docs(&format!(
+        "Operation counts of `{main}::control` (each law also has its own `COST`)."
+    ));
+    let order_doc_attrs = docs(&order_doc);
     let items = quote! {
-        #[doc = #order_doc]
+        #order_doc_attrs
         pub const ORDER: usize = #n;
 
         const _: () = {
             #(#fn_types)*
         };
 
-        #[doc = #cost_doc]
+        #cost_doc_attrs
         pub const COST: ::blf_runtime::Cost = #main::COST;
 
         /// The plant of this module, ẋᵢ = fᵢ + gᵢ·xᵢ₊₁, ẋₙ = fₙ + gₙ·u, evaluated
