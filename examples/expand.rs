@@ -72,11 +72,11 @@ fn main() {
         println!(
             "| {name} | {} | {} | {} | {} | {} | {} | {} | {:.2} ms |",
             c.order,
-            c.cost.add,
-            c.cost.mul,
-            c.cost.div,
-            c.cost.call,
-            c.cost.total(),
+            c.cost().add,
+            c.cost().mul,
+            c.cost().div,
+            c.cost().call,
+            c.cost().total(),
             c.graph.len(),
             times[times.len() / 2] * 1e3
         );

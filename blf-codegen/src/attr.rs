@@ -18,7 +18,7 @@ pub enum KappaTilde {
 
 /// A backstepping law the macro can generate.
 #[derive(Clone, Copy, Debug)]
-pub enum Law {
+pub enum LawKind {
     /// The paper's unified asymmetric BLF, struct `Unified`.
     Unified(KappaTilde),
     /// Tee, Ge & Tay 2009 switched asymmetric log BLF of even order p, struct `Tee2009`.
@@ -38,26 +38,26 @@ pub enum Law {
 }
 
 /// Equality ignores spans.
-impl PartialEq for Law {
-    fn eq(&self, other: &Law) -> bool {
+impl PartialEq for LawKind {
+    fn eq(&self, other: &LawKind) -> bool {
         match (self, other) {
-            (Law::Unified(a), Law::Unified(b)) => a == b,
-            (Law::Tee2009 { p: a, .. }, Law::Tee2009 { p: b, .. }) => a == b,
+            (LawKind::Unified(a), LawKind::Unified(b)) => a == b,
+            (LawKind::Tee2009 { p: a, .. }, LawKind::Tee2009 { p: b, .. }) => a == b,
             _ => self.struct_name() == other.struct_name(),
         }
     }
 }
 
-impl Law {
+impl LawKind {
     /// The generated struct's name.
     pub fn struct_name(&self) -> &'static str {
         match self {
-            Law::Unified(_) => "Unified",
-            Law::Tee2009 { .. } => "Tee2009",
-            Law::Sblf => "Sblf",
-            Law::Quadratic => "Quadratic",
-            Law::Tan => "Tan",
-            Law::Universal => "Universal",
+            LawKind::Unified(_) => "Unified",
+            LawKind::Tee2009 { .. } => "Tee2009",
+            LawKind::Sblf => "Sblf",
+            LawKind::Quadratic => "Quadratic",
+            LawKind::Tan => "Tan",
+            LawKind::Universal => "Universal",
         }
     }
 }
@@ -100,7 +100,7 @@ impl Scalar {
 /// Parsed attribute arguments.
 #[derive(Debug)]
 pub struct Args {
-    pub laws: Vec<Law>,
+    pub laws: Vec<LawKind>,
     pub scalar: Scalar,
 }
 
@@ -123,7 +123,7 @@ fn key_value(content: ParseStream) -> syn::Result<Vec<(Ident, proc_macro2::Token
     Ok(out)
 }
 
-fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<Law>> {
+fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<LawKind>> {
     let name: Ident = input.parse()?;
     let args = if input.peek(syn::token::Paren) {
         let content;
@@ -133,7 +133,7 @@ fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<Law>
         None
     };
     let law = match (name.to_string().as_str(), args) {
-        ("unified", None) => Law::Unified(KappaTilde::Paper),
+        ("unified", None) => LawKind::Unified(KappaTilde::Paper),
         ("unified", Some(args)) => {
             let mut kt = KappaTilde::Paper;
             for (key, value) in args {
@@ -152,7 +152,7 @@ fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<Law>
                     ),
                 }
             }
-            Law::Unified(kt)
+            LawKind::Unified(kt)
         }
         ("tee2009", None) => {
             errors.push_spanned(
@@ -184,7 +184,7 @@ fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<Law>
                 }
             }
             match p {
-                Some((p, span)) => Law::Tee2009 { p, span },
+                Some((p, span)) => LawKind::Tee2009 { p, span },
                 None => {
                     if errors.is_empty() {
                         errors.push_spanned(&name, "`tee2009` needs `p = <even integer ≥ n>`");
@@ -197,10 +197,10 @@ fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<Law>
             errors.push_spanned(&name, format!("`{n}` takes no arguments"));
             return Ok(None);
         }
-        ("sblf", None) => Law::Sblf,
-        ("quadratic", None) => Law::Quadratic,
-        ("tan", None) => Law::Tan,
-        ("universal", None) => Law::Universal,
+        ("sblf", None) => LawKind::Sblf,
+        ("quadratic", None) => LawKind::Quadratic,
+        ("tan", None) => LawKind::Tan,
+        ("universal", None) => LawKind::Universal,
         (other, _) => {
             errors.push_spanned(
                 &name,
@@ -215,7 +215,7 @@ fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<Law>
 /// Parses the attribute; no argument means `laws(unified)`.
 pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
     let parser = |input: ParseStream| -> syn::Result<Args> {
-        let mut laws: Vec<Law> = Vec::new();
+        let mut laws: Vec<LawKind> = Vec::new();
         let mut scalar = Scalar::F64;
         let mut errors = Errors::default();
         while !input.is_empty() {
@@ -267,7 +267,7 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
             input.parse::<Token![,]>()?;
         }
         if laws.is_empty() && errors.is_empty() {
-            laws.push(Law::Unified(KappaTilde::Paper));
+            laws.push(LawKind::Unified(KappaTilde::Paper));
         }
         errors.finish(Args { laws, scalar })
     };
@@ -287,7 +287,7 @@ mod tests {
     fn defaults_and_every_law() {
         assert_eq!(
             parse(quote!()).unwrap().laws,
-            vec![Law::Unified(KappaTilde::Paper)]
+            vec![LawKind::Unified(KappaTilde::Paper)]
         );
         let all = parse(quote!(laws(
             unified(kappa_tilde = tight),
@@ -298,7 +298,7 @@ mod tests {
             universal
         )))
         .unwrap();
-        let names: Vec<_> = all.laws.iter().map(Law::struct_name).collect();
+        let names: Vec<_> = all.laws.iter().map(LawKind::struct_name).collect();
         assert_eq!(
             names,
             [
@@ -310,8 +310,8 @@ mod tests {
                 "Universal"
             ]
         );
-        assert_eq!(all.laws[0], Law::Unified(KappaTilde::Tight));
-        assert!(matches!(all.laws[1], Law::Tee2009 { p: 4, .. }));
+        assert_eq!(all.laws[0], LawKind::Unified(KappaTilde::Tight));
+        assert!(matches!(all.laws[1], LawKind::Tee2009 { p: 4, .. }));
         assert_eq!(parse(quote!(scalar = f32)).unwrap().scalar, Scalar::F32);
         assert_eq!(
             parse(quote!(laws(sblf), scalar = f64)).unwrap().scalar,

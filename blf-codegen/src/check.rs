@@ -227,10 +227,10 @@ fn check_names(items: &[syn::Item], errors: &mut Errors) {
 }
 
 /// Checks the attribute's laws against the plant: Tee 2009 needs p ≥ n.
-pub fn check_laws(laws: &[crate::attr::Law], order: usize) -> syn::Result<()> {
+pub fn check_laws(laws: &[crate::attr::LawKind], order: usize) -> syn::Result<()> {
     let mut errors = Errors::default();
     for law in laws {
-        if let crate::attr::Law::Tee2009 { p, span } = law
+        if let crate::attr::LawKind::Tee2009 { p, span } = law
             && (*p as usize) < order
         {
             errors.push(syn::Error::new(

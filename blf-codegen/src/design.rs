@@ -16,9 +16,9 @@
 //! α̇ is the Lie derivative along the plant, D(x_j) = f_j + g_j·x_(j+1),
 //! D(y_d^(m)) = y_d^(m+1): one memoized pass, shared by every step and law.
 
-use crate::attr::Law as LawKind;
+use crate::attr::LawKind;
 use crate::diff::Derivation;
-use crate::expr::{Func, Graph, Id, Var};
+use crate::ir::{Func, Graph, Id, Var};
 
 /// The nodes of a designed law.
 #[derive(Clone, Debug)]

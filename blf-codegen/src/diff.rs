@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use crate::expr::{Func, Graph, Id, Node, Var};
+use crate::ir::{Func, Graph, Id, Node, Var};
 
 /// A derivation with a fixed seed and its memo.
 pub struct Derivation<S> {

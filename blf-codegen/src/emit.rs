@@ -10,7 +10,7 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::design::Law;
-use crate::expr::{Func, Graph, Id, Node, Var};
+use crate::ir::{Func, Graph, Id, Node, Var};
 
 /// Operation counts, as `blf_runtime::Cost` counts them.
 #[derive(Clone, Copy, Default, Debug, PartialEq, Eq)]

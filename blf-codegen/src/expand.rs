@@ -3,10 +3,10 @@
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::attr::{KappaTilde, Law as LawKind};
+use crate::attr::{KappaTilde, LawKind};
 use crate::design::Law;
 use crate::emit::{Cost, Emitter, output_names};
-use crate::expr::Graph;
+use crate::ir::Graph;
 
 /// Everything the generated items need.
 pub struct Plan<'a> {

@@ -4,7 +4,7 @@
 //! can be tested, benchmarked and reused to emit source files.
 //!
 //! Stages, one module each: [`attr`] and [`parse`] (syn → items), [`check`]
-//! (strict-feedback form, signatures), [`lower`] (bodies → [`expr`] IR),
+//! (strict-feedback form, signatures), [`lower`] (bodies → [`ir`], a hash-consed expression graph),
 //! [`diff`] (∂/∂v and the Lie derivative), [`design`] (backstepping),
 //! [`emit`] and [`expand`](mod@expand) (straight-line Rust). Each phase collects all its
 //! errors before the next one runs.
@@ -33,7 +33,7 @@ pub mod diff;
 pub mod emit;
 mod errors;
 pub mod expand;
-pub mod expr;
+pub mod ir;
 pub mod lower;
 pub mod parse;
 pub mod portable;
@@ -47,14 +47,25 @@ pub use emit::Cost;
 /// generated code.
 pub struct Compiled {
     pub order: usize,
-    pub graph: expr::Graph,
+    pub graph: ir::Graph,
     /// The laws in the attribute's order, with the cost of each `control`.
-    pub laws: Vec<(attr::Law, design::Law, Cost)>,
-    /// The unified law's nodes if it is generated, else the first law's.
-    pub law: design::Law,
-    /// That law's cost (the module's `COST`).
-    pub cost: Cost,
+    pub laws: Vec<(attr::LawKind, design::Law, Cost)>,
+    /// Which of `laws` the module's `COST` is: the unified law if generated,
+    /// else the first.
+    pub main: usize,
     pub tokens: TokenStream,
+}
+
+impl Compiled {
+    /// The nodes of the main law (see [`Compiled::main`]).
+    pub fn law(&self) -> &design::Law {
+        &self.laws[self.main].1
+    }
+
+    /// The cost of the main law's `control` (the module's `COST`).
+    pub fn cost(&self) -> Cost {
+        self.laws[self.main].2
+    }
 }
 
 /// Runs every stage; returns the designed laws and the expanded module.
@@ -74,10 +85,10 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
     let model = check::check(&ast, scalar)?;
     check::check_laws(&args.laws, model.order)?;
     let consts = ast.consts();
-    let mut graph = expr::Graph::new();
+    let mut graph = ir::Graph::new();
     let (f, g) = lower::lower(&model, &consts, scalar, &mut graph)?;
     let mut lie = design::Lie::new(&mut graph, &f, &g);
-    let designed: Vec<(attr::Law, design::Law)> = args
+    let designed: Vec<(attr::LawKind, design::Law)> = args
         .laws
         .iter()
         .map(|&kind| (kind, design::backstep(&mut graph, &mut lie, kind, &f, &g)))
@@ -105,7 +116,7 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
     }
     let tokens = expand::module_with(&module, items)?;
     let order = model.order;
-    let laws: Vec<(attr::Law, design::Law, Cost)> = designed
+    let laws: Vec<(attr::LawKind, design::Law, Cost)> = designed
         .into_iter()
         .zip(costs)
         .map(|((k, l), c)| (k, l, c))
@@ -113,16 +124,13 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
     // The module's `COST` and this summary: the unified law if generated, else the first.
     let main = laws
         .iter()
-        .position(|(k, _, _)| matches!(k, attr::Law::Unified(_)))
+        .position(|(k, _, _)| matches!(k, attr::LawKind::Unified(_)))
         .unwrap_or(0);
-    let (_, first, cost) = &laws[main];
-    let (law, cost) = (first.clone(), *cost);
     Ok(Compiled {
         order,
         graph,
         laws,
-        law,
-        cost,
+        main,
         tokens,
     })
 }

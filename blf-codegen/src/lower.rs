@@ -9,7 +9,7 @@ use syn::{BinOp, Block, Expr, ExprLit, Ident, Lit, Pat, Stmt, UnOp};
 use crate::attr::Scalar;
 use crate::check::{CheckedFn, Model};
 use crate::errors::Errors;
-use crate::expr::{Func, Graph, Id, Var};
+use crate::ir::{Func, Graph, Id, Var};
 use crate::parse::ModuleConst;
 
 const SUPPORTED: &str =
@@ -537,7 +537,7 @@ pub fn lower(
 mod tests {
     use quote::quote;
 
-    use crate::expr::Var;
+    use crate::ir::Var;
 
     /// Lowers a one-state plant and evaluates f1 and g1 at x1.
     fn eval_f1_g1(module: proc_macro2::TokenStream, x1: f64, consts: &[f64]) -> (f64, f64) {
@@ -548,8 +548,8 @@ mod tests {
             other => panic!("unexpected {other:?}"),
         };
         (
-            c.graph.eval(c.law.f[0], &env),
-            c.graph.eval(c.law.g[0], &env),
+            c.graph.eval(c.law().f[0], &env),
+            c.graph.eval(c.law().g[0], &env),
         )
     }
 
@@ -629,13 +629,13 @@ mod tests {
             Var::X(2) => 3.0,
             _ => 0.0,
         };
-        assert_eq!(c.graph.eval(c.law.f[0], &env), 10.0);
+        assert_eq!(c.graph.eval(c.law().f[0], &env), 10.0);
         assert_eq!(
-            c.graph.eval(c.law.f[1], &env),
+            c.graph.eval(c.law().f[1], &env),
             -7.0,
             "f2's first parameter is x1"
         );
-        assert_eq!(c.graph.eval(c.law.g[0], &env), 2.0);
+        assert_eq!(c.graph.eval(c.law().g[0], &env), 2.0);
     }
 
     /// Regression (found by the random-plant generator): `-0.72.powi(2)` is

@@ -15,8 +15,8 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::{Duration, Instant};
 
-use blf_codegen::attr::Law as LawKind;
-use blf_codegen::expr::{Graph, Var};
+use blf_codegen::attr::LawKind;
+use blf_codegen::ir::{Graph, Var};
 use proc_macro2::TokenStream;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -253,7 +253,7 @@ fn random_plants_satisfy_the_closed_loop_identity() {
             .map_err(|e| TestCaseError::fail(format!("rejected: {e}\n{}", plant.source())))?;
         // Lowering agrees with the direct evaluation of f_i, g_i.
         let x: Vec<f64> = xs[..n].to_vec();
-        for (i, (law_f, law_g)) in compiled.law.f.iter().zip(&compiled.law.g).enumerate() {
+        for (i, (law_f, law_g)) in compiled.law().f.iter().zip(&compiled.law().g).enumerate() {
             let env = |v: Var| if let Var::X(k) = v { x[k - 1] } else { 0.0 };
             let (f_ir, g_ir) = (compiled.graph.eval(*law_f, &env), compiled.graph.eval(*law_g, &env));
             let (f_d, g_d) = (plant.f[i].eval(&x[..=i]), plant.g[i].eval(&x[..=i]));
