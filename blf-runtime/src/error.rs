@@ -149,13 +149,13 @@ impl core::error::Error for ControlError {}
 ///     pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
 /// }
 ///
-/// fn main() -> Result<(), blf_runtime::Error> {
+/// fn run() -> Result<(), blf_runtime::Error> {
 ///     let law = ex1::Unified::new(Gains::new([1.0, 1.0])?, Bounds::new(0.46, 0.06)?);
 ///     let run = simulate(&ex1::Plant, &law, &constant(0.2), [0.1, 0.0], &Settings::new(2.0, 0.1)?)?;
 ///     assert_eq!(run.len(), 21);
 ///     Ok(())
 /// }
-/// # main().unwrap();
+/// # run().unwrap();
 /// ```
 #[derive(Debug)]
 #[non_exhaustive]

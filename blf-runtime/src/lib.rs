@@ -21,6 +21,45 @@
 //! assert!(law.control(&[0.3, 0.0], &Reference::new(0.2, [0.0; 2])).is_err());
 //! # Ok::<(), blf_runtime::Error>(())
 //! ```
+//!
+//! Simulate the closed loop, check what the theory promises, and plot it
+//! (features `sim` and `plot`, on by default):
+//!
+//! ```
+//! use blf_runtime::prelude::*;
+//! use blf_runtime::metrics::{Certificate, Metrics, settling_time};
+//! use blf_runtime::plot::{PlotOptions, Series, plot_summary};
+//! use blf_runtime::signal::{Signal, constant, sine};
+//! use blf_runtime::sim::{Settings, simulate};
+//!
+//! #[blf_controller]
+//! pub mod ex1 {
+//!     pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+//!     pub fn g1(_x1: f64) -> f64 { 1.0 }
+//!     pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
+//!     pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
+//! }
+//!
+//! fn run() -> Result<(), blf_runtime::Error> {
+//!     let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+//!     let bounds = yd.bounds_for(0.56)?; // |y| < 0.56: ka = 0.46, kb = 0.06
+//!     let law = ex1::Unified::new(Gains::new([1.0, 1.0])?, bounds);
+//!     let run = simulate(&ex1::Plant, &law, &yd, [-0.14, 1.5], &Settings::new(10.0, 0.01)?)?;
+//!
+//!     let metrics = Metrics::of(&run, &bounds).expect("a run has samples");
+//!     assert!(metrics.inside_barrier() && metrics.constraint_held(0.56));
+//!     let certificate = Certificate::new(&law, run.out()[0].v).expect("the unified law has one");
+//!     assert!(certificate.holds_for(&run));
+//!     assert!(settling_time(&run, 1e-2).is_some_and(|t| t < 4.0));
+//!
+//!     let dir = std::env::temp_dir().join(format!("blf-front-page-{}", std::process::id()));
+//!     let opts = PlotOptions::new("Example 1 (a)").bounds(&bounds).output_bound(0.56).zoom_u();
+//!     plot_summary(&[Series::new("unified", &run)], &opts.size(1000, 900), dir.join("ex1a.png"))?;
+//!     # std::fs::remove_dir_all(&dir)?;
+//!     Ok(())
+//! }
+//! # run().unwrap();
+//! ```
 
 #![cfg_attr(not(feature = "std"), no_std)]
 
