@@ -159,6 +159,7 @@ fn reserved_local(name: &str) -> bool {
         "k",
         "kq",
         "kappa_tilde",
+        "g_floor",
         "x",
         "r",
         "v",
@@ -369,6 +370,56 @@ pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
 #[cfg(test)]
 mod tests {
     use super::reserved_local;
+
+    #[test]
+    fn every_local_of_the_generated_code_is_reserved() {
+        use syn::visit_mut::VisitMut;
+        struct Locals(Vec<String>);
+        impl VisitMut for Locals {
+            fn visit_pat_ident_mut(&mut self, p: &mut syn::PatIdent) {
+                self.0.push(p.ident.to_string());
+            }
+        }
+        let module = quote::quote! {
+            mod m {
+                fn f1(x1: f64) -> f64 { x1.sin() }
+                fn g1(x1: f64) -> f64 { 2.0 + x1.cos() }
+                fn f2(x1: f64, x2: f64) -> f64 { x1 * x2 }
+                fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1 * x1 }
+                fn f3(x1: f64, x2: f64, x3: f64) -> f64 { x1 * x3 - x2 }
+                fn g3(_x1: f64, x2: f64, _x3: f64) -> f64 { 3.0 + x2.tanh() }
+            }
+        };
+        let mut locals = Locals(Vec::new());
+        for attr in [
+            quote::quote!(laws(
+                unified,
+                tee2009(p = 4),
+                sblf,
+                quadratic,
+                tan,
+                universal
+            )),
+            quote::quote!(laws(unified(kappa_tilde = tight)), scalar = f64),
+        ] {
+            let tokens = crate::try_expand(attr, module.clone()).unwrap();
+            let mut file: syn::File = syn::parse2(tokens).unwrap();
+            locals.visit_file_mut(&mut file);
+        }
+        // The plant's own parameters are the user's names.
+        let ours: Vec<_> = locals.0.iter().filter(|n| !n.starts_with('_')).collect();
+        assert!(ours.len() > 50, "{ours:?}");
+        for name in ours {
+            let param = matches!(
+                name.as_str(),
+                "x1" | "x2" | "x3" | "self" | "gains" | "bounds"
+            );
+            assert!(
+                param || reserved_local(name),
+                "`{name}` is a local of the generated code but not reserved"
+            );
+        }
+    }
 
     #[test]
     fn generated_locals_are_reserved() {
