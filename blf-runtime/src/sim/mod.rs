@@ -57,6 +57,8 @@ mod rk4;
 mod step_control;
 mod sweep;
 mod switching;
+#[cfg(test)]
+mod testing;
 
 pub use rig::{Disturbance, Rig};
 use step_control::{Stage, at_instant};
@@ -684,6 +686,7 @@ impl<const N: usize> Recorder<'_, N> {
 
 #[cfg(test)]
 mod tests {
+    use super::testing::Zero;
     use super::*;
     use crate::params::{Bounds, Gains};
 
@@ -728,13 +731,6 @@ mod tests {
 
         fn switching_function(&self, x: &[f64; 2], r: &Reference<2>) -> Option<f64> {
             self.switched.then(|| x[0] - r.yd())
-        }
-    }
-
-    struct Zero;
-    impl Signal for Zero {
-        fn derivative(&self, _t: f64, _k: usize) -> f64 {
-            0.0
         }
     }
 

@@ -440,55 +440,11 @@ where
 
 #[cfg(test)]
 mod tests {
+    use super::super::testing::{Proportional, Scalar1, Zero};
     use super::super::{Settings, SimError, simulate_on};
     use super::*;
     use crate::law::Output;
     use crate::reference::Reference;
-
-    /// ẋ = a·x + u.
-    struct Scalar1 {
-        a: f64,
-    }
-    impl StrictFeedback<1> for Scalar1 {
-        fn f(&self, x: &[f64; 1]) -> [f64; 1] {
-            [self.a * x[0]]
-        }
-        fn g(&self, _x: &[f64; 1]) -> [f64; 1] {
-            [1.0]
-        }
-    }
-
-    /// u = −k·x (refuses |x| > 10 like a barrier).
-    struct Linear {
-        k: f64,
-    }
-    impl Controller<1> for Linear {
-        fn control(&self, x: &[f64; 1], r: &Reference<1>) -> Result<Output<1>, ControlError> {
-            let z = x[0] - r.yd();
-            if z.abs() >= 10.0 {
-                return Err(ControlError::OutsideBarrier {
-                    z1: z,
-                    ka: 10.0,
-                    kb: 10.0,
-                });
-            }
-            let u = -self.k * x[0];
-            Ok(Output {
-                u,
-                z: [z],
-                alpha: [u],
-                v: 0.5 * z * z,
-                v_dot: 0.0,
-            })
-        }
-    }
-
-    struct Zero;
-    impl Signal for Zero {
-        fn derivative(&self, _t: f64, _k: usize) -> f64 {
-            0.0
-        }
-    }
 
     /// The exact discretisation of ẋ = a x + u under u held: over an
     /// interval of length s, x ← e^(as)·x + (e^(as) − 1)/a·u.
@@ -508,8 +464,15 @@ mod tests {
                 Settings::new(3.0, 0.1).unwrap().rk4(1e-3).unwrap(),
             ] {
                 let rig = Rig::new().zoh(ts, delay).unwrap();
-                let run = simulate_on(&Scalar1 { a }, &Linear { k }, &Zero, [1.0], &settings, &rig)
-                    .unwrap();
+                let run = simulate_on(
+                    &Scalar1 { a },
+                    &Proportional { k, limit: 10.0 },
+                    &Zero,
+                    [1.0],
+                    &settings,
+                    &rig,
+                )
+                .unwrap();
                 // x_(k+1) = flow over [t_k, t_k + τ] with u_(k−1), then over
                 // the rest with u_k = −k·x_k; u_(−1) = 0.
                 let (mut x, mut u_prev) = (1.0f64, 0.0f64);
@@ -541,7 +504,15 @@ mod tests {
             .dormand_prince(1e-12, 1e-14)
             .unwrap();
         let rig = Rig::new().zoh(ts, 0.0).unwrap();
-        let run = simulate_on(&Scalar1 { a }, &Linear { k }, &Zero, [1.0], &s, &rig).unwrap();
+        let run = simulate_on(
+            &Scalar1 { a },
+            &Proportional { k, limit: 10.0 },
+            &Zero,
+            [1.0],
+            &s,
+            &rig,
+        )
+        .unwrap();
         assert_eq!(run.len(), 101);
         let mut x_hold = 1.0;
         for j in 0..run.len() {
@@ -563,7 +534,10 @@ mod tests {
         let sat = Rig::new().saturation(0.5).unwrap();
         let run = simulate_on(
             &Scalar1 { a: 0.0 },
-            &Linear { k: 2.0 },
+            &Proportional {
+                k: 2.0,
+                limit: 10.0,
+            },
             &Zero,
             [1.0],
             &s,
@@ -583,7 +557,10 @@ mod tests {
             .unwrap();
         let run = simulate_on(
             &Scalar1 { a: 0.0 },
-            &Linear { k: 2.0 },
+            &Proportional {
+                k: 2.0,
+                limit: 10.0,
+            },
             &Zero,
             [1.0],
             &s,
@@ -606,7 +583,10 @@ mod tests {
         let rig = Rig::new().disturbance(|t, _x| [if t >= 1.0 { 1.0 } else { 0.0 }]);
         let run = simulate_on(
             &Scalar1 { a: -1.0 },
-            &Linear { k: 0.0 },
+            &Proportional {
+                k: 0.0,
+                limit: 10.0,
+            },
             &Zero,
             [0.0],
             &s,
@@ -630,7 +610,10 @@ mod tests {
                 .unwrap();
             simulate_on(
                 &Scalar1 { a: 0.0 },
-                &Linear { k: 1.0 },
+                &Proportional {
+                    k: 1.0,
+                    limit: 10.0,
+                },
                 &Zero,
                 [1.0],
                 &s,
@@ -672,7 +655,10 @@ mod tests {
     #[test]
     fn awkward_holds_do_not_break_the_run() {
         let plant = Scalar1 { a: -1.0 };
-        let law = Linear { k: 1.0 };
+        let law = Proportional {
+            k: 1.0,
+            limit: 10.0,
+        };
         // A delay a hair below ts: 1e-10 s spans, far below a sensible step.
         let s = Settings::new(0.05, 0.01).unwrap().min_step(1e-9).unwrap();
         let rig = Rig::new().zoh(1e-3, 1e-3 - 1e-10).unwrap();
@@ -725,7 +711,10 @@ mod tests {
         ] {
             let f = simulate_on(
                 &Scalar1 { a: 0.0 },
-                &Linear { k: 1.0 },
+                &Proportional {
+                    k: 1.0,
+                    limit: 10.0,
+                },
                 &Zero,
                 [1.0],
                 &s,

@@ -181,45 +181,14 @@ impl Sweep {
 
 #[cfg(test)]
 mod tests {
+    use super::super::testing::{Proportional, Scalar1, Zero};
     use super::*;
-    use crate::law::Output;
-    use crate::reference::Reference;
 
-    /// ẋ = u, u = −κ(x − yd): z1 = x(0)·e^(−κt); |x| ≥ 1 is outside.
-    struct Integrator;
-    impl StrictFeedback<1> for Integrator {
-        fn f(&self, _x: &[f64; 1]) -> [f64; 1] {
-            [0.0]
-        }
-        fn g(&self, _x: &[f64; 1]) -> [f64; 1] {
-            [1.0]
-        }
-    }
-    struct P(f64);
-    impl Controller<1> for P {
-        fn control(&self, x: &[f64; 1], r: &Reference<1>) -> Result<Output<1>, ControlError> {
-            let z = x[0] - r.yd();
-            if z.abs() >= 1.0 {
-                return Err(ControlError::OutsideBarrier {
-                    z1: z,
-                    ka: 1.0,
-                    kb: 1.0,
-                });
-            }
-            Ok(Output {
-                u: -self.0 * z,
-                z: [z],
-                alpha: [-self.0 * z],
-                v: 0.5 * z * z,
-                v_dot: -self.0 * z * z,
-            })
-        }
-    }
-    struct Zero;
-    impl Signal for Zero {
-        fn derivative(&self, _t: f64, _k: usize) -> f64 {
-            0.0
-        }
+    /// ẋ = u under u = −κ(x − y_d): z1 = x(0)·e^(−κt); |z1| ≥ 1 is outside.
+    const INTEGRATOR: Scalar1 = Scalar1 { a: 0.0 };
+
+    fn p(k: f64) -> Proportional {
+        Proportional { k, limit: 1.0 }
     }
 
     #[test]
@@ -244,8 +213,8 @@ mod tests {
             });
             let out = sweep
                 .run(
-                    &Integrator,
-                    |g| P(g.as_array()[0]),
+                    &INTEGRATOR,
+                    |g| p(g.as_array()[0]),
                     &b,
                     &Zero,
                     &s,
@@ -303,9 +272,9 @@ mod tests {
                         .noise([0.01], seed)?
                         .disturbance(move |_t, _x| [load]);
                     let run = if heavy {
-                        simulate_on(&Heavy, &P(2.0), &Zero, [0.5], &s, &rig)
+                        simulate_on(&Heavy, &p(2.0), &Zero, [0.5], &s, &rig)
                     } else {
-                        simulate_on(&Integrator, &P(2.0), &Zero, [0.5], &s, &rig)
+                        simulate_on(&INTEGRATOR, &p(2.0), &Zero, [0.5], &s, &rig)
                     };
                     run.map(|r| r.x().to_vec()).map_err(|f| f.error)
                 })
@@ -322,7 +291,7 @@ mod tests {
         assert!(end(2).abs() < 0.03, "{}", end(2));
         // A disturbance that is NaN is a typed error, not a NaN state.
         let bad = Rig::new().disturbance(|_t, _x| [f64::NAN]);
-        let f = simulate_on(&Integrator, &P(1.0), &Zero, [0.5], &s, &bad).unwrap_err();
+        let f = simulate_on(&INTEGRATOR, &p(1.0), &Zero, [0.5], &s, &bad).unwrap_err();
         assert!(
             matches!(
                 f.error,
