@@ -14,23 +14,16 @@ would. Prints the median time of one simulation over `--runs` runs (default
 import statistics
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-ka, kb = sp.Rational(46, 100), sp.Rational(6, 100)
-x1, x2, t = sp.symbols("x1 x2 t")
-yd = sp.Rational(1, 5) + sp.Rational(3, 10) * sp.sin(t)
-f1, g1 = x1**2 / 10, sp.Integer(1)
-f2, g2 = x1 * x2 / 10 - x1 / 5, 1 + x1**2
-kt = max(ka, kb) ** 2 / min(ka, kb)
-z1 = x1 - yd
-r = (ka + kb) * z1 / ((ka + z1) * (kb - z1))
-alpha1 = (-f1 - kt * r + sp.diff(yd, t)) / g1
-z2 = x2 - alpha1
-alpha1_dot = sp.diff(alpha1, x1) * (f1 + g1 * x2) + sp.diff(alpha1, t)
-u = (-f2 - g1 * r - z2 + alpha1_dot) / g2
+# The law as the independent check derives it (SymPy, not blf's compiler).
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
+from crosscheck_ex1 import t, u, x1, x2  # noqa: E402
+
 u_f = sp.lambdify((t, x1, x2), u, "math")
 
 
