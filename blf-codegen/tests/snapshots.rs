@@ -26,16 +26,18 @@ fn expanded(attr: proc_macro2::TokenStream, module: proc_macro2::TokenStream) ->
     String::from_utf8(out.stdout).expect("utf-8")
 }
 
+/// The paper's plants as a user writes them (shared with the expansion
+/// example and bench).
+#[path = "../../examples/common/plants.rs"]
+mod plants;
+
+fn tokens(source: String) -> proc_macro2::TokenStream {
+    source.parse().expect("plant source")
+}
+
 #[test]
 fn example_1_unified_and_tee() {
-    let module = quote::quote! {
-        pub mod ex1 {
-            pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
-            pub fn g1(_x1: f64) -> f64 { 1.0 }
-            pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
-            pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
-        }
-    };
+    let module = tokens(plants::ex1());
     insta::assert_snapshot!(expanded(
         quote::quote!(laws(unified, tee2009(p = 2))),
         module
@@ -44,16 +46,7 @@ fn example_1_unified_and_tee() {
 
 #[test]
 fn example_2_unified_and_tee() {
-    let module = quote::quote! {
-        pub mod ex2 {
-            pub fn f1(x1: f64) -> f64 { x1 * x1 * (1.0 - x1) }
-            pub fn g1(_x1: f64) -> f64 { 1.0 }
-            pub fn f2(_x1: f64, _x2: f64) -> f64 { 0.0 }
-            pub fn g2(_x1: f64, _x2: f64) -> f64 { 1.0 }
-            pub fn f3(_x1: f64, _x2: f64, _x3: f64) -> f64 { 0.0 }
-            pub fn g3(_x1: f64, _x2: f64, _x3: f64) -> f64 { 1.0 }
-        }
-    };
+    let module = tokens(plants::ex2());
     insta::assert_snapshot!(expanded(
         quote::quote!(laws(unified, tee2009(p = 4))),
         module

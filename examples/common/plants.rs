@@ -1,4 +1,5 @@
-//! Plant sources shared by `examples/expand.rs` and `benches/expand.rs`.
+//! Plant sources shared by `examples/expand.rs`, `benches/expand.rs` and
+//! the generated-code snapshots (`blf-codegen/tests/snapshots.rs`).
 
 #![allow(dead_code)]
 
