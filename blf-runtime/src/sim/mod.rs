@@ -62,7 +62,7 @@ mod testing;
 
 pub use rig::{Disturbance, Rig};
 use step_control::{Stage, at_instant};
-pub use sweep::{Case, Sweep, grid};
+pub use sweep::{Case, Sweep, grid, sweep};
 
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -179,6 +179,31 @@ impl Sweep {
     }
 }
 
+/// [`Sweep::run`] on rayon's global pool, without progress reports: each
+/// case's [`Metrics`] or the error that stopped it, in input order.
+///
+/// # Errors
+///
+/// Only if rayon cannot run (see [`Sweep::map`]).
+#[allow(clippy::too_many_arguments)]
+pub fn sweep<const N: usize, P, C, S, L>(
+    plant: &P,
+    law: impl Fn(&Gains<N>) -> C + Sync,
+    bounds: &Bounds,
+    reference: &S,
+    settings: &Settings,
+    rig: &Rig<N>,
+    cases: &[Case<N>],
+) -> Result<Vec<Result<Metrics, SimError>>, SimError>
+where
+    P: StrictFeedback<N> + Sync,
+    C: Controller<N, L>,
+    S: Signal + Sync,
+    L: Scalar,
+{
+    Sweep::new().run(plant, law, bounds, reference, settings, rig, cases)
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::testing::{Proportional, Scalar1, Zero};
@@ -241,6 +266,16 @@ mod tests {
             }
         }
         assert_eq!(calls.load(Ordering::Relaxed), 12);
+        let plain = sweep(
+            &INTEGRATOR,
+            |g| p(g.as_array()[0]),
+            &b,
+            &Zero,
+            &s,
+            &Rig::new(),
+            &cases,
+        );
+        assert_eq!(plain.unwrap().len(), cases.len());
         assert!(Sweep::new().threads(0).is_err());
     }
 
