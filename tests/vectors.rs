@@ -9,6 +9,29 @@ use serde_json::Value;
 
 blf_test_support::ex2!(mod ex2: f64, laws(unified, tee2009(p = 4)));
 
+/// Example 1 with its coefficients as run-time parameters (a = 0.1, c = 0.2).
+#[blf_controller(laws(unified, tee2009(p = 2)))]
+mod ex1_params {
+    pub struct Params {
+        pub a: f64,
+        pub c: f64,
+    }
+    pub fn f1(x1: f64, p: &Params) -> f64 {
+        p.a * x1 * x1
+    }
+    pub fn g1(_x1: f64, _p: &Params) -> f64 {
+        1.0
+    }
+    pub fn f2(x1: f64, x2: f64, p: &Params) -> f64 {
+        p.a * x1 * x2 - p.c * x1
+    }
+    pub fn g2(x1: f64, _x2: f64, _: &Params) -> f64 {
+        1.0 + x1.powi(2)
+    }
+}
+
+const EX1_PARAMS: ex1_params::Params = ex1_params::Params { a: 0.1, c: 0.2 };
+
 fn load(name: &str) -> Value {
     let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -82,6 +105,47 @@ fn example_1_unified_matches_reference_vectors() {
     assert_eq!(law.kappa_tilde(), data["design"]["kt1"].as_f64().unwrap());
     assert_eq!(data["design"]["type"], "unified");
     assert_eq!(check("ex1_unified.json", &law, 0.0), 50);
+}
+
+/// The same vectors through the law of a plant whose coefficients are
+/// run-time parameters; and at every point the const version's numbers to
+/// 1e-15 (the products associate differently: `a·x1·x1` with a a field,
+/// `0.1·x1²` with a literal).
+#[test]
+fn example_1_with_parameters_matches_reference_vectors() {
+    let data = load("ex1_unified.json");
+    let gains = Gains::new(floats(&data["design"]["kappa"])).unwrap();
+    let bounds = bounds_of(&data);
+    let law = ex1_params::Unified::new(gains, bounds, EX1_PARAMS);
+    assert_eq!(check("ex1_unified.json", &law, 0.0), 50);
+    let tee_data = load("ex1_tee_p2.json");
+    let tee_gains = Gains::new(floats(&tee_data["design"]["kappa"])).unwrap();
+    let tee = ex1_params::Tee2009::new(tee_gains, bounds_of(&tee_data), EX1_PARAMS);
+    assert!(check("ex1_tee_p2.json", &tee, 1e-6) >= 45);
+    let consts = ex1::Unified::new(gains, bounds);
+    let mut worst = 0.0f64;
+    for p in data["points"].as_array().expect("points") {
+        let x: [f64; 2] = floats(&p["x"]);
+        let yd = p["yd"].as_array().expect("yd");
+        let r = Reference::new(
+            yd[0].as_f64().unwrap(),
+            [yd[1].as_f64().unwrap(), yd[2].as_f64().unwrap()],
+        );
+        let (a, b) = (
+            law.control(&x, &r).unwrap(),
+            consts.control(&x, &r).unwrap(),
+        );
+        for (u, v) in [
+            (a.u, b.u),
+            (a.v, b.v),
+            (a.v_dot, b.v_dot),
+            (a.alpha[0], b.alpha[0]),
+        ] {
+            worst = worst.max((u - v).abs() / v.abs().max(1.0));
+        }
+    }
+    println!("example 1, parameters vs consts: worst relative difference {worst:e}");
+    assert!(worst <= 1e-15, "parameters vs consts: {worst:e}");
 }
 
 #[test]

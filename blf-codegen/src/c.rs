@@ -32,6 +32,8 @@ pub(crate) struct CPlan<'a> {
     /// The module's consts: name in C, identifier (for errors) and value as
     /// written (`None`: not of the scalar type, so no law reads it).
     pub consts: &'a [(String, &'a proc_macro2::Ident, Option<&'a syn::Expr>)],
+    /// The fields of the module's `Params`, if it declares one: `NAME_params`.
+    pub params: Option<&'a [proc_macro2::Ident]>,
 }
 
 /// The values of the consts the laws read, in C, with the consts each
@@ -47,43 +49,17 @@ const C_HEADERS: &[&str] = &[
     "stdlib", "string", "tgmath", "time", "wchar", "wctype",
 ];
 
-/// Names a const cannot have in the C: the keywords, the functions' own
-/// parameters and the <math.h> functions the laws call.
+/// The C99 keywords (and `asm`): no name of the export may be one.
+const C_KEYWORDS: &[&str] = &[
+    "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else",
+    "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register",
+    "restrict", "return", "short", "signed", "sizeof", "static", "struct", "switch", "typedef",
+    "union", "unsigned", "void", "volatile", "while", "asm",
+];
+
+/// Names a const cannot have in the C besides the keywords: the functions'
+/// own parameters and the <math.h> functions the laws call.
 const C_RESERVED: &[&str] = &[
-    "auto",
-    "break",
-    "case",
-    "char",
-    "const",
-    "continue",
-    "default",
-    "do",
-    "double",
-    "else",
-    "enum",
-    "extern",
-    "float",
-    "for",
-    "goto",
-    "if",
-    "inline",
-    "int",
-    "long",
-    "register",
-    "restrict",
-    "return",
-    "short",
-    "signed",
-    "sizeof",
-    "static",
-    "struct",
-    "switch",
-    "typedef",
-    "union",
-    "unsigned",
-    "void",
-    "volatile",
-    "while",
     "u",
     "out",
     "kappa",
@@ -91,6 +67,7 @@ const C_RESERVED: &[&str] = &[
     "x",
     "ka",
     "kb",
+    "params",
     "sqrt",
     "exp",
     "log",
@@ -118,7 +95,6 @@ const C_RESERVED: &[&str] = &[
     "tanhf",
     "atanf",
     "powf",
-    "asm",
     "NAN",
     "INFINITY",
     "HUGE_VAL",
@@ -152,7 +128,7 @@ const STATUS: &[(&str, &str)] = &[
     ),
     (
         "INVALID_PARAMETER",
-        "a kappa_i, ka or kb is not finite and > 0 (ParamError, which the Rust law reports at construction)",
+        "a kappa_i, ka or kb is not finite and > 0 (ParamError, which the Rust law reports at construction), or a field of params that the law reads is not finite (ControlError::NonFiniteParameter)",
     ),
 ];
 
@@ -204,8 +180,13 @@ impl CPlan<'_> {
         } else {
             ("control", format!("{name}_output *out"))
         };
+        let params = if self.params.is_some() {
+            format!(" const {name}_params *params,")
+        } else {
+            String::new()
+        };
         format!(
-            "int {name}_{law}_{suffix}(const {t} kappa[{n}], {t} ka, {t} kb,\n    const {t} x[{n}], const {t} yd[{}], {out})",
+            "int {name}_{law}_{suffix}(const {t} kappa[{n}], {t} ka, {t} kb,{params}\n    const {t} x[{n}], const {t} yd[{}], {out})",
             n + 1
         )
     }
@@ -222,6 +203,16 @@ impl CPlan<'_> {
             ));
         }
         let consts = self.const_values(&mut errors);
+        for field in self.params.unwrap_or(&[]) {
+            let name = syn::ext::IdentExt::unraw(field).to_string();
+            // Members have their own namespace in C; keywords and macros do not.
+            if C_KEYWORDS.contains(&name.as_str()) || self.is_macro_name(&name) {
+                errors.push(syn::Error::new_spanned(
+                    field,
+                    format!("a parameter named `{name}` is a C keyword or macro in the exported C: rename the field"),
+                ));
+            }
+        }
         let mut errors = errors.into_iter();
         if let Some(mut all) = errors.next() {
             for e in errors {
@@ -254,11 +245,10 @@ impl CPlan<'_> {
             };
             // The header's names (`ARM_OK`, `arm_phi`, …) and <math.h>'s
             // macros (`M_PI`, `FP_NAN`, …) would be shadowed or clash.
-            let taken = C_RESERVED.contains(&name.as_str())
-                || name.starts_with(&format!("{}_", self.upper()))
+            let taken = C_KEYWORDS.contains(&name.as_str())
+                || C_RESERVED.contains(&name.as_str())
                 || name.starts_with(&format!("{}_", self.name))
-                || name.starts_with("M_")
-                || name.starts_with("FP_");
+                || self.is_macro_name(name);
             if taken {
                 errors.push(syn::Error::new_spanned(
                     ident,
@@ -275,6 +265,15 @@ impl CPlan<'_> {
             }
         }
         ConstValues { values }
+    }
+
+    /// Whether `name` is a macro of the header (`ARM_ORDER`, `ARM_OK`, …)
+    /// or of <math.h> (`M_PI`, `FP_NAN`, `NAN`, …), which would replace it.
+    fn is_macro_name(&self, name: &str) -> bool {
+        name.starts_with(&format!("{}_", self.upper()))
+            || name.starts_with("M_")
+            || name.starts_with("FP_")
+            || ["NAN", "INFINITY", "HUGE_VAL", "HUGE_VALF", "HUGE_VALL"].contains(&name)
     }
 
     /// A const's value in C as written (so that it is evaluated as rustc
@@ -387,6 +386,18 @@ impl CPlan<'_> {
             h,
             "typedef struct {name}_output {{\n    {t} u;\n    {t} z[{n}];\n    {t} alpha[{n}];\n    {t} v;\n    {t} v_dot;\n}} {name}_output;\n"
         );
+        if let Some(fields) = self.params {
+            h += &comment(
+                "The plant's run-time parameters (the module's `Params`), read by every\n\
+                 law; each field a law reads must be finite.",
+                "",
+            );
+            let _ = writeln!(h, "typedef struct {name}_params {{");
+            for f in fields {
+                let _ = writeln!(h, "    {t} {};", syn::ext::IdentExt::unraw(f));
+            }
+            let _ = writeln!(h, "}} {name}_params;\n");
+        }
         h += &comment(
             &format!(
                 "One pair per law. kappa: the gains kappa_1..kappa_{n}; ka, kb: the barrier\n\
@@ -484,6 +495,22 @@ impl CPlan<'_> {
             positive.join(" && "),
             ret("INVALID_PARAMETER")
         );
+        let read: Vec<String> = self
+            .params
+            .unwrap_or(&[])
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| used.contains(&Var::Param(k)))
+            .map(|(_, field)| format!("isfinite(params->{})", syn::ext::IdentExt::unraw(field)))
+            .collect();
+        if !read.is_empty() {
+            let _ = writeln!(
+                f,
+                "    if (!({})) {{\n        {}\n    }}",
+                read.join(" && "),
+                ret("INVALID_PARAMETER")
+            );
+        }
         for i in 1..=n {
             let _ = writeln!(
                 f,
@@ -705,6 +732,13 @@ impl CRender<'_> {
                 }
             }
             Node::Var(Var::Const(i)) => (self.plan.consts[i].0.clone(), Prec::Atom),
+            Node::Var(Var::Param(k)) => {
+                let field = self
+                    .plan
+                    .params
+                    .map(|f| syn::ext::IdentExt::unraw(&f[k]).to_string());
+                (format!("params->{}", field.unwrap_or_default()), Prec::Atom)
+            }
             // Every other variable has a local (`var_name`).
             Node::Var(v) => (var_name(v).unwrap_or_default(), Prec::Atom),
             Node::Add(a, b) => (
@@ -734,6 +768,9 @@ impl CRender<'_> {
             Node::Div(a, b) => {
                 let l = self.operand(a, Prec::Product);
                 match self.sched.and_then(|s| s.reciprocal(b)) {
+                    Some(inv) if self.plan.graph.num_value(a) == Some(1.0) => {
+                        (inv.to_string(), Prec::Atom)
+                    }
                     Some(inv) => (format!("{l} * {inv}"), Prec::Product),
                     None => (
                         format!("{l} / {}", self.operand(b, Prec::Unary)),
@@ -884,6 +921,55 @@ mod tests {
             )
             .is_ok()
         );
+    }
+
+    #[test]
+    fn params_become_a_struct_and_c_keywords_or_macros_are_errors() {
+        let export = |fields: &str, body: &str| {
+            let source = format!(
+                "#[blf_controller]
+                mod arm {{
+                    pub struct Params {{ {fields} }}
+                    fn f1(x1: f64, p: &Params) -> f64 {{ {body} }}
+                    fn g1(_x1: f64, _p: &Params) -> f64 {{ 1.0 }}
+                }}"
+            );
+            let file = syn::parse_file(&source).unwrap();
+            crate::plant_modules(&file)[0].export_c()
+        };
+        let c = export("pub mass: f64, pub u: f64", "-p.u * x1 / p.mass").unwrap();
+        assert!(
+            c.header.contains(
+                "typedef struct arm_params {\n    double mass;\n    double u;\n} arm_params;"
+            ),
+            "{}",
+            c.header
+        );
+        assert!(
+            c.header
+                .contains("double ka, double kb, const arm_params *params,"),
+            "{}",
+            c.header
+        );
+        assert!(
+            c.source
+                .contains("if (!(isfinite(params->u) && isfinite(params->mass))) {")
+                || c.source
+                    .contains("if (!(isfinite(params->mass) && isfinite(params->u))) {"),
+            "{}",
+            c.source
+        );
+        for field in ["double", "M_PI", "ARM_ORDER", "NAN"] {
+            let e = export(&format!("pub {field}: f64"), &format!("p.{field} * x1"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains(&format!(
+                    "a parameter named `{field}` is a C keyword or macro"
+                )),
+                "{e}"
+            );
+        }
     }
 
     #[test]

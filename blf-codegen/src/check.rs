@@ -13,6 +13,14 @@ use crate::parse::{Kind, PlantAst};
 pub struct CheckedFn<'a> {
     pub item: &'a ItemFn,
     pub params: Vec<Option<Ident>>,
+    /// `Some` when it takes `&Params` last: the name bound to it (`None` for `_`).
+    pub plant_params: Option<Option<Ident>>,
+}
+
+/// The module's `pub struct Params`: its fields, in declaration order,
+/// are the plant's run-time parameters.
+pub struct ParamsDecl {
+    pub fields: Vec<Ident>,
 }
 
 /// The plant, structurally valid.
@@ -20,6 +28,75 @@ pub struct Model<'a> {
     pub order: usize,
     pub f: Vec<CheckedFn<'a>>,
     pub g: Vec<CheckedFn<'a>>,
+    pub params: Option<ParamsDecl>,
+}
+
+/// How a parameter's type refers to `Params`.
+enum ParamsType {
+    /// `&Params`, as a plant function takes it.
+    Ref,
+    /// `Params`, `&mut Params`, `Box<Params>`, …: any other mention.
+    Other,
+}
+
+fn params_type(ty: &Type) -> Option<ParamsType> {
+    let is_params = |ty: &Type| matches!(ty, Type::Path(p) if p.qself.is_none() && p.path.is_ident(crate::names::PARAMS));
+    match ty {
+        Type::Reference(r) if r.mutability.is_none() && is_params(&r.elem) => Some(ParamsType::Ref),
+        Type::Paren(p) => params_type(&p.elem),
+        Type::Group(g) => params_type(&g.elem),
+        _ => {
+            let mentions = quote::ToTokens::to_token_stream(ty).into_iter().any(
+                |t| matches!(&t, proc_macro2::TokenTree::Ident(i) if i == crate::names::PARAMS),
+            );
+            mentions.then_some(ParamsType::Other)
+        }
+    }
+}
+
+/// Checks the module's `Params`: a struct of named fields of the scalar type.
+fn check_params(ast: &PlantAst, scalar: Scalar, errors: &mut Errors) -> Option<ParamsDecl> {
+    let t = scalar.name();
+    let found = ast.params_item()?;
+    let syn::Item::Struct(item) = found.item else {
+        errors.push_spanned(
+            found.ident,
+            format!("`Params` holds the plant's run-time parameters: it must be a struct of named `{t}` fields, `pub struct Params {{ pub mass: {t} }}`"),
+        );
+        return None;
+    };
+    let before = errors.is_empty();
+    if !item.generics.params.is_empty() || item.generics.where_clause.is_some() {
+        errors.push_spanned(&item.generics, "`Params` must not be generic");
+    }
+    let syn::Fields::Named(named) = &item.fields else {
+        errors.push_spanned(
+            item,
+            format!("`Params` must have named fields, `pub struct Params {{ pub mass: {t} }}`: a body reads them as `p.mass`"),
+        );
+        return None;
+    };
+    if named.named.is_empty() {
+        errors.push_spanned(
+            &item.ident,
+            "`Params` has no fields: declare the plant's parameters in it, or remove it",
+        );
+    }
+    let mut fields = Vec::new();
+    for field in &named.named {
+        let Some(ident) = &field.ident else { continue };
+        if !is_scalar(&field.ty, scalar) {
+            errors.push_spanned(
+                &field.ty,
+                format!(
+                    "field `{ident}` of `Params` must have type `{t}`: a plant parameter is a real number the law computes with{}",
+                    scalar_hint(&field.ty, scalar)
+                ),
+            );
+        }
+        fields.push(ident.clone());
+    }
+    (before && errors.is_empty()).then_some(ParamsDecl { fields })
 }
 
 fn is_scalar(ty: &Type, scalar: Scalar) -> bool {
@@ -50,6 +127,7 @@ fn check_signature<'a>(
     kind: Kind,
     index: usize,
     scalar: Scalar,
+    has_params: bool,
     errors: &mut Errors,
 ) -> Option<CheckedFn<'a>> {
     let t = scalar.name();
@@ -60,7 +138,7 @@ fn check_signature<'a>(
         .map(|k| format!("x{k}: {t}"))
         .collect::<Vec<_>>()
         .join(", ");
-    let states = if index == 1 {
+    let state_names = if index == 1 {
         "x1".to_string()
     } else {
         format!("x1..x{index}")
@@ -77,12 +155,44 @@ fn check_signature<'a>(
     if let Some(v) = &sig.variadic {
         errors.push_spanned(v, format!("`{name}` must not be variadic"));
     }
-    if sig.inputs.len() != index {
+    // `&Params` comes last, after x1..x_i; anywhere else it is an error.
+    let kinds: Vec<Option<ParamsType>> = sig
+        .inputs
+        .iter()
+        .map(|arg| match arg {
+            FnArg::Typed(pt) => params_type(&pt.ty),
+            FnArg::Receiver(_) => None,
+        })
+        .collect();
+    let takes_params = matches!(kinds.last(), Some(Some(ParamsType::Ref)));
+    for (k, (arg, kind)) in sig.inputs.iter().zip(&kinds).enumerate() {
+        let FnArg::Typed(pt) = arg else { continue };
+        match kind {
+            Some(ParamsType::Ref) if k + 1 < sig.inputs.len() => errors.push_spanned(
+                pt,
+                format!("`&Params` must be the last parameter of `{name}`: write `fn {name}({expected}, p: &Params) -> {t}`"),
+            ),
+            Some(ParamsType::Other) => errors.push_spanned(
+                &pt.ty,
+                format!("a plant function takes the parameters as `&Params` (shared, by reference): write `fn {name}({expected}, p: &Params) -> {t}`"),
+            ),
+            Some(ParamsType::Ref) if !has_params => errors.push_spanned(
+                &pt.ty,
+                format!("`Params` is not declared in this module: add `pub struct Params {{ pub mass: {t}, … }}` with the plant's parameters"),
+            ),
+            _ => {}
+        }
+    }
+    // A misplaced `Params` is reported above, not counted as a state.
+    let states = kinds.iter().filter(|k| k.is_none()).count();
+    if states != index {
         let message = format!(
-            "`{name}` takes {} parameter{} but must take exactly {index}: in strict-feedback form {}{index} depends on {states} only; write `fn {name}({expected}) -> {t}`",
+            "`{name}` takes {} parameter{} but must take exactly {index}{}: in strict-feedback form {}{index} depends on {states} only; write `fn {name}({expected}) -> {t}`",
             sig.inputs.len(),
             if sig.inputs.len() == 1 { "" } else { "s" },
+            if takes_params { " and `&Params`" } else { "" },
             kind.letter(),
+            states = state_names,
         );
         if sig.inputs.is_empty() {
             errors.push(syn::Error::new(sig.paren_token.span.join(), message));
@@ -91,7 +201,30 @@ fn check_signature<'a>(
         }
     }
     let mut params = Vec::with_capacity(index);
+    let mut plant_params = None;
     for (k, arg) in sig.inputs.iter().enumerate() {
+        if takes_params && k + 1 == sig.inputs.len() {
+            if let FnArg::Typed(pt) = arg {
+                match &*pt.pat {
+                    Pat::Ident(p)
+                        if p.by_ref.is_none() && p.subpat.is_none() && p.mutability.is_none() =>
+                    {
+                        plant_params = Some(Some(p.ident.clone()))
+                    }
+                    Pat::Wild(_) => plant_params = Some(None),
+                    other => errors.push_spanned(
+                        other,
+                        format!(
+                            "the `&Params` parameter of `{name}` must be a plain name such as `p`"
+                        ),
+                    ),
+                }
+            }
+            continue;
+        }
+        if kinds[k].is_some() {
+            continue;
+        }
         match arg {
             FnArg::Receiver(r) => {
                 errors.push_spanned(
@@ -147,7 +280,11 @@ fn check_signature<'a>(
             format!("`{name}` must return `{t}`: add `-> {t}`"),
         )),
     }
-    (before && errors.is_empty()).then_some(CheckedFn { item, params })
+    (before && errors.is_empty()).then_some(CheckedFn {
+        item,
+        params,
+        plant_params,
+    })
 }
 
 /// Names of the module that would clash with what the macro generates.
@@ -216,6 +353,8 @@ pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
         ));
     };
     check_names(items, &mut errors);
+    let params = check_params(ast, scalar, &mut errors);
+    let has_params = ast.params_item().is_some();
     let fns = ast.plant_fns();
     if fns.is_empty() {
         let what = if items.is_empty() {
@@ -293,7 +432,9 @@ pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
             continue;
         }
         *slot = true;
-        if let Some(c) = check_signature(pf.item, pf.kind, pf.index, scalar, &mut errors) {
+        if let Some(c) =
+            check_signature(pf.item, pf.kind, pf.index, scalar, has_params, &mut errors)
+        {
             match pf.kind {
                 Kind::F => f[pf.index - 1] = Some(c),
                 Kind::G => g[pf.index - 1] = Some(c),
@@ -320,5 +461,10 @@ pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
     }
     let f: Vec<_> = f.into_iter().flatten().collect();
     let g: Vec<_> = g.into_iter().flatten().collect();
-    errors.finish(Model { order, f, g })
+    errors.finish(Model {
+        order,
+        f,
+        g,
+        params,
+    })
 }

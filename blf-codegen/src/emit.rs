@@ -91,6 +91,8 @@ pub struct Emitter<'a> {
     /// φ in that scalar (`phi` or `phi32`).
     phi: Ident,
     consts: &'a [Ident],
+    /// The fields of `Params`, read as `self.params.<field>`.
+    params: &'a [Ident],
     pub cost: Cost,
 }
 
@@ -118,19 +120,23 @@ impl<'a> Schedule<'a> {
                 }
             }
         }
-        let mut divisions: HashMap<Id, usize> = HashMap::new();
+        // Per denominator: the divisions by it, and those of 1 (which are
+        // the reciprocal itself, no product).
+        let mut divisions: HashMap<Id, (usize, usize)> = HashMap::new();
         for (i, &live) in reachable.iter().enumerate() {
-            if let (true, Node::Div(_, b)) = (live, graph.node(Id::from_index(i)))
+            if let (true, Node::Div(a, b)) = (live, graph.node(Id::from_index(i)))
                 && graph.num_value(b).is_none()
             {
-                *divisions.entry(b).or_default() += 1;
+                let entry = divisions.entry(b).or_default();
+                entry.0 += 1;
+                entry.1 += usize::from(graph.num_value(a) == Some(1.0));
             }
         }
         let mut reciprocals = HashMap::new();
-        for (b, k) in divisions {
+        for (b, (k, ones)) in divisions {
             if k >= 2 {
                 cost.div -= k - 1;
-                cost.mul += k;
+                cost.mul += k - ones;
                 reciprocals.insert(b, None);
             }
         }
@@ -259,8 +265,8 @@ impl<'a> Schedule<'a> {
 }
 
 /// The local a variable is read from in generated code (`x1`, `yd0`,
-/// `kappa2`, `ka`, …), the same in Rust and C; `None` for a module const,
-/// which each language names in its own way.
+/// `kappa2`, `ka`, …), the same in Rust and C; `None` for a module const
+/// or a parameter, which each language names in its own way.
 pub fn var_name(v: Var) -> Option<String> {
     Some(match v {
         Var::X(k) => names::numbered("x", k).to_string(),
@@ -271,7 +277,7 @@ pub fn var_name(v: Var) -> Option<String> {
         Var::KappaTilde => "kappa_tilde".into(),
         Var::KMin => "k".into(),
         Var::KSwitch => "kq".into(),
-        Var::Const(_) => return None,
+        Var::Const(_) | Var::Param(_) => return None,
     })
 }
 
@@ -281,6 +287,7 @@ impl<'a> Emitter<'a> {
     pub fn new(
         graph: &'a Graph,
         consts: &'a [Ident],
+        params: &'a [Ident],
         roots: &[Id],
         named: &[(Id, Ident)],
         scalar: crate::attr::Scalar,
@@ -293,6 +300,7 @@ impl<'a> Emitter<'a> {
             math: scalar.math(),
             phi: format_ident!("{}", if f32 { "phi32" } else { "phi" }),
             consts,
+            params,
         }
     }
 
@@ -300,13 +308,14 @@ impl<'a> Emitter<'a> {
     /// is not emitted yet, in arena (topological) order.
     pub fn bindings(&mut self, targets: &[Id]) -> TokenStream {
         let mut out = TokenStream::new();
-        let (math, phi, consts) = (&self.math, &self.phi, self.consts);
+        let (math, phi, consts, params) = (&self.math, &self.phi, self.consts, self.params);
         self.schedule.steps(targets, |schedule, step| {
             let rust = Rust {
                 schedule,
                 math,
                 phi,
                 consts,
+                params,
             };
             out.extend(match step {
                 Step::Reciprocal { name, den } => {
@@ -330,8 +339,14 @@ impl<'a> Emitter<'a> {
             math: &self.math,
             phi: &self.phi,
             consts: self.consts,
+            params: self.params,
         }
         .value(id)
+    }
+
+    /// Whether the emitted code reads `id` (a leaf the roots depend on).
+    pub fn is_reachable(&self, id: Id) -> bool {
+        self.schedule.is_reachable(id)
     }
 }
 
@@ -341,6 +356,7 @@ struct Rust<'s> {
     math: &'s Ident,
     phi: &'s Ident,
     consts: &'s [Ident],
+    params: &'s [Ident],
 }
 
 impl Rust<'_> {
@@ -392,11 +408,15 @@ impl Rust<'_> {
                 (quote!(#l * #r), Prec::Product)
             }
             Node::Div(a, b) => {
-                let l = self.operand(a, Prec::Product);
                 if let Some(inv) = self.schedule.reciprocal(b) {
                     let inv = Ident::new(inv, Span::call_site());
+                    if self.schedule.graph.num_value(a) == Some(1.0) {
+                        return (quote!(#inv), Prec::Atom);
+                    }
+                    let l = self.operand(a, Prec::Product);
                     return (quote!(#l * #inv), Prec::Product);
                 }
+                let l = self.operand(a, Prec::Product);
                 let r = self.operand(b, Prec::Unary);
                 (quote!(#l / #r), Prec::Product)
             }
@@ -442,6 +462,10 @@ impl Rust<'_> {
         if let Var::Const(i) = v {
             let name = &self.consts[i];
             return quote!(self::#name);
+        }
+        if let Var::Param(i) = v {
+            let field = &self.params[i];
+            return quote!(self.params.#field);
         }
         // Every other variable has a local (`var_name`).
         var_name(v)

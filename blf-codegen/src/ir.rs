@@ -44,6 +44,9 @@ pub enum Var {
     KSwitch,
     /// A named `const` of the plant module (index into the module's constants).
     Const(usize),
+    /// A field of the module's `Params` (index in declaration order), a
+    /// run-time value fixed while the law runs.
+    Param(usize),
 }
 
 impl Var {
@@ -210,6 +213,11 @@ impl Graph {
         // One node for +0 and −0.
         let v = if v == 0.0 { 0.0 } else { v };
         self.intern(Node::Num(v.to_bits()))
+    }
+
+    /// The node of `v`, if the graph has one.
+    pub fn find_var(&self, v: Var) -> Option<Id> {
+        self.index.get(&Node::Var(v)).copied()
     }
 
     pub fn var(&mut self, v: Var) -> Id {

@@ -136,23 +136,32 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
     designed(attr, item, |d| {
         let const_names: Vec<proc_macro2::Ident> =
             d.consts.iter().map(|c| c.ident.clone()).collect();
+        let params: Option<Vec<proc_macro2::Ident>> =
+            d.model.params.as_ref().map(|p| p.fields.clone());
+        let fn_entry =
+            |f: &check::CheckedFn<'_>| (f.item.sig.ident.clone(), f.plant_params.is_some());
         let plan = expand::Plan {
             order: d.model.order,
             scalar: d.scalar,
             graph: d.graph,
             laws: &d.laws,
             consts: &const_names,
-            f_fns: d.model.f.iter().map(|f| f.item.sig.ident.clone()).collect(),
-            g_fns: d.model.g.iter().map(|g| g.item.sig.ident.clone()).collect(),
+            params: params.as_deref(),
+            f_fns: d.model.f.iter().map(fn_entry).collect(),
+            g_fns: d.model.g.iter().map(fn_entry).collect(),
         };
         let (items, costs) = expand::generated_items(&plan);
         let mut module = d.module.clone();
         if let Some((_, content)) = &mut module.content {
             for item in content.iter_mut() {
-                if let syn::Item::Fn(f) = item
-                    && parse::plant_fn_name(&f.sig.ident).is_some()
-                {
-                    portable::rewrite(f, d.scalar);
+                match item {
+                    syn::Item::Fn(f) if parse::plant_fn_name(&f.sig.ident).is_some() => {
+                        portable::rewrite(f, d.scalar);
+                    }
+                    syn::Item::Struct(s) if params.is_some() && s.ident == names::PARAMS => {
+                        expand::derive_for_params(s);
+                    }
+                    _ => {}
                 }
             }
         }
@@ -249,6 +258,7 @@ fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFi
             graph: d.graph,
             laws: &d.laws,
             consts: &consts,
+            params: d.model.params.as_ref().map(|p| p.fields.as_slice()),
         }
         .files(d.module)
     })

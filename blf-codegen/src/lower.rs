@@ -102,6 +102,10 @@ struct Lowerer<'a, 'g> {
     graph: &'g mut Graph,
     scalar: Scalar,
     consts: &'a [ModuleConst<'a>],
+    /// The fields of `Params`, if the module declares it.
+    fields: Option<&'a [Ident]>,
+    /// The name the function binds `&Params` to (`Some(None)` for `_`).
+    plant_params: Option<Option<Ident>>,
     /// Names in scope, innermost last (parameters, then `let`s).
     scope: Vec<(Ident, Id)>,
     errors: &'g mut Errors,
@@ -243,6 +247,16 @@ impl Lowerer<'_, '_> {
             if let Some((_, id)) = self.scope.iter().rev().find(|(name, _)| name == ident) {
                 return Ok(*id);
             }
+            if self.is_params_name(ident) {
+                let example = self
+                    .fields
+                    .and_then(|f| f.first())
+                    .map_or("mass".to_string(), ToString::to_string);
+                return self.error(
+                    ident,
+                    format!("`{ident}` is the plant's parameters: a body reads one of its fields, `{ident}.{example}`"),
+                );
+            }
             if let Some((index, c)) = self
                 .consts
                 .iter()
@@ -302,6 +316,74 @@ impl Lowerer<'_, '_> {
             expr,
             format!("unknown path `{}` in a plant function", segments.join("::")),
         )
+    }
+
+    /// Whether `ident` names the function's `&Params` (and no `let` shadows it).
+    fn is_params_name(&self, ident: &Ident) -> bool {
+        matches!(&self.plant_params, Some(Some(p)) if p == ident)
+            && !self.scope.iter().any(|(name, _)| name == ident)
+    }
+
+    /// `p.field`: a parameter of the plant.
+    fn field(&mut self, e: &syn::ExprField) -> Lowered {
+        let base = match &*e.base {
+            Expr::Path(p) if p.qself.is_none() => p.path.get_ident(),
+            _ => None,
+        };
+        let member = match &e.member {
+            syn::Member::Named(m) => Some(m),
+            syn::Member::Unnamed(_) => None,
+        };
+        let (Some(base), Some(member)) = (base, member) else {
+            return self.error(
+                e,
+                "a field access in a plant function reads a parameter, `p.mass`, where `p: &Params` is the function's last parameter",
+            );
+        };
+        let fn_name = self.fn_name.clone();
+        if self.is_params_name(base) {
+            let fields = self.fields.unwrap_or(&[]);
+            if let Some(k) = fields.iter().position(|f| f == member) {
+                return Ok(self.graph.var(Var::Param(k)));
+            }
+            let known = fields
+                .iter()
+                .map(|f| format!("`{f}`"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            return self.error(
+                member,
+                format!("`Params` has no field `{member}`; its fields are {known}"),
+            );
+        }
+        if self.scope.iter().any(|(name, _)| name == base) {
+            return self.error(
+                e,
+                format!("`{base}` is an {} value and has no fields; the parameters are read through the `&Params` parameter", self.scalar.name()),
+            );
+        }
+        let t = self.scalar.name();
+        match (self.fields, &self.plant_params) {
+            (Some(_), None) => self.error(
+                e,
+                format!("`{fn_name}` reads `{base}.{member}` but does not take the parameters: add `{base}: &Params` as its last parameter"),
+            ),
+            (Some(_), Some(Some(name))) => {
+                let name = name.clone();
+                self.error(
+                    base,
+                    format!("unknown name `{base}` in `{fn_name}`: its parameters are `{name}`, write `{name}.{member}`"),
+                )
+            }
+            (Some(_), Some(None)) => self.error(
+                base,
+                format!("unknown name `{base}` in `{fn_name}`: it takes `&Params` as `_`; name it, `{base}: &Params`, to read `{base}.{member}`"),
+            ),
+            (None, _) => self.error(
+                e,
+                format!("`{base}.{member}` reads a run-time parameter, but the module declares no `Params`: add `pub struct Params {{ pub {member}: {t} }}` and take `{base}: &Params` as the last parameter of `{fn_name}`"),
+            ),
+        }
     }
 
     /// An integer exponent for `powi`: a literal, possibly negated.
@@ -449,6 +531,7 @@ impl Lowerer<'_, '_> {
                     }
                 }
             }
+            Expr::Field(f) => self.field(f),
             Expr::Block(b) if b.label.is_none() => self.block(&b.block),
             Expr::If(i) => self.error(
                 i.if_token,
@@ -491,6 +574,8 @@ pub fn lower(
             graph,
             scalar,
             consts,
+            fields: model.params.as_ref().map(|p| p.fields.as_slice()),
+            plant_params: f.plant_params.clone(),
             scope,
             errors,
             fn_name: f.item.sig.ident.to_string(),

@@ -21,6 +21,9 @@ pub const ITEMS: &[&str] = &[
     "Universal",
 ];
 
+/// The struct of run-time plant parameters a module may declare.
+pub const PARAMS: &str = "Params";
+
 /// Locals with a fixed name: bounds, gains, the barrier's slope and V.
 const LOCALS: &[&str] = &[
     "ka",

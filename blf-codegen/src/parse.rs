@@ -36,6 +36,13 @@ pub struct ModuleConst<'a> {
     pub expr: &'a syn::Expr,
 }
 
+/// The item named `Params`: the plant's run-time parameters when it is a
+/// struct of named fields (`check` says what else it may not be).
+pub struct ParamsItem<'a> {
+    pub item: &'a Item,
+    pub ident: &'a Ident,
+}
+
 /// The annotated module, as parsed.
 pub struct PlantAst {
     pub module: ItemMod,
@@ -76,6 +83,22 @@ impl PlantAst {
             }
         }
         out
+    }
+
+    /// The item named `Params`, if the module has one (the first).
+    pub fn params_item(&self) -> Option<ParamsItem<'_>> {
+        self.items().unwrap_or(&[]).iter().find_map(|item| {
+            let ident = match item {
+                Item::Struct(s) => &s.ident,
+                Item::Enum(e) => &e.ident,
+                Item::Type(t) => &t.ident,
+                Item::Union(u) => &u.ident,
+                Item::Use(_) | Item::Const(_) | Item::Fn(_) | Item::Static(_) => return None,
+                Item::Trait(t) => &t.ident,
+                _ => return None,
+            };
+            (ident == crate::names::PARAMS).then_some(ParamsItem { item, ident })
+        })
     }
 
     /// The module's `const` items.

@@ -187,7 +187,7 @@ fn evaluate(
                 ka
             }
         }
-        Var::Const(_) => unreachable!("random plants have no consts"),
+        Var::Const(_) | Var::Param(_) => unreachable!("random plants have no consts or parameters"),
     };
     let last = [*law.alpha.last().unwrap(), law.v, law.v_dot]
         .into_iter()

@@ -89,6 +89,14 @@ pub enum ControlError {
         /// The law's floor g₀ (`with_g_floor`).
         floor: f64,
     },
+    /// A field of the plant's `Params` that the law reads is NaN or
+    /// infinite.
+    NonFiniteParameter {
+        /// The field, e.g. `"mass"`.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
     /// An intermediate or final quantity overflowed or became NaN.
     NonFiniteResult {
         /// Which output, e.g. `"alpha2"`, `"u"`, `"v_dot"`.
@@ -120,6 +128,9 @@ impl fmt::Display for ControlError {
                 f,
                 "input gain g{index}(x) = {value} is not finite or below the floor {floor} in magnitude; the law divides by it"
             ),
+            ControlError::NonFiniteParameter { name, value } => {
+                write!(f, "plant parameter {name} is not finite ({value})")
+            }
             ControlError::NonFiniteResult { quantity } => {
                 write!(f, "{quantity} is not finite at this point")
             }

@@ -137,6 +137,56 @@ macro_rules! __arm {
     };
 }
 
+/// The arm of [`arm!`] with its coefficients as run-time parameters:
+/// `pub struct Params { mgl, b, gain }`, every function taking `p: &Params`
+/// (f1 and g1 as `_p`), and `pub const NOMINAL: Params` holding the
+/// values of `arm!`'s consts, computed the same way. The same forms as
+/// [`ex1!`].
+#[macro_export]
+macro_rules! arm_params {
+    (source) => {
+        $crate::__arm_params! { __source [arm_params], f64 }
+    };
+    (source $name:ident : $t:ident) => {
+        $crate::__arm_params! { __source [$name], $t }
+    };
+    ($(#[$m:meta])* $vis:vis mod $name:ident : $t:ident $(, $($arg:tt)*)?) => {
+        $crate::__arm_params! { __module [$(#[$m])* $vis mod $name [$($($arg)*)?]], $t }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __arm_params {
+    ($cb:ident $head:tt, $t:ident) => {
+        $crate::$cb! { $head
+            pub struct Params {
+                pub mgl: $t,
+                pub b: $t,
+                pub gain: $t,
+            }
+            const MGL: $t = 9.81 * 0.2;
+            pub const NOMINAL: Params = Params {
+                mgl: MGL,
+                b: MGL / 4.0 + core::$t::consts::PI,
+                gain: 2.0e-6 * 1.5,
+            };
+            pub fn f1(_x1: $t, _p: &Params) -> $t {
+                0.0
+            }
+            pub fn g1(_x1: $t, _p: &Params) -> $t {
+                1.0
+            }
+            pub fn f2(x1: $t, x2: $t, p: &Params) -> $t {
+                -p.mgl * x1.sin() - p.b * x2
+            }
+            pub fn g2(x1: $t, _x2: $t, p: &Params) -> $t {
+                p.gain * (1.0 + x1)
+            }
+        }
+    };
+}
+
 /// A plant that calls every elementary function a body may use, for the
 /// exporters: f2 = √(1+x1²) + e^(0.3·x2) + log10(2+x1²) + 0.1·sinh x1 +
 /// cosh(0.2·x2) + tanh x2 + atan x1 + (1+x1²)^1.5/10 + ln(1+x2²) +

@@ -27,13 +27,29 @@ pub(super) fn control_body(
     let n = plan.order;
     let named = output_names(law, shape.slope);
     let roots = law_roots(law, &named, only_u);
-    let mut em = Emitter::new(plan.graph, plan.consts, &roots, &named, plan.scalar);
+    let fields = plan.param_fields();
+    let mut em = Emitter::new(plan.graph, plan.consts, fields, &roots, &named, plan.scalar);
 
     let x = names::numbered_range("x", 1..=n);
     let yd_derivs = names::numbered_range("yd", 1..=n);
     let kappa = names::numbered_range("kappa", 1..=n);
 
     let mut checks: Vec<Check> = Vec::new();
+    // The parameters the function reads come first: a NaN mass is not a bad state.
+    for (k, field) in fields.iter().enumerate() {
+        let read = plan
+            .graph
+            .find_var(crate::ir::Var::Param(k))
+            .is_some_and(|id| em.is_reachable(id));
+        if read {
+            let name = syn::ext::IdentExt::unraw(field).to_string();
+            let v = wide(&quote!(self.params.#field), plan.scalar);
+            checks.push(Check::finite(
+                quote!(self.params.#field),
+                quote!(::blf_runtime::ControlError::NonFiniteParameter { name: #name, value: #v }),
+            ));
+        }
+    }
     for (i, x) in x.iter().enumerate() {
         let index = Literal::usize_unsuffixed(i + 1);
         checks.push(Check::finite(quote!(#x), {

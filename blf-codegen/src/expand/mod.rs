@@ -24,8 +24,18 @@ pub struct Plan<'a> {
     /// The laws to generate, in the attribute's order.
     pub laws: &'a [(LawKind, Law)],
     pub consts: &'a [Ident],
-    pub f_fns: Vec<Ident>,
-    pub g_fns: Vec<Ident>,
+    /// The fields of the module's `Params`, if it declares one.
+    pub params: Option<&'a [Ident]>,
+    /// f_i and g_i: each function's name and whether it takes `&Params`.
+    pub f_fns: Vec<(Ident, bool)>,
+    pub g_fns: Vec<(Ident, bool)>,
+}
+
+impl Plan<'_> {
+    /// The fields of `Params` (none without one).
+    pub fn param_fields(&self) -> &[Ident] {
+        self.params.unwrap_or(&[])
+    }
 }
 
 /// The law-specific parts of a generated struct.
@@ -137,16 +147,55 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         }),
         None => (quote! {}, quote! {}, quote! {}),
     };
+    // A plant with `Params`: the law holds its own copy of them.
+    let params = plan.params.is_some();
+    let params_ty = format_ident!("{}", names::PARAMS);
+    let (params_decl, params_arg, params_init) = if params {
+        (
+            quote! { params: #params_ty, },
+            quote! { params: #params_ty, },
+            quote! { params, },
+        )
+    } else {
+        (quote! {}, quote! {}, quote! {})
+    };
+    // `new`'s last parameter has no trailing comma.
+    let new_params = params.then(|| quote! { , params: #params_ty });
+    let params_items = if params {
+        quote! {
+            /// The plant parameters the law is designed with.
+            pub fn params(&self) -> &#params_ty {
+                &self.params
+            }
+
+            /// Designs the law anew for other parameters (a new payload, a
+            /// recalibration): the next `control` and `u` use them. A
+            /// non-finite parameter is reported by them as
+            /// `ControlError::NonFiniteParameter`.
+            pub fn set_params(&mut self, params: #params_ty) {
+                self.params = params;
+            }
+        }
+    } else {
+        quote! {}
+    };
+    let new_doc = if params {
+        "The law with gains κ₁..κₙ, barrier bounds (ka, kb) and the plant parameters it is designed with."
+    } else {
+        "The law with gains κ₁..κₙ and barrier bounds (ka, kb)."
+    };
+    let new_doc_attrs = docs::docs(new_doc);
     let unified_extra = match kind {
         LawKind::Unified(_) => quote! {
             /// The law with a κ̃₁ of your choice; V̇ₙ ≤ −k̃·Vₙ holds for any κ̃₁ ≥ (ka + kb)/4.
             pub fn with_kappa_tilde(
                 gains: ::blf_runtime::Gains<#n, #st>,
                 bounds: ::blf_runtime::Bounds<#st>,
+                #params_arg
                 kappa_tilde: #st,
             ) -> ::core::result::Result<Self, ::blf_runtime::ParamError> {
                 let kappa_tilde = ::blf_runtime::__private::positive("kappa_tilde", kappa_tilde)?;
-                ::core::result::Result::Ok(#name { gains, bounds, kappa_tilde, g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR })
+                ::core::result::Result::Ok(#name { gains, bounds, #params_init kappa_tilde, g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR })
             }
         },
         _ => quote! {},
@@ -194,6 +243,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         pub struct #name {
             gains: ::blf_runtime::Gains<#n, #st>,
             bounds: ::blf_runtime::Bounds<#st>,
+            #params_decl
             g_floor: #st,
             #field_decl
         }
@@ -218,9 +268,9 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
                 #u_body
             }
 
-            /// The law with gains κ₁..κₙ and barrier bounds (ka, kb).
-            pub fn new(gains: ::blf_runtime::Gains<#n, #st>, bounds: ::blf_runtime::Bounds<#st>) -> Self {
-                #name { gains, bounds, g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #field_init }
+            #new_doc_attrs
+            pub fn new(gains: ::blf_runtime::Gains<#n, #st>, bounds: ::blf_runtime::Bounds<#st> #new_params) -> Self {
+                #name { gains, bounds, #params_init g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #field_init }
             }
 
             /// The same law with the floor g₀ of the paper's Assumption 2
@@ -251,6 +301,8 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             }
 
             #field_get
+
+            #params_items
         }
 
         impl ::blf_runtime::Controller<#n, #st> for #name {
@@ -278,9 +330,13 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
     let st = plan.scalar.ident();
     let order = plan.order;
     let x = names::numbered_range("x", 1..=order);
-    let call = |fns: &[Ident], i: usize| {
-        let f = &fns[i];
-        let args = &x[..=i];
+    let params_ty = format_ident!("{}", names::PARAMS);
+    let call = |fns: &[(Ident, bool)], i: usize| {
+        let (f, takes) = &fns[i];
+        let mut args: Vec<TokenStream> = x[..=i].iter().map(|x| quote!(#x)).collect();
+        if *takes {
+            args.push(quote!(&self.params));
+        }
         quote!(self::#f(#(#args),*))
     };
     let f_calls: Vec<TokenStream> = (0..order).map(|i| call(&plan.f_fns, i)).collect();
@@ -289,12 +345,15 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
     // "used" (no dead-code warnings when `Plant` is not) and pins their types.
     let fn_types: Vec<TokenStream> = (0..order)
         .map(|i| {
-            let args = vec![quote!(#st); i + 1];
-            let (f, g) = (&plan.f_fns[i], &plan.g_fns[i]);
-            quote! {
-                let _: fn(#(#args),*) -> #st = self::#f;
-                let _: fn(#(#args),*) -> #st = self::#g;
-            }
+            let ty = |(f, takes): &(Ident, bool)| {
+                let mut args = vec![quote!(#st); i + 1];
+                if *takes {
+                    args.push(quote!(&#params_ty));
+                }
+                quote! { let _: fn(#(#args),*) -> #st = self::#f; }
+            };
+            let (f, g) = (ty(&plan.f_fns[i]), ty(&plan.g_fns[i]));
+            quote! { #f #g }
         })
         .collect();
     let mut laws = TokenStream::new();
@@ -317,6 +376,41 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
         "Operation counts of `{main}::control` (each law also has its own `COST`)."
     ));
     let order_doc_attrs = docs::docs(&order_doc);
+    let plant = if plan.params.is_some() {
+        quote! {
+            /// The plant of this module, ẋᵢ = fᵢ + gᵢ·xᵢ₊₁, ẋₙ = fₙ + gₙ·u, evaluated
+            /// through the functions written above with its own parameters (a law
+            /// designed with others simulates a model mismatch).
+            #[derive(Debug, Clone, Copy, PartialEq)]
+            pub struct Plant {
+                params: #params_ty,
+            }
+
+            impl Plant {
+                /// The plant with the parameters `params`.
+                pub fn new(params: #params_ty) -> Self {
+                    Plant { params }
+                }
+
+                /// The plant's parameters.
+                pub fn params(&self) -> &#params_ty {
+                    &self.params
+                }
+
+                /// Changes the plant's parameters.
+                pub fn set_params(&mut self, params: #params_ty) {
+                    self.params = params;
+                }
+            }
+        }
+    } else {
+        quote! {
+            /// The plant of this module, ẋᵢ = fᵢ + gᵢ·xᵢ₊₁, ẋₙ = fₙ + gₙ·u, evaluated
+            /// through the functions written above.
+            #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+            pub struct Plant;
+        }
+    };
     let items = quote! {
         #order_doc_attrs
         pub const ORDER: usize = #n;
@@ -328,10 +422,7 @@ pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
         #cost_doc_attrs
         pub const COST: ::blf_runtime::Cost = #main::COST;
 
-        /// The plant of this module, ẋᵢ = fᵢ + gᵢ·xᵢ₊₁, ẋₙ = fₙ + gₙ·u, evaluated
-        /// through the functions written above.
-        #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-        pub struct Plant;
+        #plant
 
         impl ::blf_runtime::StrictFeedback<#n, #st> for Plant {
             fn f(&self, x: &[#st; #n]) -> [#st; #n] {
@@ -377,5 +468,34 @@ pub fn module_with(module: &syn::ItemMod, items: TokenStream) -> TokenStream {
             #(#user)*
             #items
         }
+    }
+}
+
+/// Derives on the module's `Params` what the generated structs that hold
+/// it derive (`Debug`, `Clone`, `Copy`, `PartialEq`), except those the user
+/// derives already.
+pub fn derive_for_params(item: &mut syn::ItemStruct) {
+    let mut derived: Vec<String> = Vec::new();
+    for attr in item.attrs.iter().filter(|a| a.path().is_ident("derive")) {
+        let _ = attr.parse_nested_meta(|meta| {
+            if let Some(last) = meta.path.segments.last() {
+                derived.push(last.ident.to_string());
+            }
+            Ok(())
+        });
+    }
+    let wanted: [(&str, TokenStream); 4] = [
+        ("Debug", quote!(::core::fmt::Debug)),
+        ("Clone", quote!(::core::clone::Clone)),
+        ("Copy", quote!(::core::marker::Copy)),
+        ("PartialEq", quote!(::core::cmp::PartialEq)),
+    ];
+    let missing: Vec<&TokenStream> = wanted
+        .iter()
+        .filter(|(name, _)| !derived.iter().any(|d| d == name))
+        .map(|(_, path)| path)
+        .collect();
+    if !missing.is_empty() {
+        item.attrs.push(syn::parse_quote!(#[derive(#(#missing),*)]));
     }
 }

@@ -31,6 +31,14 @@ pub fn plants() -> Vec<(String, &'static str)> {
         ),
         (
             format!("laws(unified, tee2009(p = 2), {ALL})"),
+            blf_test_support::arm_params!(source),
+        ),
+        (
+            format!("laws(unified, tee2009(p = 2), {ALL}), scalar = f32"),
+            blf_test_support::arm_params!(source arm_params_f32: f32),
+        ),
+        (
+            format!("laws(unified, tee2009(p = 2), {ALL})"),
             blf_test_support::zoo!(source),
         ),
         (

@@ -38,6 +38,15 @@ blf_test_support::arm!(
     laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal),
     scalar = f32
 );
+blf_test_support::arm_params!(
+    mod arm_params: f64,
+    laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal)
+);
+blf_test_support::arm_params!(
+    mod arm_params_f32: f32,
+    laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal),
+    scalar = f32
+);
 blf_test_support::zoo!(
     mod zoo: f64,
     laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal)
@@ -69,8 +78,34 @@ struct COutput<T, const N: usize> {
     v_dot: T,
 }
 
-/// The `NAME_LAW_u` and `NAME_LAW_control` of one exported module.
+/// `NAME_params` of the arm with parameters (`arm_params!`'s `Params`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+struct CArmParams<T> {
+    mgl: T,
+    b: T,
+    gain: T,
+}
+
+/// The `NAME_LAW_u` and `NAME_LAW_control` of one exported module (with
+/// `params P`: of a module with `Params`, passed as `const P *`).
 macro_rules! c_module {
+    ($t:ty, $n:literal, params $p:ty: $($u:ident $control:ident),*) => {
+        unsafe extern "C" {
+            $(
+                fn $u(kappa: *const $t, ka: $t, kb: $t, params: *const $p, x: *const $t, yd: *const $t, u: *mut $t) -> i32;
+                fn $control(
+                    kappa: *const $t,
+                    ka: $t,
+                    kb: $t,
+                    params: *const $p,
+                    x: *const $t,
+                    yd: *const $t,
+                    out: *mut COutput<$t, $n>,
+                ) -> i32;
+            )*
+        }
+    };
     ($t:ty, $n:literal: $($u:ident $control:ident),*) => {
         unsafe extern "C" {
             $(
@@ -96,6 +131,8 @@ c_module!(f32, 2: ex1_f32_unified_u ex1_f32_unified_control, ex1_f32_tee2009_u e
 c_module!(f32, 3: ex2_f32_unified_u ex2_f32_unified_control, ex2_f32_tee2009_u ex2_f32_tee2009_control, ex2_f32_sblf_u ex2_f32_sblf_control, ex2_f32_quadratic_u ex2_f32_quadratic_control, ex2_f32_tan_u ex2_f32_tan_control, ex2_f32_universal_u ex2_f32_universal_control);
 c_module!(f32, 2: arm_f32_unified_u arm_f32_unified_control, arm_f32_tee2009_u arm_f32_tee2009_control, arm_f32_sblf_u arm_f32_sblf_control, arm_f32_quadratic_u arm_f32_quadratic_control, arm_f32_tan_u arm_f32_tan_control, arm_f32_universal_u arm_f32_universal_control);
 
+c_module!(f64, 2, params CArmParams<f64>: arm_params_unified_u arm_params_unified_control, arm_params_tee2009_u arm_params_tee2009_control, arm_params_sblf_u arm_params_sblf_control, arm_params_quadratic_u arm_params_quadratic_control, arm_params_tan_u arm_params_tan_control, arm_params_universal_u arm_params_universal_control);
+c_module!(f32, 2, params CArmParams<f32>: arm_params_f32_unified_u arm_params_f32_unified_control, arm_params_f32_tee2009_u arm_params_f32_tee2009_control, arm_params_f32_sblf_u arm_params_f32_sblf_control, arm_params_f32_quadratic_u arm_params_f32_quadratic_control, arm_params_f32_tan_u arm_params_f32_tan_control, arm_params_f32_universal_u arm_params_f32_universal_control);
 c_module!(f64, 2: zoo_unified_u zoo_unified_control, zoo_tee2009_u zoo_tee2009_control, zoo_sblf_u zoo_sblf_control, zoo_quadratic_u zoo_quadratic_control, zoo_tan_u zoo_tan_control, zoo_universal_u zoo_universal_control);
 c_module!(f32, 2: zoo_f32_unified_u zoo_f32_unified_control, zoo_f32_tee2009_u zoo_f32_tee2009_control, zoo_f32_sblf_u zoo_f32_sblf_control, zoo_f32_quadratic_u zoo_f32_quadratic_control, zoo_f32_tan_u zoo_f32_tan_control, zoo_f32_universal_u zoo_f32_universal_control);
 
@@ -107,6 +144,8 @@ fn status(e: &ControlError) -> i32 {
         ControlError::OutsideBarrier { .. } => 3,
         ControlError::SingularInputGain { .. } => 4,
         ControlError::NonFiniteResult { .. } => 5,
+        // The C checks a law's parameters together: gains, bounds, fields.
+        ControlError::NonFiniteParameter { .. } => INVALID_PARAMETER,
         other => panic!("no C status for {other:?}"),
     }
 }
@@ -155,8 +194,11 @@ fn pick(rng: &mut Rng, lo: f64, hi: f64, hostile: bool) -> f64 {
 
 /// Compares one law of one module with its C functions; returns the
 /// count of each status.
+///
+/// With `params = gen`, the module has `Params`: `gen(rng, hostile)` gives
+/// the law's `Params` and the C's `NAME_params` with the same values.
 macro_rules! agree {
-    ($law:path, $c_u:ident, $c_control:ident, $t:ty, $n:literal, $rng:expr, $tol:expr) => {{
+    ($law:path, $c_u:ident, $c_control:ident, $t:ty, $n:literal, $rng:expr, $tol:expr $(, params = $gen:expr)?) => {{
         let rng: &mut Rng = $rng;
         let mut stats: Stats = [0; 7];
         for k in 0..10_000 {
@@ -185,11 +227,13 @@ macro_rules! agree {
                 v: -7.0,
                 v_dot: -7.0,
             };
-            // SAFETY: the pointers are to arrays of the sizes the header declares.
+            $( let (params, c_params) = ($gen)(&mut *rng, hostile); )?
+            // SAFETY: the pointers are to arrays of the sizes the header
+            // declares, and to a `NAME_params` of its layout.
             let (su, sc) = unsafe {
                 (
-                    $c_u(kappa.as_ptr(), ka, kb, x.as_ptr(), yd.as_ptr(), &mut c_u),
-                    $c_control(kappa.as_ptr(), ka, kb, x.as_ptr(), yd.as_ptr(), &mut c_out),
+                    $c_u(kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? x.as_ptr(), yd.as_ptr(), &mut c_u),
+                    $c_control(kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? x.as_ptr(), yd.as_ptr(), &mut c_out),
                 )
             };
             let (Ok(gains), Ok(bounds)) = (Gains::new(kappa), Bounds::new(ka, kb)) else {
@@ -203,7 +247,7 @@ macro_rules! agree {
                 stats[INVALID_PARAMETER as usize] += 1;
                 continue;
             };
-            let law = <$law>::new(gains, bounds);
+            let law = <$law>::new(gains, bounds $(, { stringify!($gen); params })?);
             let r = Reference::new(yd[0], std::array::from_fn(|i| yd[i + 1]));
             // `u` checks only u among the results, `control` every output.
             match law.u(&x, &r) {
@@ -860,4 +904,165 @@ fn zoo_f32_every_law_agrees() {
         ),
     ];
     report("zoo_f32", &stats, &[]);
+}
+
+/// `arm_params!`'s parameters, near its consts' values, sometimes hostile
+/// (so that the C's and the law's parameter checks are compared too).
+fn arm_params_of(rng: &mut Rng, hostile: bool) -> (arm_params::Params, CArmParams<f64>) {
+    let n = arm_params::NOMINAL;
+    let (mgl, b, gain) = (
+        pick(rng, 0.5 * n.mgl, 1.5 * n.mgl, hostile),
+        pick(rng, 0.5 * n.b, 1.5 * n.b, hostile),
+        pick(rng, 0.5 * n.gain, 1.5 * n.gain, hostile),
+    );
+    (
+        arm_params::Params { mgl, b, gain },
+        CArmParams { mgl, b, gain },
+    )
+}
+
+/// The same in f32.
+fn arm_params_f32_of(rng: &mut Rng, hostile: bool) -> (arm_params_f32::Params, CArmParams<f32>) {
+    let (p, _) = arm_params_of(rng, hostile);
+    let (mgl, b, gain) = (p.mgl as f32, p.b as f32, p.gain as f32);
+    (
+        arm_params_f32::Params { mgl, b, gain },
+        CArmParams { mgl, b, gain },
+    )
+}
+
+#[test]
+fn arm_params_every_law_agrees() {
+    let mut rng = Rng(0xA5);
+    let stats = [
+        agree!(
+            arm_params::Unified,
+            arm_params_unified_u,
+            arm_params_unified_control,
+            f64,
+            2,
+            &mut rng,
+            TOL_F64,
+            params = arm_params_of
+        ),
+        agree!(
+            arm_params::Tee2009,
+            arm_params_tee2009_u,
+            arm_params_tee2009_control,
+            f64,
+            2,
+            &mut rng,
+            TOL_F64,
+            params = arm_params_of
+        ),
+        agree!(
+            arm_params::Sblf,
+            arm_params_sblf_u,
+            arm_params_sblf_control,
+            f64,
+            2,
+            &mut rng,
+            TOL_F64,
+            params = arm_params_of
+        ),
+        agree!(
+            arm_params::Quadratic,
+            arm_params_quadratic_u,
+            arm_params_quadratic_control,
+            f64,
+            2,
+            &mut rng,
+            TOL_F64,
+            params = arm_params_of
+        ),
+        agree!(
+            arm_params::Tan,
+            arm_params_tan_u,
+            arm_params_tan_control,
+            f64,
+            2,
+            &mut rng,
+            TOL_F64,
+            params = arm_params_of
+        ),
+        agree!(
+            arm_params::Universal,
+            arm_params_universal_u,
+            arm_params_universal_control,
+            f64,
+            2,
+            &mut rng,
+            TOL_F64,
+            params = arm_params_of
+        ),
+    ];
+    report("arm_params", &stats, &[4, 5]);
+}
+
+#[test]
+fn arm_params_f32_every_law_agrees() {
+    let mut rng = Rng(0xA6);
+    let stats = [
+        agree!(
+            arm_params_f32::Unified,
+            arm_params_f32_unified_u,
+            arm_params_f32_unified_control,
+            f32,
+            2,
+            &mut rng,
+            TOL_F32,
+            params = arm_params_f32_of
+        ),
+        agree!(
+            arm_params_f32::Tee2009,
+            arm_params_f32_tee2009_u,
+            arm_params_f32_tee2009_control,
+            f32,
+            2,
+            &mut rng,
+            TOL_F32,
+            params = arm_params_f32_of
+        ),
+        agree!(
+            arm_params_f32::Sblf,
+            arm_params_f32_sblf_u,
+            arm_params_f32_sblf_control,
+            f32,
+            2,
+            &mut rng,
+            TOL_F32,
+            params = arm_params_f32_of
+        ),
+        agree!(
+            arm_params_f32::Quadratic,
+            arm_params_f32_quadratic_u,
+            arm_params_f32_quadratic_control,
+            f32,
+            2,
+            &mut rng,
+            TOL_F32,
+            params = arm_params_f32_of
+        ),
+        agree!(
+            arm_params_f32::Tan,
+            arm_params_f32_tan_u,
+            arm_params_f32_tan_control,
+            f32,
+            2,
+            &mut rng,
+            TOL_F32,
+            params = arm_params_f32_of
+        ),
+        agree!(
+            arm_params_f32::Universal,
+            arm_params_f32_universal_u,
+            arm_params_f32_universal_control,
+            f32,
+            2,
+            &mut rng,
+            TOL_F32,
+            params = arm_params_f32_of
+        ),
+    ];
+    report("arm_params_f32", &stats, &[4]);
 }

@@ -1,0 +1,13 @@
+// `&Params` before the states, or taken by value.
+use blf_runtime::blf_controller;
+
+#[blf_controller]
+mod plant {
+    pub struct Params { pub mass: f64 }
+    fn f1(x1: f64, p: &Params) -> f64 { -x1 / p.mass }
+    fn g1(_x1: f64) -> f64 { 1.0 }
+    fn f2(p: &Params, x1: f64, x2: f64) -> f64 { x1 * x2 * p.mass }
+    fn g2(_x1: f64, _x2: f64, p: Params) -> f64 { p.mass }
+}
+
+fn main() {}
