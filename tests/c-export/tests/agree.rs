@@ -1,7 +1,7 @@
 //! The exported C (build.rs, src/plants.rs: every law of examples 1 and 2,
 //! of the order-8 family, of the arm with module consts and a vanishing
-//! input gain, of a plant calling every elementary function, and of all
-//! but the family in f32) against the
+//! input gain, of the same arm with `Params`, of a plant calling every
+//! elementary function, and of all but the family in f32) against the
 //! macro's laws at 10⁴ random points a law, a third of them hostile (NaN,
 //! ±∞, huge, tiny, outside the barrier, invalid gains): the same status for
 //! every point, and u and every output within 1e-13 relative (f64) or
