@@ -102,9 +102,12 @@ impl Scalar {
 pub struct Args {
     pub laws: Vec<LawKind>,
     pub scalar: Scalar,
+    /// `adapt(b, d)`: the fields of `Params` that are constant but unknown,
+    /// in order (θ), with the span of the `adapt` key.
+    pub adapt: Option<(Span, Vec<Ident>)>,
 }
 
-const USAGE: &str = "#[blf_controller] takes `laws(...)` (e.g. `laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal)`) and `scalar = f64 | f32`";
+const USAGE: &str = "#[blf_controller] takes `laws(...)` (e.g. `laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal)`), `scalar = f64 | f32` and `adapt(field, ...)`";
 const LAWS: &str = "`unified`, `unified(kappa_tilde = tight)`, `tee2009(p = 4)`, `sblf`, `quadratic`, `tan`, `universal`";
 
 /// `key = value` inside a law's parentheses.
@@ -217,10 +220,36 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
     let parser = |input: ParseStream| -> syn::Result<Args> {
         let mut laws: Vec<LawKind> = Vec::new();
         let mut scalar = Scalar::F64;
+        let mut adapt = None;
         let mut errors = Errors::default();
         while !input.is_empty() {
             let key: Ident = input.parse()?;
-            if key == "scalar" {
+            if key == "adapt" {
+                let content;
+                syn::parenthesized!(content in input);
+                let fields =
+                    syn::punctuated::Punctuated::<Ident, Token![,]>::parse_terminated(&content)?;
+                let mut unknown: Vec<Ident> = Vec::new();
+                for f in &fields {
+                    if unknown.contains(f) {
+                        errors.push_spanned(f, format!("`{f}` is listed twice in `adapt`"));
+                    }
+                    unknown.push(f.clone());
+                }
+                if unknown.is_empty() {
+                    errors.push_spanned(
+                        &key,
+                        "`adapt()` names no parameter: list the fields of `Params` that are constant but unknown, `adapt(b, d)`, or remove it",
+                    );
+                } else if adapt.is_some() {
+                    errors.push_spanned(
+                        &key,
+                        "`adapt` is given twice: list every unknown field in one `adapt(...)`",
+                    );
+                } else {
+                    adapt = Some((key.span(), unknown));
+                }
+            } else if key == "scalar" {
                 input.parse::<Token![=]>()?;
                 let ty: Ident = input.parse()?;
                 match ty.to_string().as_str() {
@@ -269,7 +298,11 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
         if laws.is_empty() && errors.is_empty() {
             laws.push(LawKind::Unified(KappaTilde::Paper));
         }
-        errors.finish(Args { laws, scalar })
+        errors.finish(Args {
+            laws,
+            scalar,
+            adapt,
+        })
     };
     parser.parse2(tokens)
 }

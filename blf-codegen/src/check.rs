@@ -21,6 +21,22 @@ pub struct CheckedFn<'a> {
 /// are the plant's run-time parameters.
 pub struct ParamsDecl {
     pub fields: Vec<Ident>,
+    /// Per field, its index q (1-based) in `adapt(...)` when it is unknown.
+    pub adapted: Vec<Option<usize>>,
+}
+
+impl ParamsDecl {
+    /// The unknown fields, in `adapt(...)`'s order.
+    pub fn unknowns(&self) -> Vec<&Ident> {
+        let mut out: Vec<(usize, &Ident)> = self
+            .adapted
+            .iter()
+            .zip(&self.fields)
+            .filter_map(|(q, f)| q.map(|q| (q, f)))
+            .collect();
+        out.sort();
+        out.into_iter().map(|(_, f)| f).collect()
+    }
 }
 
 /// The plant, structurally valid.
@@ -96,7 +112,10 @@ fn check_params(ast: &PlantAst, scalar: Scalar, errors: &mut Errors) -> Option<P
         }
         fields.push(ident.clone());
     }
-    (before && errors.is_empty()).then_some(ParamsDecl { fields })
+    (before && errors.is_empty()).then_some(ParamsDecl {
+        adapted: vec![None; fields.len()],
+        fields,
+    })
 }
 
 fn is_scalar(ty: &Type, scalar: Scalar) -> bool {
@@ -338,8 +357,50 @@ pub fn check_laws(laws: &[crate::attr::LawKind], order: usize) -> syn::Result<()
     errors.finish(())
 }
 
+/// Marks the fields `adapt(...)` names as unknown.
+fn check_adapt(
+    adapt: Option<&(proc_macro2::Span, Vec<Ident>)>,
+    params: Option<&mut ParamsDecl>,
+    declared: bool,
+    errors: &mut Errors,
+) {
+    let Some((span, unknown)) = adapt else {
+        return;
+    };
+    let Some(params) = params else {
+        if !declared {
+            errors.push(syn::Error::new(
+                *span,
+                "`adapt(...)` marks fields of the module's `Params` as constant but unknown, and the module declares no `Params`: add `pub struct Params { pub b: f64, … }` with the plant's parameters",
+            ));
+        }
+        return;
+    };
+    for (q, name) in unknown.iter().enumerate() {
+        match params.fields.iter().position(|f| f == name) {
+            Some(k) => params.adapted[k] = Some(q + 1),
+            None => {
+                let known = params
+                    .fields
+                    .iter()
+                    .map(|f| format!("`{f}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                errors.push_spanned(
+                    name,
+                    format!("`adapt` names `{name}`, which is not a field of `Params` (its fields are {known})"),
+                );
+            }
+        }
+    }
+}
+
 /// Infers the order and checks every plant function.
-pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
+pub fn check<'a>(
+    ast: &'a PlantAst,
+    scalar: Scalar,
+    adapt: Option<&(proc_macro2::Span, Vec<Ident>)>,
+) -> syn::Result<Model<'a>> {
     let t = scalar.name();
     let mut errors = Errors::default();
     let module = &ast.module;
@@ -353,8 +414,9 @@ pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
         ));
     };
     check_names(items, &mut errors);
-    let params = check_params(ast, scalar, &mut errors);
+    let mut params = check_params(ast, scalar, &mut errors);
     let has_params = ast.params_item().is_some();
+    check_adapt(adapt, params.as_mut(), has_params, &mut errors);
     let fns = ast.plant_fns();
     if fns.is_empty() {
         let what = if items.is_empty() {
@@ -467,4 +529,58 @@ pub fn check(ast: &PlantAst, scalar: Scalar) -> syn::Result<Model<'_>> {
         g,
         params,
     })
+}
+
+/// The rule of adaptive laws (linear in the unknown parameters, known
+/// input gains), on the lowered plant: each ∂f_i/∂θ_q is free of θ, and no
+/// g_i reads θ.
+pub fn check_adaptive(
+    model: &Model<'_>,
+    graph: &mut crate::ir::Graph,
+    f: &[crate::ir::Id],
+    g: &[crate::ir::Id],
+) -> syn::Result<()> {
+    use crate::ir::Var;
+    let mut errors = Errors::default();
+    let Some(params) = &model.params else {
+        return Ok(());
+    };
+    let unknowns = params.unknowns();
+    let is_theta = |v: Var| matches!(v, Var::ThetaHat(_));
+    for (i, &gi) in g.iter().enumerate() {
+        if graph.mentions(gi, is_theta) {
+            let names: Vec<String> = (1..=unknowns.len())
+                .filter(|&q| graph.mentions(gi, |v| v == Var::ThetaHat(q)))
+                .map(|q| format!("`{}`", unknowns[q - 1]))
+                .collect();
+            errors.push_spanned(
+                &model.g[i].item.sig.ident,
+                format!(
+                    "`g{}` depends on {}, which `adapt(...)` marks unknown: an adaptive law divides by the g_i, so they must be known; only the f_i may contain unknown parameters",
+                    i + 1,
+                    names.join(", ")
+                ),
+            );
+        }
+    }
+    for (i, &fi) in f.iter().enumerate() {
+        for (q, name) in unknowns.iter().enumerate() {
+            let theta = Var::ThetaHat(q + 1);
+            let mut d = crate::diff::Derivation::new(move |g: &mut crate::ir::Graph, v: Var| {
+                g.num(if v == theta { 1.0 } else { 0.0 })
+            });
+            let phi = d.apply(graph, fi);
+            if graph.mentions(phi, is_theta) {
+                errors.push_spanned(
+                    &model.f[i].item.sig.ident,
+                    format!(
+                        "`f{}` is not affine in `{name}`: ∂f{}/∂{name} still depends on the unknown parameters (as with `{name}²`, `{name}.sin()` or `{name}·{name}`); an adaptive law needs each f_i linear in them, f_i = f_i⁰ + Σ φ_i·θ",
+                        i + 1,
+                        i + 1
+                    ),
+                );
+            }
+        }
+    }
+    errors.finish(())
 }

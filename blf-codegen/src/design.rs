@@ -36,6 +36,121 @@ pub struct Law {
     pub r: Id,
     pub v: Id,
     pub v_dot: Id,
+    /// The adaptation law θ̂′_q = γ_q·τ_(n,q) of an adaptive law (empty otherwise).
+    pub theta_hat_dot: Vec<Id>,
+}
+
+/// ∂/∂v for one variable, memoized across the steps of a law.
+type Partial = Derivation<Box<dyn FnMut(&mut Graph, Var) -> Id>>;
+
+fn partial_in(v: Var) -> Partial {
+    Derivation::new(Box::new(move |g: &mut Graph, w: Var| {
+        g.num(if w == v { 1.0 } else { 0.0 })
+    }))
+}
+
+/// The tuning functions of an adaptive law (Krstić, Kanellakopoulos &
+/// Kokotović), with the barrier's slope in step 1 (Tee, Ge & Tay 2009,
+/// Sec. 4). The plant's f_i hold the estimates θ̂ where θ stands, so f_i(θ̂)
+/// = f_i⁰ + φ_iᵀθ̂ and the Lie derivative with θ̂ held constant is the known
+/// part plus Σ ∂α/∂x_j·φ_jᵀθ̂; what remains to add to α_i's numerator is
+///
+/// ```text
+/// ∂α_(i−1)/∂θ̂·Γτ_i + Σ_(k=2..i−1) z_k·∂α_(k−1)/∂θ̂·Γw_i,
+/// w_i = φ_i − Σ_(j<i) ∂α_(i−1)/∂x_j·φ_j,   τ_1 = r·φ_1,   τ_i = τ_(i−1) + z_i·w_i.
+/// ```
+struct Tuning {
+    /// φ_i,q = ∂f_i/∂θ_q.
+    phi: Vec<Vec<Id>>,
+    gamma: Vec<Id>,
+    tau: Vec<Id>,
+    /// ∂/∂x_j, j = 1..n−1.
+    dx: Vec<Partial>,
+    /// ∂/∂θ̂_q.
+    dtheta: Vec<Partial>,
+    /// ∂α_(k−1)/∂θ̂·Γ (one entry per q) for k = 2..i, kept for the later steps.
+    alpha_theta: Vec<Vec<Id>>,
+}
+
+impl Tuning {
+    fn new(graph: &mut Graph, f: &[Id], unknowns: usize, r: Id) -> Tuning {
+        let n = f.len();
+        let mut dtheta: Vec<Partial> = (1..=unknowns)
+            .map(|q| partial_in(Var::ThetaHat(q)))
+            .collect();
+        let phi: Vec<Vec<Id>> = f
+            .iter()
+            .map(|&fi| dtheta.iter_mut().map(|d| d.apply(graph, fi)).collect())
+            .collect();
+        let gamma: Vec<Id> = (1..=unknowns).map(|q| graph.var(Var::Gamma(q))).collect();
+        let tau = phi[0].iter().map(|&p| graph.mul(r, p)).collect();
+        // α_(n−1) reads x_1..x_(n−1), and fresh memos keep the passes apart.
+        let dx = (1..n).map(|j| partial_in(Var::X(j))).collect();
+        Tuning {
+            phi,
+            gamma,
+            tau,
+            dx,
+            dtheta,
+            alpha_theta: Vec::new(),
+        }
+    }
+
+    /// The extra term of α_i's numerator (i ≥ 2, 1-based), given α_(i−1)
+    /// and z_i; advances τ to τ_i.
+    fn step(&mut self, graph: &mut Graph, i: usize, alpha_prev: Id, z: &[Id], zi: Id) -> Id {
+        let q = self.gamma.len();
+        let da_dx: Vec<Id> = (1..i)
+            .map(|j| self.dx[j - 1].apply(graph, alpha_prev))
+            .collect();
+        let w: Vec<Id> = (0..q)
+            .map(|m| {
+                let mut w = self.phi[i - 1][m];
+                for (j, &d) in da_dx.iter().enumerate() {
+                    let t = graph.mul(d, self.phi[j][m]);
+                    w = graph.sub(w, t);
+                }
+                w
+            })
+            .collect();
+        for (tau, &wm) in self.tau.iter_mut().zip(&w) {
+            let t = graph.mul(zi, wm);
+            *tau = graph.add(*tau, t);
+        }
+        // ∂α_(i−1)/∂θ̂_m·γ_m, for this step and every later one.
+        let da_dtheta: Vec<Id> = (0..q)
+            .map(|m| {
+                let d = self.dtheta[m].apply(graph, alpha_prev);
+                graph.mul(d, self.gamma[m])
+            })
+            .collect();
+        self.alpha_theta.push(da_dtheta);
+        let dot = |graph: &mut Graph, a: &[Id], b: &[Id]| {
+            let mut s = graph.num(0.0);
+            for (&x, &y) in a.iter().zip(b) {
+                let t = graph.mul(x, y);
+                s = graph.add(s, t);
+            }
+            s
+        };
+        let mut extra = dot(graph, &self.alpha_theta[i - 2], &self.tau);
+        // Σ_(k=2..i−1) z_k·∂α_(k−1)/∂θ̂·Γ·w_i.
+        for k in 2..i {
+            let s = dot(graph, &self.alpha_theta[k - 2], &w);
+            let t = graph.mul(z[k - 1], s);
+            extra = graph.add(extra, t);
+        }
+        extra
+    }
+
+    /// θ̂′ = Γ·τ_n.
+    fn theta_hat_dot(&self, graph: &mut Graph) -> Vec<Id> {
+        self.gamma
+            .iter()
+            .zip(&self.tau)
+            .map(|(&g, &t)| graph.mul(g, t))
+            .collect()
+    }
 }
 
 /// Step 1 of a barrier: V1, ∂V1/∂z1, the damping d1 and W1 = ∂V1/∂z1·d1.
@@ -219,8 +334,16 @@ fn log_barrier(graph: &mut Graph, k: Id, p: i32, z1: Id, k1: Id) -> Step1 {
     }
 }
 
-/// The law `kind` for the plant with drift `f` and input gains `g`.
-pub fn backstep(graph: &mut Graph, lie: &mut Lie, kind: LawKind, f: &[Id], g: &[Id]) -> Law {
+/// The law `kind` for the plant with drift `f` and input gains `g`;
+/// adaptive in the estimates θ̂_1..θ̂_`unknowns` that `f` reads, if any.
+pub fn backstep(
+    graph: &mut Graph,
+    lie: &mut Lie,
+    kind: LawKind,
+    f: &[Id],
+    g: &[Id],
+    unknowns: usize,
+) -> Law {
     let n = f.len();
     assert!(n >= 1 && g.len() == n, "plant of order 0");
     let x1 = graph.var(Var::X(1));
@@ -238,6 +361,7 @@ pub fn backstep(graph: &mut Graph, lie: &mut Lie, kind: LawKind, f: &[Id], g: &[
     let a = graph.sub(a, damping);
     let alpha1 = graph.div(a, g[0]);
 
+    let mut tuning = (unknowns > 0).then(|| Tuning::new(graph, f, unknowns, dv1));
     let mut z = vec![z1];
     let mut alpha = vec![alpha1];
     let mut alpha_dots = Vec::new();
@@ -249,7 +373,11 @@ pub fn backstep(graph: &mut Graph, lie: &mut Lie, kind: LawKind, f: &[Id], g: &[
         let cross = graph.mul(g[i - 2], dv_prev);
         let ki = graph.var(Var::Kappa(i));
         let kz = graph.mul(ki, zi);
-        let alpha_dot = lie.apply(graph, alpha[i - 2]);
+        let mut alpha_dot = lie.apply(graph, alpha[i - 2]);
+        if let Some(t) = &mut tuning {
+            let extra = t.step(graph, i, alpha[i - 2], &z, zi);
+            alpha_dot = graph.add(alpha_dot, extra);
+        }
         let a = graph.sub(alpha_dot, f[i - 1]);
         let a = graph.sub(a, cross);
         let a = graph.sub(a, kz);
@@ -280,5 +408,6 @@ pub fn backstep(graph: &mut Graph, lie: &mut Lie, kind: LawKind, f: &[Id], g: &[
         r: dv1,
         v,
         v_dot,
+        theta_hat_dot: tuning.map_or(Vec::new(), |t| t.theta_hat_dot(graph)),
     }
 }

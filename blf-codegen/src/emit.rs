@@ -277,6 +277,8 @@ pub fn var_name(v: Var) -> Option<String> {
         Var::KappaTilde => "kappa_tilde".into(),
         Var::KMin => "k".into(),
         Var::KSwitch => "kq".into(),
+        Var::ThetaHat(q) => names::numbered("theta_hat", q).to_string(),
+        Var::Gamma(q) => names::numbered("gamma", q).to_string(),
         Var::Const(_) | Var::Param(_) => return None,
     })
 }
@@ -513,5 +515,8 @@ pub fn output_names(law: &Law, slope: &str) -> Vec<(Id, Ident)> {
     }
     named.push((law.v, names::local("v")));
     named.push((law.v_dot, names::local("v_dot")));
+    for (q, &d) in law.theta_hat_dot.iter().enumerate() {
+        named.push((d, names::numbered("theta_hat_dot", q + 1)));
+    }
     named
 }

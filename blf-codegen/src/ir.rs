@@ -47,12 +47,17 @@ pub enum Var {
     /// A field of the module's `Params` (index in declaration order), a
     /// run-time value fixed while the law runs.
     Param(usize),
+    /// The estimate θ̂_q (1-based, in `adapt(...)`'s order) of an unknown
+    /// parameter: an input of the adaptive law, like the state.
+    ThetaHat(usize),
+    /// The adaptation gain γ_q (1-based), a run-time value.
+    Gamma(usize),
 }
 
 impl Var {
     /// Whether the variable is fixed while the law runs (its time derivative is 0).
     pub fn is_parameter(self) -> bool {
-        !matches!(self, Var::X(_) | Var::Yd(_))
+        !matches!(self, Var::X(_) | Var::Yd(_) | Var::ThetaHat(_))
     }
 }
 
@@ -205,6 +210,18 @@ impl Graph {
             };
         }
         !varying[id.index()]
+    }
+
+    /// Whether `id` reads a variable for which `which` holds.
+    pub fn mentions(&self, id: Id, which: impl Fn(Var) -> bool) -> bool {
+        let mut hit = vec![false; id.index() + 1];
+        for i in 0..=id.index() {
+            hit[i] = match self.nodes[i] {
+                Node::Var(v) => which(v),
+                node => node.children().any(|c| hit[c.index()]),
+            };
+        }
+        hit[id.index()]
     }
 
     /// A number; `None` for NaN or an infinity, which the IR never holds.

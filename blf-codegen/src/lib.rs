@@ -196,6 +196,7 @@ struct Design<'a> {
     consts: &'a [parse::ModuleConst<'a>],
     graph: &'a mut ir::Graph,
     laws: Vec<(attr::LawKind, design::Law)>,
+    adapt: Option<&'a (proc_macro2::Span, Vec<proc_macro2::Ident>)>,
 }
 
 /// Runs parse, check, lower and design, then `then` (the Rust expansion
@@ -217,16 +218,21 @@ fn designed<R>(
         (Err(e), _) | (_, Err(e)) => return Err(e),
     };
     let scalar = args.scalar;
-    let model = check::check(&ast, scalar)?;
+    let model = check::check(&ast, scalar, args.adapt.as_ref())?;
     check::check_laws(&args.laws, model.order)?;
     let consts = ast.consts();
     let mut graph = ir::Graph::new();
     let (f, g) = lower::lower(&model, &consts, scalar, &mut graph)?;
+    check::check_adaptive(&model, &mut graph, &f, &g)?;
+    let unknowns = model.params.as_ref().map_or(0, |p| p.unknowns().len());
     let mut lie = design::Lie::new(&mut graph, &f, &g);
     let laws: Vec<(attr::LawKind, design::Law)> = args
         .laws
         .iter()
-        .map(|&kind| (kind, design::backstep(&mut graph, &mut lie, kind, &f, &g)))
+        .map(|&kind| {
+            let law = design::backstep(&mut graph, &mut lie, kind, &f, &g, unknowns);
+            (kind, law)
+        })
         .collect();
     then(Design {
         scalar,
@@ -235,12 +241,19 @@ fn designed<R>(
         consts: &consts,
         graph: &mut graph,
         laws,
+        adapt: args.adapt.as_ref(),
     })
 }
 
 /// The C99 export of a plant module (see [`PlantModule::export_c`]).
 fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFiles> {
     designed(attr, item, |d| {
+        if let Some((_, fields)) = d.adapt {
+            return Err(syn::Error::new_spanned(
+                &fields[0],
+                "the C export of adaptive laws (`adapt(...)`) is not written yet: export the module without `adapt`, or use `--lang rust`",
+            ));
+        }
         let consts: Vec<(String, &proc_macro2::Ident, Option<&syn::Expr>)> = d
             .consts
             .iter()

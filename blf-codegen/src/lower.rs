@@ -104,6 +104,8 @@ struct Lowerer<'a, 'g> {
     consts: &'a [ModuleConst<'a>],
     /// The fields of `Params`, if the module declares it.
     fields: Option<&'a [Ident]>,
+    /// Per field, its index in `adapt(...)` when it is unknown.
+    adapted: &'a [Option<usize>],
     /// The name the function binds `&Params` to (`Some(None)` for `_`).
     plant_params: Option<Option<Ident>>,
     /// Names in scope, innermost last (parameters, then `let`s).
@@ -344,7 +346,10 @@ impl Lowerer<'_, '_> {
         if self.is_params_name(base) {
             let fields = self.fields.unwrap_or(&[]);
             if let Some(k) = fields.iter().position(|f| f == member) {
-                return Ok(self.graph.var(Var::Param(k)));
+                return Ok(match self.adapted.get(k).copied().flatten() {
+                    Some(q) => self.graph.var(Var::ThetaHat(q)),
+                    None => self.graph.var(Var::Param(k)),
+                });
             }
             let known = fields
                 .iter()
@@ -455,6 +460,12 @@ impl Lowerer<'_, '_> {
                 let x = self.expr(receiver);
                 arity(self, 1)?;
                 let c = self.expr(args[0])?;
+                if self.graph.mentions(c, |v| matches!(v, Var::ThetaHat(_))) {
+                    return self.error(
+                        args[0],
+                        "an unknown parameter (`adapt(...)`) in a `powf` exponent is not affine: an adaptive law needs each f_i linear in the unknown parameters",
+                    );
+                }
                 if !self.graph.is_constant(c) {
                     return self.error(
                         args[0],
@@ -575,6 +586,7 @@ pub fn lower(
             scalar,
             consts,
             fields: model.params.as_ref().map(|p| p.fields.as_slice()),
+            adapted: model.params.as_ref().map_or(&[], |p| p.adapted.as_slice()),
             plant_params: f.plant_params.clone(),
             scope,
             errors,

@@ -40,8 +40,22 @@ const LOCALS: &[&str] = &[
     "dv1",
 ];
 
-/// Prefixes of numbered locals (`x1`, `yd0`, `kappa2`, `alpha3`, `t17`, …).
-const NUMBERED: &[&str] = &["x", "yd", "kappa", "z", "g", "alpha", "t", "inv"];
+/// Prefixes of numbered locals (`x1`, `yd0`, `kappa2`, `alpha3`, `t17`,
+/// `theta_hat1`, `gamma2`, `tau1`, …).
+const NUMBERED: &[&str] = &[
+    "x",
+    "yd",
+    "kappa",
+    "z",
+    "g",
+    "alpha",
+    "t",
+    "inv",
+    "theta_hat",
+    "theta_hat_dot",
+    "gamma",
+    "tau",
+];
 
 /// The numbered local `prefix``i` (`x1`, `alpha2`, …).
 pub fn numbered(prefix: &str, i: usize) -> Ident {

@@ -187,7 +187,9 @@ fn evaluate(
                 ka
             }
         }
-        Var::Const(_) | Var::Param(_) => unreachable!("random plants have no consts or parameters"),
+        Var::Const(_) | Var::Param(_) | Var::ThetaHat(_) | Var::Gamma(_) => {
+            unreachable!("random plants have no consts or parameters")
+        }
     };
     let last = [*law.alpha.last().unwrap(), law.v, law.v_dot]
         .into_iter()

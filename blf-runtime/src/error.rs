@@ -97,6 +97,14 @@ pub enum ControlError {
         /// The rejected value.
         value: f64,
     },
+    /// The estimate θ̂_index (1-based, in `adapt(...)`'s order) given to an
+    /// adaptive law is NaN or infinite.
+    NonFiniteEstimate {
+        /// 1-based index q of θ̂_q.
+        index: usize,
+        /// The rejected value.
+        value: f64,
+    },
     /// An intermediate or final quantity overflowed or became NaN.
     NonFiniteResult {
         /// Which output, e.g. `"alpha2"`, `"u"`, `"v_dot"`.
@@ -130,6 +138,12 @@ impl fmt::Display for ControlError {
             ),
             ControlError::NonFiniteParameter { name, value } => {
                 write!(f, "plant parameter {name} is not finite ({value})")
+            }
+            ControlError::NonFiniteEstimate { index, value } => {
+                write!(
+                    f,
+                    "parameter estimate theta_hat{index} is not finite ({value})"
+                )
             }
             ControlError::NonFiniteResult { quantity } => {
                 write!(f, "{quantity} is not finite at this point")

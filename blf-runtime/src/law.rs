@@ -44,6 +44,47 @@ pub struct Output<const N: usize, S: Scalar = f64> {
     pub v_dot: S,
 }
 
+/// What an adaptive law returns at one point: the outputs of [`Output`]
+/// and the adaptation law θ̂′ = Γ·τₙ of the Q estimates.
+///
+/// `v` is V₁ + Σ zᵢ²/2 without the term ½·θ̃ᵀΓ⁻¹θ̃ (which needs the true
+/// θ); `v_dot` = −W₁ − Σ κᵢ·zᵢ² is the exact time derivative of the full
+/// V = V₁ + Σ zᵢ²/2 + ½·θ̃ᵀΓ⁻¹θ̃ along the loop with θ̂′ = `theta_hat_dot`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveOutput<const N: usize, const Q: usize, S: Scalar = f64> {
+    /// The control input u = α_N.
+    pub u: S,
+    /// The errors z_1 = x_1 − y_d, z_i = x_i − α_(i−1).
+    pub z: [S; N],
+    /// The stabilizing functions α_1..α_N (`alpha[N-1] == u`).
+    pub alpha: [S; N],
+    /// V₁ + Σ zᵢ²/2 at this point.
+    pub v: S,
+    /// −W₁ − Σ κᵢ·zᵢ², the derivative of the full V along the loop.
+    pub v_dot: S,
+    /// θ̂′ = Γ·τₙ, in the order of `adapt(...)`.
+    pub theta_hat_dot: [S; Q],
+}
+
+/// An adaptive control law of order N in Q unknown parameters: a dynamic
+/// controller whose state is the estimate θ̂, which the caller integrates
+/// with θ̂′ = `theta_hat_dot`.
+pub trait AdaptiveController<const N: usize, const Q: usize, S: Scalar = f64> {
+    /// Evaluates the law at state `x`, estimate `theta_hat` and reference `r`.
+    fn control(
+        &self,
+        x: &[S; N],
+        theta_hat: &[S; Q],
+        r: &Reference<N, S>,
+    ) -> Result<AdaptiveOutput<N, Q, S>, ControlError>;
+
+    /// As [`Controller::switching_function`].
+    fn switching_function(&self, x: &[S; N], r: &Reference<N, S>) -> Option<S> {
+        let _ = (x, r);
+        None
+    }
+}
+
 /// A control law of order N (in `f64`, or `f32` with `scalar = f32`).
 pub trait Controller<const N: usize, S: Scalar = f64> {
     /// Evaluates the law at state `x` and reference `r`.

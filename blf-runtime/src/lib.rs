@@ -85,8 +85,10 @@ mod trajectory;
 #[doc = include_str!("blf_controller.md")]
 pub use blf_macros::blf_controller;
 pub use error::{ControlError, Error, ParamError};
-pub use law::{Controller, Cost, Guarantee, Output, StrictFeedback};
-pub use params::{Bounds, Gains};
+pub use law::{
+    AdaptiveController, AdaptiveOutput, Controller, Cost, Guarantee, Output, StrictFeedback,
+};
+pub use params::{Adaptation, Bounds, Gains};
 pub use reference::Reference;
 pub use scalar::Scalar;
 #[cfg(feature = "sim")]
@@ -101,7 +103,7 @@ pub mod __private;
 /// Everything a user of a generated law needs, in one import.
 pub mod prelude {
     pub use crate::{
-        Bounds, ControlError, Controller, Cost, Error, Gains, Output, ParamError, Reference,
-        Scalar, StrictFeedback, blf_controller,
+        Adaptation, AdaptiveController, AdaptiveOutput, Bounds, ControlError, Controller, Cost,
+        Error, Gains, Output, ParamError, Reference, Scalar, StrictFeedback, blf_controller,
     };
 }

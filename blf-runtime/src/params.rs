@@ -1,4 +1,5 @@
-//! Validated controller parameters: gains κ_i and barrier bounds ka, kb.
+//! Validated controller parameters: gains κ_i, barrier bounds ka, kb and
+//! adaptation gains γ_q.
 
 use crate::error::ParamError;
 use crate::scalar::Scalar;
@@ -239,5 +240,39 @@ mod tests {
         let b: Bounds = Bounds::new(0.46, 0.06).unwrap();
         assert!((b.kappa_tilde_paper() - 0.46 * 0.46 / 0.06).abs() < 1e-14);
         assert!(b.contains(0.0) && !b.contains(0.06) && !b.contains(-0.46));
+    }
+}
+
+/// The adaptation gains Γ = diag(γ₁, …, γ_Q) of an adaptive law
+/// (`#[blf_controller(adapt(...))]`), one per unknown parameter in the order
+/// of `adapt(...)`, each finite and > 0. The estimate follows θ̂′ = Γ·τ.
+///
+/// ```
+/// use blf_runtime::prelude::*;
+/// let gamma = Adaptation::new([2.0, 0.5])?;
+/// assert_eq!(gamma.as_array(), &[2.0, 0.5]);
+/// assert!(matches!(
+///     Adaptation::new([1.0, -1.0]),
+///     Err(ParamError::NotPositive { name: "gamma", .. })
+/// ));
+/// # Ok::<(), blf_runtime::ParamError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Adaptation<const Q: usize, S: Scalar = f64> {
+    gamma: [S; Q],
+}
+
+impl<const Q: usize, S: Scalar> Adaptation<Q, S> {
+    /// Checks that every γ_q is finite and > 0.
+    pub fn new(gamma: [S; Q]) -> Result<Self, ParamError> {
+        for &g in &gamma {
+            positive("gamma", g)?;
+        }
+        Ok(Adaptation { gamma })
+    }
+
+    /// γ₁..γ_Q.
+    pub const fn as_array(&self) -> &[S; Q] {
+        &self.gamma
     }
 }

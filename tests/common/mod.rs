@@ -88,16 +88,7 @@ pub fn check_identity<const N: usize>(
     let mut rng = Rng(seed);
     let mut worst = 0.0f64;
     for _ in 0..points {
-        let yd0 = rng.uniform(-0.1, 0.1);
-        let z1 = rng.uniform(-0.6 * bounds.ka(), 0.6 * bounds.kb());
-        let x: [f64; N] = std::array::from_fn(|i| {
-            if i == 0 {
-                yd0 + z1
-            } else {
-                rng.uniform(-1.0, 1.0)
-            }
-        });
-        let yd: [f64; N] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+        let (x, yd0, yd) = admissible_point(&mut rng, bounds);
         let (e, est) = identity_error(plant, law, bounds, x, yd, yd0);
         assert!(
             e < 1e-7,
@@ -106,4 +97,24 @@ pub fn check_identity<const N: usize>(
         worst = worst.max(e);
     }
     worst
+}
+
+/// A random state and reference with z1 inside 0.6·(−ka, kb), the other
+/// states and y_d's derivatives in [−1, 1], y_d in [−0.1, 0.1]:
+/// (x, y_d, y_d′..y_d^(N)).
+pub fn admissible_point<const N: usize>(
+    rng: &mut Rng,
+    bounds: Bounds,
+) -> ([f64; N], f64, [f64; N]) {
+    let yd0 = rng.uniform(-0.1, 0.1);
+    let z1 = rng.uniform(-0.6 * bounds.ka(), 0.6 * bounds.kb());
+    let x: [f64; N] = std::array::from_fn(|i| {
+        if i == 0 {
+            yd0 + z1
+        } else {
+            rng.uniform(-1.0, 1.0)
+        }
+    });
+    let yd: [f64; N] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+    (x, yd0, yd)
 }

@@ -57,6 +57,9 @@ pub(super) fn control_body(
             quote!(::blf_runtime::ControlError::NonFiniteState { index: #index, value: #v })
         }));
     }
+    let unknowns = law.theta_hat_dot.len();
+    let theta_hat = names::numbered_range("theta_hat", 1..=unknowns);
+    let gamma = names::numbered_range("gamma", 1..=unknowns);
     for (order, yd) in std::iter::once(names::numbered("yd", 0))
         .chain(yd_derivs.iter().cloned())
         .enumerate()
@@ -65,6 +68,14 @@ pub(super) fn control_body(
         checks.push(Check::finite(quote!(#yd), {
             let v = wide(&quote!(#yd), plan.scalar);
             quote!(::blf_runtime::ControlError::NonFiniteReference { order: #order, value: #v })
+        }));
+    }
+
+    for (q, th) in theta_hat.iter().enumerate() {
+        let index = Literal::usize_unsuffixed(q + 1);
+        checks.push(Check::finite(quote!(#th), {
+            let v = wide(&quote!(#th), plan.scalar);
+            quote!(::blf_runtime::ControlError::NonFiniteEstimate { index: #index, value: #v })
         }));
     }
 
@@ -143,6 +154,9 @@ pub(super) fn control_body(
         }
         result_check(law.v, "v".into());
         result_check(law.v_dot, "v_dot".into());
+        for (q, &d) in law.theta_hat_dot.iter().enumerate() {
+            result_check(d, format!("theta_hat_dot{}", q + 1));
+        }
     }
     let bindings = em.bindings(&roots);
     let implied = match shape.barrier {
@@ -163,16 +177,33 @@ pub(super) fn control_body(
             init_field("v", &em.value(law.v)),
             init_field("v_dot", &em.value(law.v_dot)),
         );
+        // An adaptive law's output also holds θ̂′.
+        let (ty, dots) = if unknowns == 0 {
+            (quote!(Output), quote! {})
+        } else {
+            let dots: Vec<_> = law.theta_hat_dot.iter().map(|&d| em.value(d)).collect();
+            (
+                quote!(AdaptiveOutput),
+                quote! { theta_hat_dot: [#(#dots),*], },
+            )
+        };
         quote! {
-            ::core::result::Result::Ok(::blf_runtime::Output {
+            ::core::result::Result::Ok(::blf_runtime::#ty {
                 #u,
                 z: [#(#z),*],
                 alpha: [#(#alpha),*],
                 #v,
                 #v_dot,
+                #dots
             })
         }
     };
+    let adaptive = (unknowns > 0).then(|| {
+        quote! {
+            let [#(#theta_hat),*] = *theta_hat;
+            let [#(#gamma),*] = *self.adaptation.as_array();
+        }
+    });
 
     let body = quote! {
         let [#(#x),*] = *x;
@@ -182,6 +213,7 @@ pub(super) fn control_body(
         let ka = self.bounds.ka();
         let kb = self.bounds.kb();
         let g_floor = self.g_floor;
+        #adaptive
         #field
         #z1_bind
         #switch

@@ -159,8 +159,36 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     } else {
         (quote! {}, quote! {}, quote! {})
     };
+    // An adaptive law holds Γ and takes θ̂ with the state.
+    let unknowns = law.theta_hat_dot.len();
+    let q = Literal::usize_unsuffixed(unknowns);
+    let adaptive = unknowns > 0;
+    let (params_decl, params_arg, params_init) = if adaptive {
+        (
+            quote! { #params_decl adaptation: ::blf_runtime::Adaptation<#q, #st>, },
+            quote! { #params_arg adaptation: ::blf_runtime::Adaptation<#q, #st>, },
+            quote! { #params_init adaptation, },
+        )
+    } else {
+        (params_decl, params_arg, params_init)
+    };
     // `new`'s last parameter has no trailing comma.
-    let new_params = params.then(|| quote! { , params: #params_ty });
+    let new_params = match (params, adaptive) {
+        (true, true) => {
+            quote! { , params: #params_ty, adaptation: ::blf_runtime::Adaptation<#q, #st> }
+        }
+        (true, false) => quote! { , params: #params_ty },
+        _ => quote! {},
+    };
+    let theta_hat_arg = adaptive.then(|| quote! { theta_hat: &[#st; #q], });
+    let adaptation_get = adaptive.then(|| {
+        quote! {
+            /// The adaptation gains Γ = diag(γ₁, …, γ_Q).
+            pub fn adaptation(&self) -> &::blf_runtime::Adaptation<#q, #st> {
+                &self.adaptation
+            }
+        }
+    });
     let params_items = if params {
         quote! {
             /// The plant parameters the law is designed with.
@@ -179,7 +207,9 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     } else {
         quote! {}
     };
-    let new_doc = if params {
+    let new_doc = if adaptive {
+        "The adaptive law with gains κ₁..κₙ, barrier bounds (ka, kb), the plant parameters (the unknown ones' values are not read) and the adaptation gains Γ."
+    } else if params {
         "The law with gains κ₁..κₙ, barrier bounds (ka, kb) and the plant parameters it is designed with."
     } else {
         "The law with gains κ₁..κₙ and barrier bounds (ka, kb)."
@@ -201,7 +231,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         _ => quote! {},
     };
     let guarantee = match kind {
-        LawKind::Unified(_) => quote! {
+        LawKind::Unified(_) if !adaptive => quote! {
             fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
                 ::core::option::Option::Some(::blf_runtime::Guarantee {
                     k_tilde: ::blf_runtime::Scalar::to_f64(self.gains.k_tilde()),
@@ -221,6 +251,44 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     } else {
         quote! {}
     };
+    let controller_impl_of = |lints: &TokenStream| {
+        if adaptive {
+            quote! {
+                impl ::blf_runtime::AdaptiveController<#n, #q, #st> for #name {
+                    #lints
+                    #[inline]
+                    fn control(
+                        &self,
+                        x: &[#st; #n],
+                        theta_hat: &[#st; #q],
+                        r: &::blf_runtime::Reference<#n, #st>,
+                    ) -> ::core::result::Result<::blf_runtime::AdaptiveOutput<#n, #q, #st>, ::blf_runtime::ControlError> {
+                        #body
+                    }
+
+                    #switching
+                }
+            }
+        } else {
+            quote! {
+                impl ::blf_runtime::Controller<#n, #st> for #name {
+                    #lints
+                    #[inline]
+                    fn control(
+                        &self,
+                        x: &[#st; #n],
+                        r: &::blf_runtime::Reference<#n, #st>,
+                    ) -> ::core::result::Result<::blf_runtime::Output<#n, #st>, ::blf_runtime::ControlError> {
+                        #body
+                    }
+
+                    #switching
+
+                    #guarantee
+                }
+            }
+        }
+    };
     // Machine-written bodies: the style lints a user enables do not apply.
     let lints = quote! {
         #[allow(
@@ -237,6 +305,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             clippy::useless_conversion
         )]
     };
+    let controller_impl = controller_impl_of(&lints);
     let items = quote! {
         #doc_attrs
         #[derive(Debug, Clone, Copy, PartialEq)]
@@ -263,6 +332,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             pub fn u(
                 &self,
                 x: &[#st; #n],
+                #theta_hat_arg
                 r: &::blf_runtime::Reference<#n, #st>,
             ) -> ::core::result::Result<#st, ::blf_runtime::ControlError> {
                 #u_body
@@ -303,23 +373,11 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             #field_get
 
             #params_items
+
+            #adaptation_get
         }
 
-        impl ::blf_runtime::Controller<#n, #st> for #name {
-            #lints
-            #[inline]
-            fn control(
-                &self,
-                x: &[#st; #n],
-                r: &::blf_runtime::Reference<#n, #st>,
-            ) -> ::core::result::Result<::blf_runtime::Output<#n, #st>, ::blf_runtime::ControlError> {
-                #body
-            }
-
-            #switching
-
-            #guarantee
-        }
+        #controller_impl
     };
     (items, cost)
 }
