@@ -6,28 +6,21 @@
 
 mod common;
 
+use blf_runtime::Trajectory;
+use blf_runtime::metrics::Metrics;
 use blf_runtime::prelude::*;
+use blf_runtime::signal::{Signal, constant, sine};
+use blf_runtime::sim::{Settings, simulate, simulate_adaptive};
 use common::{Rng, ridders};
 
-/// Example 1 with an unknown constant disturbance d on ẋ2.
-#[blf_controller(laws(unified, tee2009(p = 4), quadratic), adapt(d))]
-pub mod ex1_d {
-    pub struct Params {
-        pub d: f64,
-    }
-    pub fn f1(x1: f64, _p: &Params) -> f64 {
-        0.1 * x1 * x1
-    }
-    pub fn g1(_x1: f64, _p: &Params) -> f64 {
-        1.0
-    }
-    pub fn f2(x1: f64, x2: f64, p: &Params) -> f64 {
-        0.1 * x1 * x2 - 0.2 * x1 + p.d
-    }
-    pub fn g2(x1: f64, _x2: f64, _p: &Params) -> f64 {
-        1.0 + x1.powi(2)
-    }
-}
+blf_test_support::ex1_load!(pub mod ex1_d: f64, laws(unified, tee2009(p = 4), quadratic), adapt(d));
+// The same plant with d known to the law (designed with d = 0: the load is
+// not modelled).
+blf_test_support::ex1_load!(pub mod ex1_fixed: f64);
+blf_test_support::ex2_coefficient!(pub mod ex2_a: f64, laws(unified, tee2009(p = 4)), adapt(a));
+blf_test_support::ex2_coefficient!(pub mod ex2_fixed: f64);
+blf_test_support::dc_arm!(pub mod arm: f64, laws(unified), adapt(b, load));
+blf_test_support::dc_arm!(pub mod arm_fixed: f64);
 
 /// Order 1, the unknown in f1 (τ1 = r·φ1 alone).
 #[blf_controller(laws(unified, sblf), adapt(a))]
@@ -296,4 +289,199 @@ fn u_is_control_u_and_estimates_are_checked() {
         matches!(e, ControlError::NonFiniteEstimate { index: 1, .. }),
         "{e:?}"
     );
+}
+
+/// The largest |z1| over the samples with t ≥ `from`.
+fn tail<const N: usize>(traj: &Trajectory<N>, from: f64) -> f64 {
+    traj.t()
+        .iter()
+        .zip(traj.z1())
+        .filter(|(t, _)| **t >= from)
+        .map(|(_, z)| z.abs())
+        .fold(0.0, f64::max)
+}
+
+fn settings(t_end: f64) -> Settings {
+    Settings::new(t_end, 0.01)
+        .unwrap()
+        .dormand_prince(1e-10, 1e-12)
+        .unwrap()
+}
+
+/// Example 1 under an unmodelled constant load d = 5 on ẋ2, tracking the
+/// paper's reference under |y| ≤ 0.56: the non-adaptive law keeps an error,
+/// the adaptive one drives z1 to 0 and d̂ to d; the constraint holds in both.
+#[test]
+fn an_unknown_load_on_example_1_is_learned() {
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let ky = 0.56;
+    let bounds = yd.bounds_for(ky).unwrap();
+    let gains = Gains::new([2.0, 2.0]).unwrap();
+    let truth = 5.0;
+    let fixed = ex1_fixed::Unified::new(gains, bounds, ex1_fixed::Params { d: 0.0 });
+    let plant = ex1_fixed::Plant::new(ex1_fixed::Params { d: truth });
+    let run = simulate(&plant, &fixed, &yd, [0.1, 0.0], &settings(40.0)).unwrap();
+    let m = Metrics::of(&run, &bounds).unwrap();
+    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
+    let offset = tail(&run, 30.0);
+
+    let law = ex1_d::Unified::new(
+        gains,
+        bounds,
+        ex1_d::Params { d: 0.0 },
+        Adaptation::new([20.0]).unwrap(),
+    );
+    let plant = ex1_d::Plant::new(ex1_d::Params { d: truth });
+    let run = simulate_adaptive(&plant, &law, &yd, [0.1, 0.0], [0.0], &settings(40.0)).unwrap();
+    let m = Metrics::of(run.trajectory(), &bounds).unwrap();
+    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
+    let adaptive = tail(run.trajectory(), 30.0);
+    let d_hat = run.theta_hat().last().unwrap()[0];
+    println!(
+        "example 1, load d = 5: max |z1| over t in [30, 40] s: non-adaptive {offset:e}, adaptive {adaptive:e}; d_hat(40) = {d_hat}"
+    );
+    assert!(
+        offset > 1e-3,
+        "the non-adaptive law shows no offset: {offset:e}"
+    );
+    assert!(adaptive < 1e-3 * offset, "{adaptive:e} vs {offset:e}");
+    assert!((d_hat - truth).abs() < 1e-2, "d_hat = {d_hat}");
+    assert_v_decreases(&run, [truth], [20.0]);
+}
+
+/// Example 2 with the coefficient a of f1 unknown (true a = 1, the law's
+/// model a = 0.3 for the non-adaptive law, θ̂(0) = 0.3), on the paper's
+/// reference and bounds (ky = 1, Y_lb = 0.79, Y_ub = 0.39), from the
+/// paper's x1(0) = −0.65. (From x1(0) = −0.15, z1(0) = 0.55 next to kb =
+/// 0.61, V(0) ≈ 1.8e3 and the transient is so stiff that Dormand–Prince's
+/// step collapses at t ≈ 0.39 s, while V still decreases.)
+#[test]
+fn an_unknown_coefficient_of_example_2_is_learned() {
+    use blf_runtime::signal::cosine;
+    let yd = constant(-0.2) + sine(0.3, 1.0, 0.0) - cosine(0.5, 1.0, 0.0);
+    let bounds = Bounds::from_output(1.0, 0.79, 0.39).unwrap();
+    let gains = Gains::new([1.0, 1.0, 1.0]).unwrap();
+    let x0 = [-0.65, 0.0, 0.0];
+    let truth = ex2_fixed::Params { a: 1.0 };
+    let fixed = ex2_fixed::Unified::new(gains, bounds, ex2_fixed::Params { a: 0.3 });
+    let run = simulate(
+        &ex2_fixed::Plant::new(truth),
+        &fixed,
+        &yd,
+        x0,
+        &settings(60.0),
+    )
+    .unwrap();
+    let m = Metrics::of(&run, &bounds).unwrap();
+    assert!(m.inside_barrier() && m.constraint_held(1.0), "{m:?}");
+    let offset = tail(&run, 50.0);
+
+    let law = ex2_a::Unified::new(
+        gains,
+        bounds,
+        ex2_a::Params { a: 0.3 },
+        Adaptation::new([1.0]).unwrap(),
+    );
+    let plant = ex2_a::Plant::new(ex2_a::Params { a: 1.0 });
+    let run = simulate_adaptive(&plant, &law, &yd, x0, [0.3], &settings(60.0)).unwrap();
+    let m = Metrics::of(run.trajectory(), &bounds).unwrap();
+    assert!(m.inside_barrier() && m.constraint_held(1.0), "{m:?}");
+    let adaptive = tail(run.trajectory(), 50.0);
+    let a_hat = run.theta_hat().last().unwrap()[0];
+    println!(
+        "example 2, a = 1 (model 0.3): max |z1| over t in [50, 60] s: non-adaptive {offset:e}, adaptive {adaptive:e}; a_hat(60) = {a_hat}"
+    );
+    assert!(adaptive < 1e-3 * offset, "{adaptive:e} vs {offset:e}");
+    assert!((a_hat - 1.0).abs() < 1e-3, "a_hat = {a_hat}");
+    assert_v_decreases(&run, [1.0], [1.0]);
+}
+
+/// V = V1 + Σ zi²/2 + ½·θ̃ᵀΓ⁻¹θ̃ with the true θ never increases along the
+/// sampled run (to 1e-9 relative: the integration error).
+fn assert_v_decreases<const N: usize, const Q: usize>(
+    run: &blf_runtime::sim::AdaptiveTrajectory<N, Q>,
+    theta: [f64; Q],
+    gamma: [f64; Q],
+) {
+    let v: Vec<f64> = run
+        .trajectory()
+        .out()
+        .iter()
+        .zip(run.theta_hat())
+        .map(|(o, th)| {
+            o.v + (0..Q)
+                .map(|q| (theta[q] - th[q]).powi(2) / (2.0 * gamma[q]))
+                .sum::<f64>()
+        })
+        .collect();
+    for (k, w) in v.windows(2).enumerate() {
+        assert!(
+            w[1] <= w[0] + 1e-9 * v[0],
+            "V increases at sample {k}: {} -> {}",
+            w[0],
+            w[1]
+        );
+    }
+}
+
+/// The DC-motor arm with unknown viscous friction and load torque, from
+/// rest: the angle tracks 300 times closer than without adaptation and the
+/// constraint |θ| ≤ 0.6 holds. The estimates stay bounded (V decreases)
+/// but do not reach the true values in 60 s: after the initial transient
+/// the reference excites b·x2 + load only weakly.
+#[test]
+fn unknown_friction_and_load_of_a_dc_arm_are_learned() {
+    let truth = arm::Params {
+        j: 0.05,
+        mgl: 1.2,
+        b: 0.4,
+        load: 0.8,
+    };
+    let model = arm::Params {
+        b: 0.0,
+        load: 0.0,
+        ..truth
+    };
+    let yd = constant(0.2) + sine(0.25, 0.8, 0.0);
+    let ky = 0.6;
+    let bounds = yd.bounds_for(ky).unwrap();
+    let gains = Gains::new([2.0, 5.0]).unwrap();
+    let to_fixed = |p: arm::Params| arm_fixed::Params {
+        j: p.j,
+        mgl: p.mgl,
+        b: p.b,
+        load: p.load,
+    };
+    let fixed = arm_fixed::Unified::new(gains, bounds, to_fixed(model));
+    let run = simulate(
+        &arm_fixed::Plant::new(to_fixed(truth)),
+        &fixed,
+        &yd,
+        [0.0, 0.0],
+        &settings(60.0),
+    )
+    .unwrap();
+    let m = Metrics::of(&run, &bounds).unwrap();
+    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
+    let offset = tail(&run, 50.0);
+
+    let law = arm::Unified::new(gains, bounds, model, Adaptation::new([5.0, 5.0]).unwrap());
+    let run = simulate_adaptive(
+        &arm::Plant::new(truth),
+        &law,
+        &yd,
+        [0.0, 0.0],
+        [0.0, 0.0],
+        &settings(60.0),
+    )
+    .unwrap();
+    let m = Metrics::of(run.trajectory(), &bounds).unwrap();
+    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
+    let adaptive = tail(run.trajectory(), 50.0);
+    let [b_hat, load_hat] = *run.theta_hat().last().unwrap();
+    println!(
+        "DC arm, b = 0.4, load = 0.8 (model 0, 0): max |z1| over t in [50, 60] s: non-adaptive {offset:e}, adaptive {adaptive:e}; b_hat = {b_hat}, load_hat = {load_hat}"
+    );
+    assert!(adaptive < 1e-2 * offset, "{adaptive:e} vs {offset:e}");
+    assert_v_decreases(&run, [0.4, 0.8], [5.0, 5.0]);
 }

@@ -258,6 +258,16 @@ impl<const N: usize> From<std::boxed::Box<crate::sim::SimFailure<N>>> for Error 
     }
 }
 
+/// What `simulate_adaptive` returns on failure; the trajectory is dropped.
+#[cfg(feature = "sim")]
+impl<const N: usize, const Q: usize> From<std::boxed::Box<crate::sim::AdaptiveFailure<N, Q>>>
+    for Error
+{
+    fn from(f: std::boxed::Box<crate::sim::AdaptiveFailure<N, Q>>) -> Self {
+        Error::Sim(f.error)
+    }
+}
+
 #[cfg(feature = "plot")]
 impl From<crate::plot::PlotError> for Error {
     fn from(e: crate::plot::PlotError) -> Self {

@@ -85,6 +85,12 @@ pub trait AdaptiveController<const N: usize, const Q: usize, S: Scalar = f64> {
     }
 }
 
+/// The size M = N + Q of an adaptive law's closed-loop state [x; θ̂]
+/// (stable Rust cannot write N + Q as a type's length). The macro
+/// implements it for each adaptive law; the simulator
+/// (`sim::simulate_adaptive`) infers M from it.
+pub trait AugmentedState<const M: usize> {}
+
 /// A control law of order N (in `f64`, or `f32` with `scalar = f32`).
 pub trait Controller<const N: usize, S: Scalar = f64> {
     /// Evaluates the law at state `x` and reference `r`.

@@ -86,7 +86,8 @@ mod trajectory;
 pub use blf_macros::blf_controller;
 pub use error::{ControlError, Error, ParamError};
 pub use law::{
-    AdaptiveController, AdaptiveOutput, Controller, Cost, Guarantee, Output, StrictFeedback,
+    AdaptiveController, AdaptiveOutput, AugmentedState, Controller, Cost, Guarantee, Output,
+    StrictFeedback,
 };
 pub use params::{Adaptation, Bounds, Gains};
 pub use reference::Reference;

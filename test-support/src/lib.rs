@@ -187,6 +187,136 @@ macro_rules! __arm_params {
     };
 }
 
+/// Example 1 with a constant load d on ẋ2 as a parameter, `Params { d }`:
+/// f2 = 0.1·x1·x2 − 0.2·x1 + d (the other functions as in [`ex1!`], taking
+/// `&Params`), for adaptive laws (`adapt(d)`). The same forms as [`ex1!`].
+#[macro_export]
+macro_rules! ex1_load {
+    (source) => {
+        $crate::__ex1_load! { __source [ex1_load], f64 }
+    };
+    (source $name:ident : $t:ident) => {
+        $crate::__ex1_load! { __source [$name], $t }
+    };
+    ($(#[$m:meta])* $vis:vis mod $name:ident : $t:ident $(, $($arg:tt)*)?) => {
+        $crate::__ex1_load! { __module [$(#[$m])* $vis mod $name [$($($arg)*)?]], $t }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __ex1_load {
+    ($cb:ident $head:tt, $t:ident) => {
+        $crate::$cb! { $head
+            pub struct Params {
+                pub d: $t,
+            }
+            pub fn f1(x1: $t, _p: &Params) -> $t {
+                0.1 * x1 * x1
+            }
+            pub fn g1(_x1: $t, _p: &Params) -> $t {
+                1.0
+            }
+            pub fn f2(x1: $t, x2: $t, p: &Params) -> $t {
+                0.1 * x1 * x2 - 0.2 * x1 + p.d
+            }
+            pub fn g2(x1: $t, _x2: $t, _p: &Params) -> $t {
+                1.0 + x1.powi(2)
+            }
+        }
+    };
+}
+
+/// Example 2 with the coefficient of f1 as a parameter, `Params { a }`:
+/// f1 = a·x1²·(1 − x1) (a = 1 is the paper's plant), for adaptive laws
+/// (`adapt(a)`). The same forms as [`ex1!`].
+#[macro_export]
+macro_rules! ex2_coefficient {
+    (source) => {
+        $crate::__ex2_coefficient! { __source [ex2_coefficient], f64 }
+    };
+    (source $name:ident : $t:ident) => {
+        $crate::__ex2_coefficient! { __source [$name], $t }
+    };
+    ($(#[$m:meta])* $vis:vis mod $name:ident : $t:ident $(, $($arg:tt)*)?) => {
+        $crate::__ex2_coefficient! { __module [$(#[$m])* $vis mod $name [$($($arg)*)?]], $t }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __ex2_coefficient {
+    ($cb:ident $head:tt, $t:ident) => {
+        $crate::$cb! { $head
+            pub struct Params {
+                pub a: $t,
+            }
+            pub fn f1(x1: $t, p: &Params) -> $t {
+                p.a * x1 * x1 * (1.0 - x1)
+            }
+            pub fn g1(_x1: $t, _p: &Params) -> $t {
+                1.0
+            }
+            pub fn f2(_x1: $t, _x2: $t, _p: &Params) -> $t {
+                0.0
+            }
+            pub fn g2(_x1: $t, _x2: $t, _p: &Params) -> $t {
+                1.0
+            }
+            pub fn f3(_x1: $t, _x2: $t, _x3: $t, _p: &Params) -> $t {
+                0.0
+            }
+            pub fn g3(_x1: $t, _x2: $t, _x3: $t, _p: &Params) -> $t {
+                1.0
+            }
+        }
+    };
+}
+
+/// A DC-motor-driven arm, J·θ̈ = u − b·θ̇ − mgl·sin θ − τ_L (θ in x1, θ̇ in
+/// x2), with `Params { j, mgl, b, load }`: f2 = −(mgl·sin x1 + b·x2 +
+/// load)/j, g2 = 1/j; affine in the friction b and the load, for adaptive
+/// laws (`adapt(b, load)`). The same forms as [`ex1!`].
+#[macro_export]
+macro_rules! dc_arm {
+    (source) => {
+        $crate::__dc_arm! { __source [dc_arm], f64 }
+    };
+    (source $name:ident : $t:ident) => {
+        $crate::__dc_arm! { __source [$name], $t }
+    };
+    ($(#[$m:meta])* $vis:vis mod $name:ident : $t:ident $(, $($arg:tt)*)?) => {
+        $crate::__dc_arm! { __module [$(#[$m])* $vis mod $name [$($($arg)*)?]], $t }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __dc_arm {
+    ($cb:ident $head:tt, $t:ident) => {
+        $crate::$cb! { $head
+            pub struct Params {
+                pub j: $t,
+                pub mgl: $t,
+                pub b: $t,
+                pub load: $t,
+            }
+            pub fn f1(_x1: $t, _p: &Params) -> $t {
+                0.0
+            }
+            pub fn g1(_x1: $t, _p: &Params) -> $t {
+                1.0
+            }
+            pub fn f2(x1: $t, x2: $t, p: &Params) -> $t {
+                -(p.mgl * x1.sin() + p.b * x2 + p.load) / p.j
+            }
+            pub fn g2(_x1: $t, _x2: $t, p: &Params) -> $t {
+                1.0 / p.j
+            }
+        }
+    };
+}
+
 /// A plant that calls every elementary function a body may use, for the
 /// exporters: f2 = √(1+x1²) + e^(0.3·x2) + log10(2+x1²) + 0.1·sinh x1 +
 /// cosh(0.2·x2) + tanh x2 + atan x1 + (1+x1²)^1.5/10 + ln(1+x2²) +

@@ -251,6 +251,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     } else {
         quote! {}
     };
+    let m = Literal::usize_unsuffixed(plan.order + unknowns);
     let controller_impl_of = |lints: &TokenStream| {
         if adaptive {
             quote! {
@@ -268,6 +269,8 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
 
                     #switching
                 }
+
+                impl ::blf_runtime::AugmentedState<#m> for #name {}
             }
         } else {
             quote! {

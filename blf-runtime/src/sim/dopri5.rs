@@ -3,10 +3,8 @@
 
 use super::step_control::{Stage, StepLog, collapse};
 use super::switching::{crosses, switch_over};
-use super::{ClosedLoop, Recorder, Settings, SimError, V};
+use super::{Loop, Recorder, Settings, SimError, V};
 use crate::error::ControlError;
-use crate::law::{Controller, StrictFeedback};
-use crate::signal::Signal;
 
 /// An explicit Runge–Kutta pair with dense output, as data: stage i (0 is
 /// the FSAL stage k1 at t) sits at t + c[i]·h and x + h·Σ_j a[i][j]·k_j;
@@ -170,20 +168,15 @@ pub(super) fn dp_step<const N: usize>(
     })
 }
 
-pub(super) fn dopri<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
+pub(super) fn dopri<const N: usize, L: Loop<N>>(
+    sys: &L,
     mut y: V<N>,
     rtol: f64,
     atol: f64,
     h_max: f64,
     settings: &Settings,
-    rec: &mut Recorder<'_, N>,
-) -> Result<(), SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
+    rec: &mut Recorder<'_, L::Record>,
+) -> Result<(), SimError> {
     const SAFE: f64 = 0.9;
     const BETA: f64 = 0.04;
     const EXPO1: f64 = 0.2 - BETA * 0.75;

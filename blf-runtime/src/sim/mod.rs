@@ -51,6 +51,7 @@ use crate::scalar::Scalar;
 use crate::signal::Signal;
 use crate::trajectory::Trajectory;
 
+mod adaptive;
 mod dopri5;
 mod rig;
 mod rk4;
@@ -60,6 +61,7 @@ mod switching;
 #[cfg(test)]
 mod testing;
 
+pub use adaptive::{AdaptiveFailure, AdaptiveTrajectory, simulate_adaptive};
 pub use rig::{Disturbance, Rig};
 use step_control::{Stage, at_instant};
 pub use sweep::{Case, Sweep, grid, sweep};
@@ -423,16 +425,6 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
         self.law.control(&x, &r).map(|out| (r, out))
     }
 
-    fn rhs(&self, t: f64, x: &V<N>) -> Result<V<N>, Stage>
-    where
-        P: StrictFeedback<N>,
-        C: Controller<N>,
-        S: Signal,
-    {
-        let (_, out) = self.output(t, x)?;
-        self.field(t, x, self.rig.saturate(out.u))
-    }
-
     /// ẋ = F(x, u) + d(t, x) for a given u.
     fn field(&self, t: f64, x: &V<N>, u: f64) -> Result<V<N>, Stage>
     where
@@ -451,16 +443,34 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
             }))
         }
     }
+}
+
+/// What the integrators drive: a closed loop of M states, and how its
+/// samples are written.
+trait Loop<const M: usize> {
+    /// Where the samples go.
+    type Record;
+
+    /// The right-hand side ẋ at (t, x).
+    fn rhs(&self, t: f64, x: &V<M>) -> Result<V<M>, Stage>;
+
+    /// The law's switching function at (t, x), if it switches.
+    fn switching(&self, t: f64, x: &V<M>) -> Option<f64>;
+
+    /// Writes the sample at `t`; `u_held` is the u acting on the plant
+    /// under a hold (else the law's, saturated).
+    fn write(
+        &self,
+        t: f64,
+        x: &V<M>,
+        u_held: Option<f64>,
+        record: &mut Self::Record,
+    ) -> Result<(), ControlError>;
 
     /// The right-hand side, refused (`Stage::OffSide`) where the switching
     /// function is not on `side` (true: negative): keeps every stage of a
     /// step on one branch of a switched law.
-    fn rhs_on(&self, t: f64, x: &V<N>, side: Option<bool>) -> Result<V<N>, Stage>
-    where
-        P: StrictFeedback<N>,
-        C: Controller<N>,
-        S: Signal,
-    {
+    fn rhs_on(&self, t: f64, x: &V<M>, side: Option<bool>) -> Result<V<M>, Stage> {
         if let Some(negative) = side
             && let Some(v) = self.switching(t, x)
             && (v == 0.0 || (v < 0.0) != negative)
@@ -469,15 +479,41 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
         }
         self.rhs(t, x)
     }
+}
 
-    fn switching(&self, t: f64, x: &V<N>) -> Option<f64>
-    where
-        C: Controller<N>,
-        S: Signal,
-    {
+impl<P, C, S, const N: usize> Loop<N> for ClosedLoop<'_, P, C, S, N>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
+    type Record = Trajectory<N>;
+
+    fn rhs(&self, t: f64, x: &V<N>) -> Result<V<N>, Stage> {
+        let (_, out) = self.output(t, x)?;
+        self.field(t, x, self.rig.saturate(out.u))
+    }
+
+    fn switching(&self, t: f64, x: &V<N>) -> Option<f64> {
         let r = self.reference.at::<N>(t);
         let x: [f64; N] = (*x).into();
         self.law.switching_function(&x, &r)
+    }
+
+    fn write(
+        &self,
+        t: f64,
+        x: &V<N>,
+        u_held: Option<f64>,
+        record: &mut Trajectory<N>,
+    ) -> Result<(), ControlError> {
+        let (r, mut out) = self.output(t, x)?;
+        out.u = match u_held {
+            Some(u) => u,
+            None => self.rig.saturate(out.u),
+        };
+        record.push(t, (*x).into(), r, out);
+        Ok(())
     }
 }
 
@@ -604,16 +640,16 @@ where
     }
 }
 
-/// The sample times still to be written and the trajectory they go to.
-struct Recorder<'a, const N: usize> {
+/// The sample times still to be written and the record they go to.
+struct Recorder<'a, R> {
     times: Vec<f64>,
     next: usize,
-    traj: &'a mut Trajectory<N>,
+    traj: &'a mut R,
     /// Under a hold: the u acting on the plant (else the law's, saturated).
     u_held: Option<f64>,
 }
 
-impl<const N: usize> Recorder<'_, N> {
+impl<R> Recorder<'_, R> {
     /// The next sample time to write.
     fn peek(&self) -> Option<f64> {
         self.times.get(self.next).copied()
@@ -621,25 +657,17 @@ impl<const N: usize> Recorder<'_, N> {
 
     /// Writes the sample at `t` with state `x`; a failure of the law there
     /// ends the run.
-    fn record<P, C, S>(
+    fn record<const M: usize, L: Loop<M, Record = R>>(
         &mut self,
-        sys: &ClosedLoop<'_, P, C, S, N>,
+        sys: &L,
         t: f64,
-        x: &V<N>,
-    ) -> Result<(), SimError>
-    where
-        C: Controller<N>,
-        S: Signal,
-    {
+        x: &V<M>,
+    ) -> Result<(), SimError> {
         if !x.iter().all(|v| v.is_finite()) {
             return Err(SimError::NonFiniteState { t });
         }
-        let (r, mut out) = sys.output(t, x).map_err(|e| at_instant(t, e))?;
-        out.u = match self.u_held {
-            Some(u) => u,
-            None => sys.rig.saturate(out.u),
-        };
-        self.traj.push(t, (*x).into(), r, out);
+        sys.write(t, x, self.u_held, self.traj)
+            .map_err(|e| at_instant(t, e))?;
         self.next += 1;
         Ok(())
     }
@@ -647,32 +675,24 @@ impl<const N: usize> Recorder<'_, N> {
     /// Writes every pending sample up to `t_end` (inclusive), each with the
     /// state `state(ts)` of the segment that covers it: every sample is the
     /// solution at its own time, never a neighbour's.
-    fn record_through<P, C, S>(
+    fn record_through<const M: usize, L: Loop<M, Record = R>>(
         &mut self,
-        sys: &ClosedLoop<'_, P, C, S, N>,
+        sys: &L,
         t_end: f64,
-        state: impl FnMut(f64) -> Result<V<N>, SimError>,
-    ) -> Result<(), SimError>
-    where
-        C: Controller<N>,
-        S: Signal,
-    {
+        state: impl FnMut(f64) -> Result<V<M>, SimError>,
+    ) -> Result<(), SimError> {
         self.record_until(sys, t_end, true, state)
     }
 
     /// [`record_through`](Self::record_through), with `t_end` itself
     /// written only if `inclusive`.
-    fn record_until<P, C, S>(
+    fn record_until<const M: usize, L: Loop<M, Record = R>>(
         &mut self,
-        sys: &ClosedLoop<'_, P, C, S, N>,
+        sys: &L,
         t_end: f64,
         inclusive: bool,
-        mut state: impl FnMut(f64) -> Result<V<N>, SimError>,
-    ) -> Result<(), SimError>
-    where
-        C: Controller<N>,
-        S: Signal,
-    {
+        mut state: impl FnMut(f64) -> Result<V<M>, SimError>,
+    ) -> Result<(), SimError> {
         while let Some(ts) = self.peek() {
             if ts > t_end || (ts == t_end && !inclusive) {
                 break;

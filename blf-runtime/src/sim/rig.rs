@@ -17,6 +17,7 @@ use super::{ClosedLoop, Method, Recorder, Settings, SimError, V};
 use crate::error::ControlError;
 use crate::law::{Controller, StrictFeedback};
 use crate::signal::Signal;
+use crate::trajectory::Trajectory;
 
 /// An additive disturbance d(t, x) on the channels ẋ_1..ẋ_N.
 pub type Disturbance<const N: usize> = dyn Fn(f64, &[f64; N]) -> [f64; N] + Send + Sync;
@@ -237,7 +238,7 @@ pub(super) fn run<const N: usize, P, C, S>(
     mut x: V<N>,
     hold: Hold,
     settings: &Settings,
-    rec: &mut Recorder<'_, N>,
+    rec: &mut Recorder<'_, Trajectory<N>>,
 ) -> Result<(), SimError>
 where
     P: StrictFeedback<N>,
@@ -332,7 +333,7 @@ fn segment<const N: usize, P, C, S>(
     settings: &Settings,
     log: &mut StepLog,
     h_next: &mut f64,
-    rec: &mut Recorder<'_, N>,
+    rec: &mut Recorder<'_, Trajectory<N>>,
 ) -> Result<V<N>, SimError>
 where
     P: StrictFeedback<N>,

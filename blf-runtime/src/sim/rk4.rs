@@ -4,36 +4,24 @@
 
 use super::step_control::{Stage, StepLog, collapse};
 use super::switching::{crosses, switch_over};
-use super::{ClosedLoop, Recorder, Settings, SimError, V};
-use crate::law::{Controller, StrictFeedback};
-use crate::signal::Signal;
+use super::{Loop, Recorder, Settings, SimError, V};
 
-pub(super) fn rk4_step<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
+pub(super) fn rk4_step<const N: usize, L: Loop<N>>(
+    sys: &L,
     t: f64,
     x: &V<N>,
     h: f64,
-) -> Result<V<N>, Stage>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
+) -> Result<V<N>, Stage> {
     rk4_field(&|t, x| sys.rhs(t, x), t, x, h)
 }
 
-pub(super) fn rk4_step_on<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
+pub(super) fn rk4_step_on<const N: usize, L: Loop<N>>(
+    sys: &L,
     t: f64,
     x: &V<N>,
     h: f64,
     side: Option<bool>,
-) -> Result<V<N>, Stage>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
+) -> Result<V<N>, Stage> {
     let next = rk4_field(&|t, x| sys.rhs_on(t, x, side), t, x, h)?;
     if side.is_some() && sys.rhs_on(t + h, &next, side).is_err() {
         return Err(Stage::OffSide);
@@ -60,18 +48,13 @@ pub(super) fn rk4_field<const N: usize>(
     }
 }
 
-pub(super) fn rk4<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
+pub(super) fn rk4<const N: usize, L: Loop<N>>(
+    sys: &L,
     mut x: V<N>,
     step: f64,
     settings: &Settings,
-    rec: &mut Recorder<'_, N>,
-) -> Result<(), SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
+    rec: &mut Recorder<'_, L::Record>,
+) -> Result<(), SimError> {
     let mut t = 0.0;
     let mut log = StepLog::new(settings);
     let mut graze = false;

@@ -4,9 +4,7 @@
 
 use super::rk4::{rk4_step, rk4_step_on};
 use super::step_control::{StepLog, collapse};
-use super::{ClosedLoop, Recorder, Settings, SimError, V};
-use crate::law::{Controller, StrictFeedback};
-use crate::signal::Signal;
+use super::{Loop, Recorder, Settings, SimError, V};
 
 /// Sign change of the switching function strictly inside a step.
 pub(super) fn crosses(s0: Option<f64>, s1: Option<f64>) -> bool {
@@ -19,20 +17,15 @@ pub(super) fn crosses(s0: Option<f64>, s1: Option<f64>) -> bool {
 /// `room`) leaves a gap of O(h²) to the surface, the next one O(h⁴), and
 /// so on until the gap is negligible. The samples it passes are
 /// re-integrated from the start of their step.
-fn approach<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
+fn approach<const N: usize, L: Loop<N>>(
+    sys: &L,
     mut t: f64,
     mut x: V<N>,
     negative: bool,
     mut room: f64,
-    rec: &mut Recorder<'_, N>,
+    rec: &mut Recorder<'_, L::Record>,
     log: &mut StepLog,
-) -> Result<(f64, V<N>), SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
+) -> Result<(f64, V<N>), SimError> {
     for _ in 0..8 {
         let (mut lo, mut hi) = (0.0, room);
         for _ in 0..64 {
@@ -77,21 +70,16 @@ where
 /// at 1e-9·max(1, t): a trajectory that only grazes the surface (or creeps
 /// along it) is not crossed, and `None` tells the caller to step on.
 #[allow(clippy::too_many_arguments)]
-fn cross<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
+fn cross<const N: usize, L: Loop<N>>(
+    sys: &L,
     t: f64,
     x: V<N>,
     sign0: bool,
     room: f64,
     settings: &Settings,
-    rec: &mut Recorder<'_, N>,
+    rec: &mut Recorder<'_, L::Record>,
     log: &mut StepLog,
-) -> Result<Option<(f64, V<N>)>, SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
+) -> Result<Option<(f64, V<N>)>, SimError> {
     let dx = sys.rhs(t, &x).map_err(|e| collapse(t, 0.0, e))?;
     let cap = room.min(1e-9 * t.abs().max(1.0));
     let mut eps = settings.h_min.max(1e-15 * t.abs().max(1.0));
@@ -117,22 +105,17 @@ where
 /// whether the surface was only grazed (then the next step is taken as it
 /// comes). Every sample passed on the way is written.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn switch_over<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
+pub(super) fn switch_over<const N: usize, L: Loop<N>>(
+    sys: &L,
     t: f64,
     x: V<N>,
     negative: bool,
     room: f64,
     horizon: f64,
     settings: &Settings,
-    rec: &mut Recorder<'_, N>,
+    rec: &mut Recorder<'_, L::Record>,
     log: &mut StepLog,
-) -> Result<(f64, V<N>, bool), SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
+) -> Result<(f64, V<N>, bool), SimError> {
     let (ta, xa) = approach(sys, t, x, negative, room, rec, log)?;
     Ok(
         match cross(sys, ta, xa, negative, horizon - ta, settings, rec, log)? {
