@@ -485,3 +485,103 @@ fn unknown_friction_and_load_of_a_dc_arm_are_learned() {
     assert!(adaptive < 1e-2 * offset, "{adaptive:e} vs {offset:e}");
     assert_v_decreases(&run, [0.4, 0.8], [5.0, 5.0]);
 }
+
+/// The adaptive unified law against an independent SymPy derivation of
+/// the tuning functions (scripts/crosscheck_adaptive.py, evaluated at 40
+/// digits; tests/data/adaptive_sympy.json) on example 1 with a load and on
+/// `third`: every output to 1e-12 relative (absolute below 1).
+#[test]
+fn the_laws_match_an_independent_sympy_derivation() {
+    let path = format!(
+        "{}/tests/data/adaptive_sympy.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let data: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).expect("read")).expect("json");
+    let floats = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .expect("array")
+            .iter()
+            .map(|x| x.as_f64().expect("number"))
+            .collect()
+    };
+    let mut worst = 0.0f64;
+    let mut compare = |got: &[f64], want: &[f64], what: &str| {
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(want) {
+            let e = (g - w).abs() / w.abs().max(1.0);
+            assert!(e <= 1e-12, "{what}: {g:e} vs SymPy {w:e} ({e:e})");
+            worst = worst.max(e);
+        }
+    };
+    let mut checked = 0;
+    for case in data["cases"].as_array().expect("cases") {
+        let bounds =
+            Bounds::new(case["ka"].as_f64().unwrap(), case["kb"].as_f64().unwrap()).unwrap();
+        let (kappa, gamma) = (floats(&case["kappa"]), floats(&case["gamma"]));
+        for p in case["points"].as_array().expect("points") {
+            let (x, yd, th) = (floats(&p["x"]), floats(&p["yd"]), floats(&p["theta_hat"]));
+            let want: Vec<f64> = [
+                p["u"].as_f64().unwrap(),
+                p["v"].as_f64().unwrap(),
+                p["v_dot"].as_f64().unwrap(),
+            ]
+            .into_iter()
+            .chain(floats(&p["z"]))
+            .chain(floats(&p["alpha"]))
+            .chain(floats(&p["theta_hat_dot"]))
+            .collect();
+            let got: Vec<f64> = match case["plant"].as_str().unwrap() {
+                "ex1_load" => {
+                    let law = ex1_d::Unified::new(
+                        Gains::new([kappa[0], kappa[1]]).unwrap(),
+                        bounds,
+                        ex1_d::Params { d: f64::NAN },
+                        Adaptation::new([gamma[0]]).unwrap(),
+                    );
+                    let o = law
+                        .control(
+                            &[x[0], x[1]],
+                            &[th[0]],
+                            &Reference::new(yd[0], [yd[1], yd[2]]),
+                        )
+                        .unwrap();
+                    [o.u, o.v, o.v_dot]
+                        .into_iter()
+                        .chain(o.z)
+                        .chain(o.alpha)
+                        .chain(o.theta_hat_dot)
+                        .collect()
+                }
+                "third" => {
+                    let c = case["known"]["c"].as_f64().unwrap();
+                    let law = third::Unified::new(
+                        Gains::new([kappa[0], kappa[1], kappa[2]]).unwrap(),
+                        bounds,
+                        third::Params {
+                            a: f64::NAN,
+                            c,
+                            b: f64::NAN,
+                        },
+                        Adaptation::new([gamma[0], gamma[1]]).unwrap(),
+                    );
+                    let r = Reference::new(yd[0], [yd[1], yd[2], yd[3]]);
+                    let o = law
+                        .control(&[x[0], x[1], x[2]], &[th[0], th[1]], &r)
+                        .unwrap();
+                    [o.u, o.v, o.v_dot]
+                        .into_iter()
+                        .chain(o.z)
+                        .chain(o.alpha)
+                        .chain(o.theta_hat_dot)
+                        .collect()
+                }
+                other => panic!("unknown plant {other}"),
+            };
+            compare(&got, &want, case["plant"].as_str().unwrap());
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 50);
+    println!("50 points against SymPy: worst relative difference {worst:e}");
+}

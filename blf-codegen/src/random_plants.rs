@@ -277,6 +277,175 @@ fn random_plants_satisfy_the_closed_loop_identity() {
     println!("closed-loop identity checked {checked} times on 48 random plants");
 }
 
+/// A random plant linear in Q unknown parameters θ_1..θ_Q:
+/// f_i = e_i0(x) + Σ_q [θ_q enters f_i]·θ_q·e_iq(x).
+#[derive(Clone, Debug)]
+struct LipPlant {
+    base: Plant,
+    /// Per f_i, the regressors φ_iq = e_iq (None: θ_q not in f_i).
+    phi: Vec<Vec<Option<E>>>,
+}
+
+impl LipPlant {
+    fn unknowns(&self) -> usize {
+        self.phi[0].len()
+    }
+
+    fn source(&self) -> String {
+        let q = self.unknowns();
+        let fields: Vec<String> = (1..=q).map(|j| format!("pub t{j}: f64")).collect();
+        let mut s = format!(
+            "mod random {{\npub struct Params {{ {} }}\n",
+            fields.join(", ")
+        );
+        for i in 1..=self.base.f.len() {
+            let params: Vec<String> = (1..=i).map(|k| format!("x{k}: f64")).collect();
+            let params = params.join(", ");
+            let mut f = self.base.f[i - 1].source();
+            for (j, e) in self.phi[i - 1].iter().enumerate() {
+                if let Some(e) = e {
+                    f += &format!(" + p.t{} * {}", j + 1, e.source());
+                }
+            }
+            s += &format!("fn f{i}({params}, p: &Params) -> f64 {{ {f} }}\n");
+            s += &format!(
+                "fn g{i}({params}) -> f64 {{ {} }}\n",
+                self.base.g[i - 1].source()
+            );
+        }
+        s + "}"
+    }
+
+    /// ẋ with the true θ, evaluated from the expression trees.
+    fn vector_field(&self, x: &[f64], u: f64, theta: &[f64]) -> Vec<f64> {
+        let mut dx = self.base.vector_field(x, u);
+        for (i, d) in dx.iter_mut().enumerate() {
+            for (j, e) in self.phi[i].iter().enumerate() {
+                if let Some(e) = e {
+                    *d += theta[j] * e.eval(&x[..=i]);
+                }
+            }
+        }
+        dx
+    }
+}
+
+fn lip_plant() -> impl Strategy<Value = LipPlant> {
+    (plant(), 1..=3usize)
+        .prop_filter("order 1..=5", |(p, _)| p.f.len() <= 5)
+        .prop_flat_map(|(base, q)| {
+            let n = base.f.len();
+            // Each unknown enters at least one f_i (the first it is drawn for, or f_n).
+            let phi: Vec<_> = (1..=n)
+                .map(|i| proptest::collection::vec(proptest::option::weighted(0.6, expr(i)), q))
+                .collect();
+            (Just(base), phi, proptest::collection::vec(1..=n, q))
+        })
+        .prop_map(|(base, mut phi, forced)| {
+            for (j, &i) in forced.iter().enumerate() {
+                if phi.iter().all(|row| row[j].is_none()) {
+                    phi[i - 1][j] = Some(E::X(1));
+                }
+            }
+            LipPlant { base, phi }
+        })
+}
+
+/// The closed-loop identity of the adaptive laws (tuning functions) on
+/// random plants linear in 1..=3 unknowns, orders 1..=5: with the true θ
+/// and θ̂′ = Γτ, d/dt (Vn + ½·θ̃ᵀΓ⁻¹θ̃) by Ridders equals v_dot.
+#[test]
+fn random_lip_plants_satisfy_the_adaptive_identity() {
+    let config = Config {
+        cases: 40,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let point = (
+        proptest::collection::vec(-0.8f64..0.8, 5),
+        proptest::collection::vec(-1.0f64..1.0, 6),
+        -0.6f64..0.6,
+        proptest::collection::vec(-1.5f64..1.5, 6),
+    );
+    let checked = std::cell::Cell::new(0usize);
+    let result = runner.run(&(lip_plant(), point), |(plant, (xs, yds, frac, thetas))| {
+        let n = plant.base.f.len();
+        let q = plant.unknowns();
+        let fields: Vec<String> = (1..=q).map(|j| format!("t{j}")).collect();
+        let attr: TokenStream = format!("laws(unified, tee2009(p = 8), quadratic, universal), adapt({})", fields.join(", "))
+            .parse()
+            .unwrap();
+        let compiled = crate::compile(attr, plant.source().parse().unwrap())
+            .map_err(|e| TestCaseError::fail(format!("rejected: {e}\n{}", plant.source())))?;
+        let theta = &thetas[..q];
+        let theta_hat0: Vec<f64> = thetas[q..2 * q].to_vec();
+        let gamma: Vec<f64> = (0..q).map(|j| 0.5 + j as f64).collect();
+        let (ka, kb) = (0.4, 0.3);
+        let kappa = vec![1.0; n];
+        for (kind, law, _) in &compiled.laws {
+            prop_assert_eq!(law.theta_hat_dot.len(), q);
+            let yd0 = 0.05;
+            let z1 = if frac < 0.0 { frac * ka } else { frac * kb };
+            if z1.abs() < 1e-3 {
+                continue;
+            }
+            let mut x: Vec<f64> = xs[..n].to_vec();
+            x[0] = yd0 + z1;
+            let mut yd = vec![yd0];
+            yd.extend_from_slice(&yds[..n]);
+            let eval = |x: &[f64], th: &[f64], yd: &[f64]| {
+                let env = |v: Var| match v {
+                    Var::X(k) => x[k - 1],
+                    Var::Yd(m) => yd[m],
+                    Var::Kappa(i) => kappa[i - 1],
+                    Var::Ka => ka,
+                    Var::Kb => kb,
+                    Var::KappaTilde => ka.max(kb).powi(2) / ka.min(kb),
+                    Var::KSwitch => if x[0] - yd[0] > 0.0 { kb } else { ka },
+                    Var::ThetaHat(j) => th[j - 1],
+                    Var::Gamma(j) => gamma[j - 1],
+                    other => panic!("unexpected {other:?}"),
+                };
+                let last = law.theta_hat_dot.iter().copied().chain([*law.alpha.last().unwrap(), law.v, law.v_dot]).max().unwrap();
+                let values = compiled.graph.eval_all(last, &env);
+                let dots: Vec<f64> = law.theta_hat_dot.iter().map(|d| values[d.index()]).collect();
+                (values[law.alpha.last().unwrap().index()], values[law.v.index()], values[law.v_dot.index()], dots)
+            };
+            let (u, v, v_dot, dots) = eval(&x, &theta_hat0, &yd);
+            if !(u.is_finite() && v.is_finite() && v_dot.is_finite()) || v_dot.abs() < 1e-8 || u.abs() > 1e6 {
+                continue;
+            }
+            let dx = plant.vector_field(&x, u, theta);
+            let margin = (z1 + ka).min(kb - z1).min(z1.abs());
+            // No state or estimate moves by more than 0.01 in the first step.
+            let fastest = dx.iter().chain(&dots).fold(0.0f64, |m, d| m.max(d.abs()));
+            let h0 = (0.1 * margin / (dx[0] - yd[1]).abs().max(1e-12))
+                .min(1e-2 / fastest.max(1e-12))
+                .min(1e-3);
+            let v_at = |s: f64| {
+                let xs: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + s * d).collect();
+                let th: Vec<f64> = theta_hat0.iter().zip(&dots).map(|(t, d)| t + s * d).collect();
+                let ys: Vec<f64> = (0..=n).map(|m| if m < n { yd[m] + s * yd[m + 1] } else { yd[m] }).collect();
+                let tilde: f64 = (0..q).map(|j| (theta[j] - th[j]).powi(2) / (2.0 * gamma[j])).sum();
+                eval(&xs, &th, &ys).1 + tilde
+            };
+            let (fd, est) = ridders(v_at, h0);
+            let rel = (fd - v_dot).abs() / v_dot.abs();
+            prop_assert!(rel < 1e-6, "{kind:?}, n = {n}, Q = {q}: dV/dt by finite differences {fd} vs v_dot {v_dot} (rel {rel:e}, Ridders' estimate {est:e}, first step {h0:e})\n{}", plant.source());
+            checked.set(checked.get() + 1);
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    let checked = checked.get();
+    assert!(checked > 80, "only {checked} identity checks ran");
+    println!("adaptive closed-loop identity checked {checked} times on 40 random LIP plants");
+}
+
 /// Tokens from a small vocabulary, including every construct the parser
 /// rejects and some it accepts.
 fn token_soup() -> impl Strategy<Value = String> {
