@@ -585,3 +585,123 @@ fn the_laws_match_an_independent_sympy_derivation() {
     assert_eq!(checked, 50);
     println!("50 points against SymPy: worst relative difference {worst:e}");
 }
+
+/// Projection onto a box: the estimate never leaves it, even when the true
+/// value lies outside (the load 5 against the box [0, 3]); and with the true
+/// value inside the box shrunk by its layer (box [0, 10], layer 0.5 a face,
+/// d = 5), V with the true θ still decreases at every sample while the
+/// projection acts (d enters f2 = fₙ only, so α1 does not read θ̂).
+#[test]
+fn projection_keeps_the_estimate_in_its_box() {
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let ky = 0.56;
+    let bounds = yd.bounds_for(ky).unwrap();
+    let gains = Gains::new([2.0, 2.0]).unwrap();
+    let plant = ex1_d::Plant::new(ex1_d::Params { d: 5.0 });
+    let run_with = |adaptation: Adaptation<1>, theta0: f64| {
+        let law = ex1_d::Unified::new(gains, bounds, ex1_d::Params { d: 0.0 }, adaptation);
+        simulate_adaptive(&plant, &law, &yd, [0.1, 0.0], [theta0], &settings(40.0)).unwrap()
+    };
+    // The true load outside the box: θ̂ is held at the face.
+    let boxed = Adaptation::new([20.0])
+        .unwrap()
+        .with_box([0.0], [3.0], 0.05)
+        .unwrap();
+    let run = run_with(boxed, 0.0);
+    let highest = run
+        .theta_hat()
+        .iter()
+        .map(|t| t[0])
+        .fold(f64::MIN, f64::max);
+    let lowest = run
+        .theta_hat()
+        .iter()
+        .map(|t| t[0])
+        .fold(f64::MAX, f64::min);
+    assert!(
+        (0.0..=3.0).contains(&lowest) && (0.0..=3.0).contains(&highest),
+        "{lowest}..{highest}"
+    );
+    assert!(
+        highest > 2.9,
+        "the estimate never reached the face: {highest}"
+    );
+    let m = Metrics::of(run.trajectory(), &bounds).unwrap();
+    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
+
+    // The true load inside the shrunk box, the estimate starting in the
+    // upper layer and pushed through it: V never increases.
+    let boxed = Adaptation::new([20.0])
+        .unwrap()
+        .with_box([0.0], [10.0], 0.05)
+        .unwrap();
+    let run = run_with(boxed, 9.9);
+    assert!(run.theta_hat().iter().all(|t| (0.0..=10.0).contains(&t[0])));
+    // Samples where the projection changed the law's Γτ.
+    let free = ex1_d::Unified::new(
+        gains,
+        bounds,
+        ex1_d::Params { d: 0.0 },
+        Adaptation::new([20.0]).unwrap(),
+    );
+    let tr = run.trajectory();
+    let projected = (0..tr.len())
+        .filter(|&k| {
+            let raw = free
+                .control(&tr.x()[k], &run.theta_hat()[k], &tr.reference()[k])
+                .unwrap();
+            raw.theta_hat_dot != run.theta_hat_dot()[k]
+        })
+        .count();
+    assert!(projected > 0, "the projection never acted");
+    assert_v_decreases(&run, [5.0], [20.0]);
+    let d_hat = run.theta_hat().last().unwrap()[0];
+    assert!((d_hat - 5.0).abs() < 1e-2, "d_hat = {d_hat}");
+    println!(
+        "projection: box [0, 3] held theta_hat in [{lowest}, {highest}]; box [0, 10] from 9.9: projection active at {projected} samples, d_hat(40) = {d_hat}"
+    );
+}
+
+blf_test_support::ex1_load!(pub mod ex1_d32: f32, laws(unified), adapt(d), scalar = f32);
+
+/// `scalar = f32` adaptive laws: the f64 law's values to f32 rounding, the
+/// f32 `Adaptation`, and the firmware step.
+#[test]
+fn f32_adaptive_laws_follow_the_f64_ones() {
+    let law64 = ex1_d::Unified::new(
+        Gains::new([1.0, 2.0]).unwrap(),
+        Bounds::new(0.5, 0.4).unwrap(),
+        ex1_d::Params { d: 0.0 },
+        Adaptation::new([3.0]).unwrap(),
+    );
+    let gamma32 = Adaptation::new([3.0f32]).unwrap();
+    let law32 = ex1_d32::Unified::new(
+        Gains::new([1.0f32, 2.0]).unwrap(),
+        Bounds::new(0.5f32, 0.4).unwrap(),
+        ex1_d32::Params { d: 0.0 },
+        gamma32,
+    );
+    let (x, th) = ([0.1, 0.3], [0.7]);
+    let o64 = law64
+        .control(&x, &th, &Reference::new(0.0, [0.2, 0.1]))
+        .unwrap();
+    let o32 = law32
+        .control(
+            &[0.1f32, 0.3],
+            &[0.7f32],
+            &Reference::new(0.0f32, [0.2, 0.1]),
+        )
+        .unwrap();
+    for (a, b) in [
+        (o64.u, o32.u),
+        (o64.v_dot, o32.v_dot),
+        (o64.theta_hat_dot[0], o32.theta_hat_dot[0]),
+    ] {
+        assert!(
+            (a - f64::from(b)).abs() <= 1e-5 * a.abs().max(1.0),
+            "{a} vs {b}"
+        );
+    }
+    let next = gamma32.step([0.7f32], o32.theta_hat_dot, 1e-3).unwrap();
+    assert!((next[0] - (0.7 + 1e-3 * o32.theta_hat_dot[0])).abs() < 1e-7);
+}

@@ -162,6 +162,153 @@ impl<S: Scalar> Bounds<S> {
     }
 }
 
+/// The adaptation gains Γ = diag(γ₁, …, γ_Q) of an adaptive law
+/// (`#[blf_controller(adapt(...))]`), one per unknown parameter in the order
+/// of `adapt(...)`, each finite and > 0, and optionally a box the estimate
+/// is kept in. The estimate follows θ̂′ = Γ·τ, projected onto the box when
+/// one is set ([`with_box`](Self::with_box)).
+///
+/// ```
+/// use blf_runtime::prelude::*;
+/// let gamma = Adaptation::new([2.0, 0.5])?;
+/// assert_eq!(gamma.as_array(), &[2.0, 0.5]);
+/// assert!(matches!(
+///     Adaptation::new([1.0, -1.0]),
+///     Err(ParamError::NotPositive { name: "gamma", .. })
+/// ));
+///
+/// // θ̂₁ in [0, 10], θ̂₂ in [−1, 1], each with a boundary layer of 5 % of its width.
+/// let boxed = gamma.with_box([0.0, -1.0], [10.0, 1.0], 0.05)?;
+/// // Inside the box the rate is Γτ as the law computes it; on the upper
+/// // face a rate pushing outward is stopped, one pointing inward is kept.
+/// assert_eq!(boxed.project(&[5.0, 0.0], [3.0, -2.0]), [3.0, -2.0]);
+/// assert_eq!(boxed.project(&[10.0, 0.0], [3.0, -2.0]), [0.0, -2.0]);
+/// assert_eq!(boxed.project(&[10.0, 0.0], [-3.0, -2.0]), [-3.0, -2.0]);
+///
+/// // A firmware loop at 1 kHz advances θ̂ with the law's rate.
+/// let next = boxed.step([5.0, 0.0], [3.0, -2.0], 1e-3)?;
+/// assert_eq!(next, [5.003, -0.002]);
+/// # Ok::<(), blf_runtime::ParamError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Adaptation<const Q: usize, S: Scalar = f64> {
+    gamma: [S; Q],
+    /// (θ_min, θ_max, boundary-layer width per component).
+    bounds: Option<([S; Q], [S; Q], [S; Q])>,
+}
+
+impl<const Q: usize, S: Scalar> Adaptation<Q, S> {
+    /// Checks that every γ_q is finite and > 0.
+    pub fn new(gamma: [S; Q]) -> Result<Self, ParamError> {
+        for &g in &gamma {
+            positive("gamma", g)?;
+        }
+        Ok(Adaptation {
+            gamma,
+            bounds: None,
+        })
+    }
+
+    /// γ₁..γ_Q.
+    pub const fn as_array(&self) -> &[S; Q] {
+        &self.gamma
+    }
+
+    /// Keeps θ̂ in the box [`min`, `max`] by projection: within a boundary
+    /// layer of `layer` times the box's width inside each face, the
+    /// component of θ̂′ that points outward is scaled down linearly, to 0
+    /// on the face (Lipschitz-continuous in θ̂ and τ). An estimate that
+    /// starts in the box never leaves it.
+    ///
+    /// What it keeps: with the true θ inside the box shrunk by the layer,
+    /// the projection only lowers V̇ (θ̃ᵀ(τ − Γ⁻¹·Proj(Γτ)) ≤ 0), so
+    /// V̇ ≤ −W₁ − Σ κᵢ·zᵢ² whenever the virtual controls α₁..αₙ₋₁ do not read
+    /// θ̂ (the unknowns enter fₙ only); where they do, the tuning functions
+    /// cancel Γτ and not its projection, and the bound holds while the
+    /// projection is inactive.
+    ///
+    /// Refuses non-finite bounds, `min ≥ max` and a `layer` outside (0, 0.5].
+    pub fn with_box(mut self, min: [S; Q], max: [S; Q], layer: S) -> Result<Self, ParamError> {
+        let layer = positive("layer", layer)?;
+        if layer.to_f64() > 0.5 {
+            return Err(ParamError::NotPositive {
+                name: "0.5 - layer",
+                value: 0.5 - layer.to_f64(),
+            });
+        }
+        let mut width = [S::ZERO; Q];
+        for q in 0..Q {
+            if !min[q].is_finite() {
+                return Err(ParamError::NonFinite {
+                    name: "theta_min",
+                    value: min[q].to_f64(),
+                });
+            }
+            if !max[q].is_finite() {
+                return Err(ParamError::NonFinite {
+                    name: "theta_max",
+                    value: max[q].to_f64(),
+                });
+            }
+            width[q] = positive("theta_max - theta_min", max[q] - min[q])? * layer;
+        }
+        self.bounds = Some((min, max, width));
+        Ok(self)
+    }
+
+    /// The box and its boundary-layer widths, if one is set.
+    pub fn bounds(&self) -> Option<&([S; Q], [S; Q], [S; Q])> {
+        self.bounds.as_ref()
+    }
+
+    /// The rate Γτ = `rate` projected for the estimate `theta_hat` (the
+    /// identity without a box). The generated laws return
+    /// `theta_hat_dot` through it.
+    pub fn project(&self, theta_hat: &[S; Q], mut rate: [S; Q]) -> [S; Q] {
+        let Some((min, max, layer)) = &self.bounds else {
+            return rate;
+        };
+        for q in 0..Q {
+            let (th, r) = (theta_hat[q], rate[q]);
+            let scale = if r > S::ZERO && th > max[q] - layer[q] {
+                (max[q] - th) / layer[q]
+            } else if r < S::ZERO && th < min[q] + layer[q] {
+                (th - min[q]) / layer[q]
+            } else {
+                continue;
+            };
+            // 0 on and beyond the face: nothing pushes θ̂ further out.
+            rate[q] = if scale > S::ZERO { r * scale } else { S::ZERO };
+        }
+        rate
+    }
+
+    /// One step of a fixed-rate loop (firmware): θ̂ + `dt`·`theta_hat_dot`,
+    /// with the rate the law returned at this sample (explicit Euler), and
+    /// with a box set clamped into it (a step can overshoot the layer).
+    /// Refuses a `dt` that is not finite and > 0.
+    pub fn step(
+        &self,
+        theta_hat: [S; Q],
+        theta_hat_dot: [S; Q],
+        dt: S,
+    ) -> Result<[S; Q], ParamError> {
+        let dt = positive("dt", dt)?;
+        let mut next = theta_hat;
+        for q in 0..Q {
+            next[q] = theta_hat[q] + dt * theta_hat_dot[q];
+            if let Some((min, max, _)) = &self.bounds {
+                if next[q] > max[q] {
+                    next[q] = max[q];
+                } else if next[q] < min[q] {
+                    next[q] = min[q];
+                }
+            }
+        }
+        Ok(next)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -241,38 +388,53 @@ mod tests {
         assert!((b.kappa_tilde_paper() - 0.46 * 0.46 / 0.06).abs() < 1e-14);
         assert!(b.contains(0.0) && !b.contains(0.06) && !b.contains(-0.46));
     }
-}
 
-/// The adaptation gains Γ = diag(γ₁, …, γ_Q) of an adaptive law
-/// (`#[blf_controller(adapt(...))]`), one per unknown parameter in the order
-/// of `adapt(...)`, each finite and > 0. The estimate follows θ̂′ = Γ·τ.
-///
-/// ```
-/// use blf_runtime::prelude::*;
-/// let gamma = Adaptation::new([2.0, 0.5])?;
-/// assert_eq!(gamma.as_array(), &[2.0, 0.5]);
-/// assert!(matches!(
-///     Adaptation::new([1.0, -1.0]),
-///     Err(ParamError::NotPositive { name: "gamma", .. })
-/// ));
-/// # Ok::<(), blf_runtime::ParamError>(())
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Adaptation<const Q: usize, S: Scalar = f64> {
-    gamma: [S; Q],
-}
-
-impl<const Q: usize, S: Scalar> Adaptation<Q, S> {
-    /// Checks that every γ_q is finite and > 0.
-    pub fn new(gamma: [S; Q]) -> Result<Self, ParamError> {
-        for &g in &gamma {
-            positive("gamma", g)?;
-        }
-        Ok(Adaptation { gamma })
-    }
-
-    /// γ₁..γ_Q.
-    pub const fn as_array(&self) -> &[S; Q] {
-        &self.gamma
+    #[test]
+    fn adaptation_rejects_bad_gains_boxes_and_steps() {
+        let a = Adaptation::new([1.0, 2.0]).unwrap();
+        assert!(matches!(
+            Adaptation::new([f64::NAN]),
+            Err(ParamError::NonFinite { name: "gamma", .. })
+        ));
+        assert!(matches!(
+            a.with_box([0.0, 1.0], [1.0, 1.0], 0.1),
+            Err(ParamError::NotPositive {
+                name: "theta_max - theta_min",
+                ..
+            })
+        ));
+        assert!(matches!(
+            a.with_box([0.0, f64::NEG_INFINITY], [1.0, 1.0], 0.1),
+            Err(ParamError::NonFinite {
+                name: "theta_min",
+                ..
+            })
+        ));
+        assert!(a.with_box([0.0, 0.0], [1.0, 1.0], 0.0).is_err());
+        assert!(matches!(
+            a.with_box([0.0, 0.0], [1.0, 1.0], 0.6),
+            Err(ParamError::NotPositive {
+                name: "0.5 - layer",
+                ..
+            })
+        ));
+        assert!(matches!(
+            a.step([0.0; 2], [1.0; 2], 0.0),
+            Err(ParamError::NotPositive { name: "dt", .. })
+        ));
+        // Without a box, projection is the identity and steps are not clamped.
+        assert_eq!(a.project(&[1e9, -1e9], [5.0, -5.0]), [5.0, -5.0]);
+        assert_eq!(a.step([0.0, 0.0], [5.0, -5.0], 1.0).unwrap(), [5.0, -5.0]);
+        // Within a layer the outward rate scales linearly; a step clamps.
+        let b = a.with_box([0.0, 0.0], [1.0, 1.0], 0.1).unwrap();
+        let p = b.project(&[0.95, 0.05], [2.0, -2.0]);
+        assert!(
+            (p[0] - 1.0).abs() < 1e-12 && (p[1] + 1.0).abs() < 1e-12,
+            "{p:?}"
+        );
+        assert_eq!(b.project(&[1.5, -0.5], [2.0, -2.0]), [0.0, 0.0]);
+        assert_eq!(b.step([0.9, 0.1], [5.0, -5.0], 1.0).unwrap(), [1.0, 0.0]);
+        let f: Adaptation<1, f32> = Adaptation::new([1.0f32]).unwrap();
+        assert_eq!(f.step([0.0], [2.0], 0.5).unwrap(), [1.0f32]);
     }
 }

@@ -182,9 +182,10 @@ pub(super) fn control_body(
             (quote!(Output), quote! {})
         } else {
             let dots: Vec<_> = law.theta_hat_dot.iter().map(|&d| em.value(d)).collect();
+            // Γτ, projected onto the estimate's box when one is set.
             (
                 quote!(AdaptiveOutput),
-                quote! { theta_hat_dot: [#(#dots),*], },
+                quote! { theta_hat_dot: self.adaptation.project(theta_hat, [#(#dots),*]), },
             )
         };
         quote! {
