@@ -64,8 +64,9 @@ struct Tuning {
     phi: Vec<Vec<Id>>,
     gamma: Vec<Id>,
     tau: Vec<Id>,
-    /// ∂/∂x_j, j = 1..n−1.
-    dx: Vec<Partial>,
+    /// Per unknown q, the derivative along the regressor field φ_q:
+    /// D_q(x_j) = φ_j,q, so that D_q(α) = Σ_j ∂α/∂x_j·φ_j,q in one pass.
+    along_phi: Vec<Partial>,
     /// ∂/∂θ̂_q.
     dtheta: Vec<Partial>,
     /// ∂α_(k−1)/∂θ̂·Γ (one entry per q) for k = 2..i, kept for the later steps.
@@ -84,13 +85,23 @@ impl Tuning {
             .collect();
         let gamma: Vec<Id> = (1..=unknowns).map(|q| graph.var(Var::Gamma(q))).collect();
         let tau = phi[0].iter().map(|&p| graph.mul(r, p)).collect();
-        // α_(n−1) reads x_1..x_(n−1), and fresh memos keep the passes apart.
-        let dx = (1..n).map(|j| partial_in(Var::X(j))).collect();
+        // One directional derivative per unknown instead of n − 1 partials:
+        // the mixed partials of the α_i are what makes the design grow.
+        let along_phi = (0..unknowns)
+            .map(|q| {
+                let column: Vec<Id> = phi.iter().map(|row| row[q]).collect();
+                let seed = move |g: &mut Graph, v: Var| match v {
+                    Var::X(j) if j < n => column[j - 1],
+                    _ => g.num(0.0),
+                };
+                Derivation::new(Box::new(seed) as Box<dyn FnMut(&mut Graph, Var) -> Id>)
+            })
+            .collect();
         Tuning {
             phi,
             gamma,
             tau,
-            dx,
+            along_phi,
             dtheta,
             alpha_theta: Vec::new(),
         }
@@ -100,17 +111,11 @@ impl Tuning {
     /// and z_i; advances τ to τ_i.
     fn step(&mut self, graph: &mut Graph, i: usize, alpha_prev: Id, z: &[Id], zi: Id) -> Id {
         let q = self.gamma.len();
-        let da_dx: Vec<Id> = (1..i)
-            .map(|j| self.dx[j - 1].apply(graph, alpha_prev))
-            .collect();
+        // w_i = φ_i − Σ_(j<i) ∂α_(i−1)/∂x_j·φ_j (α_(i−1) reads x_1..x_(i−1) only).
         let w: Vec<Id> = (0..q)
             .map(|m| {
-                let mut w = self.phi[i - 1][m];
-                for (j, &d) in da_dx.iter().enumerate() {
-                    let t = graph.mul(d, self.phi[j][m]);
-                    w = graph.sub(w, t);
-                }
-                w
+                let d = self.along_phi[m].apply(graph, alpha_prev);
+                graph.sub(self.phi[i - 1][m], d)
             })
             .collect();
         for (tau, &wm) in self.tau.iter_mut().zip(&w) {

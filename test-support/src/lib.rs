@@ -384,6 +384,111 @@ macro_rules! family {
     };
 }
 
+/// The benchmark family of [`family!`] with two unknown parameters for
+/// adaptive laws: `pub struct Params { a, b }` and fₙ + a·x1 + b·cos x1
+/// (matched: only u reads θ̂), n in 1..=16. Compile it with `adapt(a, b)`:
+/// `adaptive_family!(pub mod NAME: f64, order = n, adapt(a, b))`, or
+/// `adaptive_family!(source NAME, order = n)` for the source text.
+///
+/// `adaptive_family!(source NAME, order = n, unknowns in f1)` (and the
+/// module form with `unknowns in f1` after the order) is the unmatched
+/// variant, f1 + a·x1 + b·cos x1 (every αᵢ reads θ̂), n in 2..=16,
+/// for the cost of that case.
+#[macro_export]
+macro_rules! adaptive_family {
+    (source $name:ident, order = $n:tt) => {
+        $crate::__family_count! { $n, __adaptive (__source [$name]), f64 }
+    };
+    (source $name:ident, order = $n:tt, unknowns in f1) => {
+        $crate::__family_count! { $n, __adaptive_f1 (__source [$name]), f64 }
+    };
+    ($(#[$m:meta])* $vis:vis mod $name:ident : $t:ident, order = $n:tt, unknowns in f1 $(, $($arg:tt)*)?) => {
+        $crate::__family_count! {
+            $n,
+            __adaptive_f1 (
+                __module [
+                    #[allow(unused_variables, clippy::too_many_arguments)]
+                    $(#[$m])* $vis mod $name [$($($arg)*)?]
+                ]
+            ),
+            $t
+        }
+    };
+    ($(#[$m:meta])* $vis:vis mod $name:ident : $t:ident, order = $n:tt $(, $($arg:tt)*)?) => {
+        $crate::__family_count! {
+            $n,
+            __adaptive (
+                __module [
+                    #[allow(unused_variables, clippy::too_many_arguments)]
+                    $(#[$m])* $vis mod $name [$($($arg)*)?]
+                ]
+            ),
+            $t
+        }
+    };
+}
+
+/// The family's items with `Params` and the unknowns in fₙ (the last f),
+/// handed on to `$cb`: walks the items, keeping all but the last pair.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __adaptive {
+    (($cb:ident $head:tt) $($items:tt)*) => {
+        $crate::__adaptive! { @walk ($cb $head) [] $($items)* }
+    };
+    (
+        @walk ($cb:ident $head:tt) [$($done:tt)*]
+        pub fn $f:ident($x1:ident : $t:ty $(, $x:ident : $tx:ty)*) -> $r:ty { $($b:tt)* }
+        pub fn $g:ident $gargs:tt -> $rg:ty { $($gb:tt)* }
+    ) => {
+        $crate::$cb! { $head
+            pub struct Params {
+                pub a: $t,
+                pub b: $t,
+            }
+            $($done)*
+            pub fn $f($x1: $t $(, $x: $tx)*, p: &Params) -> $r {
+                $($b)* + p.a * $x1 + p.b * $x1.cos()
+            }
+            pub fn $g $gargs -> $rg { $($gb)* }
+        }
+    };
+    (
+        @walk ($cb:ident $head:tt) [$($done:tt)*]
+        pub fn $f:ident $fargs:tt -> $r:ty { $($b:tt)* }
+        pub fn $g:ident $gargs:tt -> $rg:ty { $($gb:tt)* }
+        $($rest:tt)+
+    ) => {
+        $crate::__adaptive! {
+            @walk ($cb $head)
+            [$($done)* pub fn $f $fargs -> $r { $($b)* } pub fn $g $gargs -> $rg { $($gb)* }]
+            $($rest)+
+        }
+    };
+}
+
+/// The family's items with `Params` and the unknowns in f1.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __adaptive_f1 {
+    (
+        ($cb:ident $head:tt)
+        pub fn f1($x1:ident : $t:ty) -> $r1:ty { $($b1:tt)* }
+        $($rest:tt)*
+    ) => {
+        $crate::$cb! { $head
+            pub struct Params {
+                pub a: $t,
+                pub b: $t,
+            }
+            pub fn f1($x1: $t, p: &Params) -> $r1 {
+                $($b1)* + p.a * $x1 + p.b * $x1.cos()
+            }
+            $($rest)*
+        }
+    };
+}
+
 /// n as a unary count for the family's table walk.
 #[doc(hidden)]
 #[macro_export]
