@@ -34,6 +34,8 @@ pub(crate) struct CPlan<'a> {
     pub consts: &'a [(String, &'a proc_macro2::Ident, Option<&'a syn::Expr>)],
     /// The fields of the module's `Params`, if it declares one: `NAME_params`.
     pub params: Option<&'a [proc_macro2::Ident]>,
+    /// The number Q of unknowns of an adaptive module (0 otherwise).
+    pub unknowns: usize,
 }
 
 /// The values of the consts the laws read, in C, with the consts each
@@ -68,6 +70,8 @@ const C_RESERVED: &[&str] = &[
     "ka",
     "kb",
     "params",
+    "gamma",
+    "theta_hat",
     "sqrt",
     "exp",
     "log",
@@ -128,7 +132,11 @@ const STATUS: &[(&str, &str)] = &[
     ),
     (
         "INVALID_PARAMETER",
-        "a kappa_i, ka or kb is not finite and > 0 (ParamError, which the Rust law reports at construction), or a field of params that the law reads is not finite (ControlError::NonFiniteParameter)",
+        "a kappa_i, ka, kb or gamma_q is not finite and > 0 (ParamError, which the Rust law reports at construction), or a field of params that the law reads is not finite (ControlError::NonFiniteParameter)",
+    ),
+    (
+        "NON_FINITE_ESTIMATE",
+        "an estimate theta_hat_q of an adaptive law is NaN or infinite (ControlError::NonFiniteEstimate)",
     ),
 ];
 
@@ -185,8 +193,17 @@ impl CPlan<'_> {
         } else {
             String::new()
         };
+        let q = self.unknowns;
+        let (gamma, theta_hat) = if q > 0 {
+            (
+                format!(" const {t} gamma[{q}],"),
+                format!(" const {t} theta_hat[{q}],"),
+            )
+        } else {
+            (String::new(), String::new())
+        };
         format!(
-            "int {name}_{law}_{suffix}(const {t} kappa[{n}], {t} ka, {t} kb,{params}\n    const {t} x[{n}], const {t} yd[{}], {out})",
+            "int {name}_{law}_{suffix}(const {t} kappa[{n}], {t} ka, {t} kb,{params}{gamma}\n    const {t} x[{n}],{theta_hat} const {t} yd[{}], {out})",
             n + 1
         )
     }
@@ -382,9 +399,14 @@ impl CPlan<'_> {
              closed loop.",
             "",
         );
+        let rates = if self.unknowns > 0 {
+            format!("    {t} theta_hat_dot[{}];\n", self.unknowns)
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             h,
-            "typedef struct {name}_output {{\n    {t} u;\n    {t} z[{n}];\n    {t} alpha[{n}];\n    {t} v;\n    {t} v_dot;\n}} {name}_output;\n"
+            "typedef struct {name}_output {{\n    {t} u;\n    {t} z[{n}];\n    {t} alpha[{n}];\n    {t} v;\n    {t} v_dot;\n{rates}}} {name}_output;\n"
         );
         if let Some(fields) = self.params {
             h += &comment(
@@ -402,7 +424,14 @@ impl CPlan<'_> {
             &format!(
                 "One pair per law. kappa: the gains kappa_1..kappa_{n}; ka, kb: the barrier\n\
                  (-ka < z1 < kb); x: the state; yd: y_d and its derivatives up to order {n}.\n\
-                 `_u` computes u alone, with the same checks; `_control` every output."
+                 `_u` computes u alone, with the same checks; `_control` every output.{}",
+                if self.unknowns > 0 {
+                    "\nAn adaptive law also takes the adaptation gains gamma (Gamma = diag(gamma))\n\
+                     and the estimate theta_hat, and returns theta_hat_dot = Gamma tau_n (no\n\
+                     projection: Adaptation::with_box has no C counterpart yet); integrate it."
+                } else {
+                    ""
+                }
             ),
             "",
         );
@@ -482,12 +511,14 @@ impl CPlan<'_> {
 
         let mut f = format!("{}\n{{\n", self.signature(kind, fast));
         let ret = |status: &str| format!("return {upper}_{status};");
+        let q = self.unknowns;
         let positive: Vec<String> = (0..n)
             .map(|i| format!("{name}_positive(kappa[{i}])"))
             .chain([
                 format!("{name}_positive(ka)"),
                 format!("{name}_positive(kb)"),
             ])
+            .chain((0..q).map(|j| format!("{name}_positive(gamma[{j}])")))
             .collect();
         let _ = writeln!(
             f,
@@ -510,21 +541,36 @@ impl CPlan<'_> {
                 read.join(" && "),
                 ret("INVALID_PARAMETER")
             );
+        } else if self.params.is_some() {
+            // Every field this function could read is an adapted one.
+            f += "    (void)params;\n";
         }
-        for i in 1..=n {
+        // An input read into its local and checked, in the Rust law's order.
+        let mut input = |local: String, array: &str, k: usize, status: &str| {
             let _ = writeln!(
                 f,
-                "    const {t} x{i} = x[{}];\n    if (!isfinite(x{i})) {{\n        {}\n    }}",
-                i - 1,
-                ret("NON_FINITE_STATE")
+                "    const {t} {local} = {array}[{k}];\n    if (!isfinite({local})) {{\n        {}\n    }}",
+                ret(status)
             );
+        };
+        for i in 1..=n {
+            input(format!("x{i}"), "x", i - 1, "NON_FINITE_STATE");
         }
         for m in 0..=n {
-            let _ = writeln!(
-                f,
-                "    const {t} yd{m} = yd[{m}];\n    if (!isfinite(yd{m})) {{\n        {}\n    }}",
-                ret("NON_FINITE_REFERENCE")
+            input(format!("yd{m}"), "yd", m, "NON_FINITE_REFERENCE");
+        }
+        for j in 1..=q {
+            input(
+                format!("theta_hat{j}"),
+                "theta_hat",
+                j - 1,
+                "NON_FINITE_ESTIMATE",
             );
+        }
+        for j in 1..=q {
+            if used.contains(&Var::Gamma(j)) {
+                let _ = writeln!(f, "    const {t} gamma{j} = gamma[{}];", j - 1);
+            }
         }
         for i in 1..=n {
             if used.contains(&Var::Kappa(i)) {
@@ -631,6 +677,7 @@ impl CPlan<'_> {
                 }
             }
             results.extend([law.v, law.v_dot]);
+            results.extend(law.theta_hat_dot.iter().copied());
         }
         for id in results {
             let _ = writeln!(
@@ -652,6 +699,9 @@ impl CPlan<'_> {
             }
             let _ = writeln!(body, "    out->v = {};", c.value(law.v));
             let _ = writeln!(body, "    out->v_dot = {};", c.value(law.v_dot));
+            for (j, &d) in law.theta_hat_dot.iter().enumerate() {
+                let _ = writeln!(body, "    out->theta_hat_dot[{j}] = {};", c.value(d));
+            }
         }
         f += &body;
         let _ = writeln!(f, "    {}\n}}", ret("OK"));

@@ -196,7 +196,6 @@ struct Design<'a> {
     consts: &'a [parse::ModuleConst<'a>],
     graph: &'a mut ir::Graph,
     laws: Vec<(attr::LawKind, design::Law)>,
-    adapt: Option<&'a (proc_macro2::Span, Vec<proc_macro2::Ident>)>,
 }
 
 /// Runs parse, check, lower and design, then `then` (the Rust expansion
@@ -241,19 +240,12 @@ fn designed<R>(
         consts: &consts,
         graph: &mut graph,
         laws,
-        adapt: args.adapt.as_ref(),
     })
 }
 
 /// The C99 export of a plant module (see [`PlantModule::export_c`]).
 fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFiles> {
     designed(attr, item, |d| {
-        if let Some((_, fields)) = d.adapt {
-            return Err(syn::Error::new_spanned(
-                &fields[0],
-                "the C export of adaptive laws (`adapt(...)`) is not written yet: export the module without `adapt`, or use `--lang rust`",
-            ));
-        }
         let consts: Vec<(String, &proc_macro2::Ident, Option<&syn::Expr>)> = d
             .consts
             .iter()
@@ -272,6 +264,7 @@ fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFi
             laws: &d.laws,
             consts: &consts,
             params: d.model.params.as_ref().map(|p| p.fields.as_slice()),
+            unknowns: d.model.params.as_ref().map_or(0, |p| p.unknowns().len()),
         }
         .files(d.module)
     })

@@ -1,6 +1,7 @@
 //! Exports the paper's examples, the order-8 family, the arm (module
-//! consts, a vanishing input gain; and with `Params`) and the zoo (every
-//! elementary function),
+//! consts, a vanishing input gain; and with `Params`), adaptive laws
+//! (example 1 with a load, the DC arm) and the zoo (every elementary
+//! function),
 //! and all but the family in f32, every law, to C through
 //! `blf_codegen::plant_modules(..).export_c()` (src/plants.rs), writes the files
 //! to OUT_DIR and compiles them with `-std=c99 -Wall -Wextra -Wpedantic

@@ -38,6 +38,18 @@ pub fn plants() -> Vec<(String, &'static str)> {
             blf_test_support::arm_params!(source arm_params_f32: f32),
         ),
         (
+            format!("laws(unified, tee2009(p = 2), {ALL}), adapt(d)"),
+            blf_test_support::ex1_load!(source),
+        ),
+        (
+            format!("laws(unified, tee2009(p = 2), {ALL}), adapt(d), scalar = f32"),
+            blf_test_support::ex1_load!(source ex1_load_f32: f32),
+        ),
+        (
+            format!("laws(unified, tee2009(p = 2), {ALL}), adapt(b, load)"),
+            blf_test_support::dc_arm!(source),
+        ),
+        (
             format!("laws(unified, tee2009(p = 2), {ALL})"),
             blf_test_support::zoo!(source),
         ),

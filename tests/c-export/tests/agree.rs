@@ -1,6 +1,7 @@
 //! The exported C (build.rs, src/plants.rs: every law of examples 1 and 2,
 //! of the order-8 family, of the arm with module consts and a vanishing
-//! input gain, of the same arm with `Params`, of a plant calling every
+//! input gain, of the same arm with `Params`, of the adaptive laws of
+//! example 1 with a load and of the DC arm, of a plant calling every
 //! elementary function, and of all but the family in f32) against the
 //! macro's laws at 10⁴ random points a law, a third of them hostile (NaN,
 //! ±∞, huge, tiny, outside the barrier, invalid gains): the same status for
@@ -47,6 +48,22 @@ blf_test_support::arm_params!(
     laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal),
     scalar = f32
 );
+blf_test_support::ex1_load!(
+    mod ex1_load: f64,
+    laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal),
+    adapt(d)
+);
+blf_test_support::ex1_load!(
+    mod ex1_load_f32: f32,
+    laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal),
+    adapt(d),
+    scalar = f32
+);
+blf_test_support::dc_arm!(
+    mod dc_arm: f64,
+    laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal),
+    adapt(b, load)
+);
 blf_test_support::zoo!(
     mod zoo: f64,
     laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal)
@@ -67,15 +84,17 @@ blf_test_support::ex2!(
     scalar = f32
 );
 
-/// `NAME_output`.
+/// `NAME_output`; `theta_hat_dot` only in adaptive modules (Q = 0 adds no
+/// bytes at the end of a `repr(C)` struct).
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
-struct COutput<T, const N: usize> {
+struct COutput<T, const N: usize, const Q: usize> {
     u: T,
     z: [T; N],
     alpha: [T; N],
     v: T,
     v_dot: T,
+    theta_hat_dot: [T; Q],
 }
 
 /// `NAME_params` of the arm with parameters (`arm_params!`'s `Params`).
@@ -87,9 +106,40 @@ struct CArmParams<T> {
     gain: T,
 }
 
+/// `NAME_params` of `ex1_load!` (d is adapted: the law does not read it).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+struct CLoadParams<T> {
+    d: T,
+}
+
+/// `NAME_params` of `dc_arm!` (b and load are adapted).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+struct CDcArmParams {
+    j: f64,
+    mgl: f64,
+    b: f64,
+    load: f64,
+}
+
 /// The `NAME_LAW_u` and `NAME_LAW_control` of one exported module (with
 /// `params P`: of a module with `Params`, passed as `const P *`).
 macro_rules! c_module {
+    ($t:ty, $n:literal, params $p:ty, adaptive $q:literal: $($u:ident $control:ident),*) => {
+        unsafe extern "C" {
+            $(
+                fn $u(
+                    kappa: *const $t, ka: $t, kb: $t, params: *const $p, gamma: *const $t,
+                    x: *const $t, theta_hat: *const $t, yd: *const $t, u: *mut $t,
+                ) -> i32;
+                fn $control(
+                    kappa: *const $t, ka: $t, kb: $t, params: *const $p, gamma: *const $t,
+                    x: *const $t, theta_hat: *const $t, yd: *const $t, out: *mut COutput<$t, $n, $q>,
+                ) -> i32;
+            )*
+        }
+    };
     ($t:ty, $n:literal, params $p:ty: $($u:ident $control:ident),*) => {
         unsafe extern "C" {
             $(
@@ -101,7 +151,7 @@ macro_rules! c_module {
                     params: *const $p,
                     x: *const $t,
                     yd: *const $t,
-                    out: *mut COutput<$t, $n>,
+                    out: *mut COutput<$t, $n, 0>,
                 ) -> i32;
             )*
         }
@@ -116,7 +166,7 @@ macro_rules! c_module {
                     kb: $t,
                     x: *const $t,
                     yd: *const $t,
-                    out: *mut COutput<$t, $n>,
+                    out: *mut COutput<$t, $n, 0>,
                 ) -> i32;
             )*
         }
@@ -133,6 +183,9 @@ c_module!(f32, 2: arm_f32_unified_u arm_f32_unified_control, arm_f32_tee2009_u a
 
 c_module!(f64, 2, params CArmParams<f64>: arm_params_unified_u arm_params_unified_control, arm_params_tee2009_u arm_params_tee2009_control, arm_params_sblf_u arm_params_sblf_control, arm_params_quadratic_u arm_params_quadratic_control, arm_params_tan_u arm_params_tan_control, arm_params_universal_u arm_params_universal_control);
 c_module!(f32, 2, params CArmParams<f32>: arm_params_f32_unified_u arm_params_f32_unified_control, arm_params_f32_tee2009_u arm_params_f32_tee2009_control, arm_params_f32_sblf_u arm_params_f32_sblf_control, arm_params_f32_quadratic_u arm_params_f32_quadratic_control, arm_params_f32_tan_u arm_params_f32_tan_control, arm_params_f32_universal_u arm_params_f32_universal_control);
+c_module!(f64, 2, params CLoadParams<f64>, adaptive 1: ex1_load_unified_u ex1_load_unified_control, ex1_load_tee2009_u ex1_load_tee2009_control, ex1_load_sblf_u ex1_load_sblf_control, ex1_load_quadratic_u ex1_load_quadratic_control, ex1_load_tan_u ex1_load_tan_control, ex1_load_universal_u ex1_load_universal_control);
+c_module!(f32, 2, params CLoadParams<f32>, adaptive 1: ex1_load_f32_unified_u ex1_load_f32_unified_control, ex1_load_f32_tee2009_u ex1_load_f32_tee2009_control, ex1_load_f32_sblf_u ex1_load_f32_sblf_control, ex1_load_f32_quadratic_u ex1_load_f32_quadratic_control, ex1_load_f32_tan_u ex1_load_f32_tan_control, ex1_load_f32_universal_u ex1_load_f32_universal_control);
+c_module!(f64, 2, params CDcArmParams, adaptive 2: dc_arm_unified_u dc_arm_unified_control, dc_arm_tee2009_u dc_arm_tee2009_control, dc_arm_sblf_u dc_arm_sblf_control, dc_arm_quadratic_u dc_arm_quadratic_control, dc_arm_tan_u dc_arm_tan_control, dc_arm_universal_u dc_arm_universal_control);
 c_module!(f64, 2: zoo_unified_u zoo_unified_control, zoo_tee2009_u zoo_tee2009_control, zoo_sblf_u zoo_sblf_control, zoo_quadratic_u zoo_quadratic_control, zoo_tan_u zoo_tan_control, zoo_universal_u zoo_universal_control);
 c_module!(f32, 2: zoo_f32_unified_u zoo_f32_unified_control, zoo_f32_tee2009_u zoo_f32_tee2009_control, zoo_f32_sblf_u zoo_f32_sblf_control, zoo_f32_quadratic_u zoo_f32_quadratic_control, zoo_f32_tan_u zoo_f32_tan_control, zoo_f32_universal_u zoo_f32_universal_control);
 
@@ -146,6 +199,7 @@ fn status(e: &ControlError) -> i32 {
         ControlError::NonFiniteResult { .. } => 5,
         // The C checks a law's parameters together: gains, bounds, fields.
         ControlError::NonFiniteParameter { .. } => INVALID_PARAMETER,
+        ControlError::NonFiniteEstimate { .. } => 7,
         other => panic!("no C status for {other:?}"),
     }
 }
@@ -165,7 +219,7 @@ const TOL_F64: f64 = 0.0;
 const TOL_F32: f64 = 0.0;
 
 /// How many points ended with each status (index = status).
-type Stats = [usize; 7];
+type Stats = [usize; 8];
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     a.to_bits() == b.to_bits() || (a - b).abs() <= tol * a.abs().max(b.abs())
@@ -196,11 +250,18 @@ fn pick(rng: &mut Rng, lo: f64, hi: f64, hostile: bool) -> f64 {
 /// count of each status.
 ///
 /// With `params = gen`, the module has `Params`: `gen(rng, hostile)` gives
-/// the law's `Params` and the C's `NAME_params` with the same values.
+/// the law's `Params` and the C's `NAME_params` with the same values. With
+/// `adaptive = Q` as well, its laws are adaptive in Q unknowns: γ and θ̂
+/// are drawn like the gains and the states.
 macro_rules! agree {
-    ($law:path, $c_u:ident, $c_control:ident, $t:ty, $n:literal, $rng:expr, $tol:expr $(, params = $gen:expr)?) => {{
+    // The options as one group (from `agree_all!`).
+    ($law:path, $c_u:ident, $c_control:ident, $t:ty, $n:literal, $rng:expr, $tol:expr, [$($opt:tt)*]) => {
+        agree!($law, $c_u, $c_control, $t, $n, $rng, $tol $($opt)*)
+    };
+    ($law:path, $c_u:ident, $c_control:ident, $t:ty, $n:literal, $rng:expr, $tol:expr $(, params = $gen:expr)? $(, adaptive = $q:literal)?) => {{
+        const Q: usize = 0 $(+ $q)?;
         let rng: &mut Rng = $rng;
-        let mut stats: Stats = [0; 7];
+        let mut stats: Stats = [0; 8];
         for k in 0..10_000 {
             let hostile = k % 3 == 0;
             let kappa: [$t; $n] = std::array::from_fn(|_| pick(rng, 0.5, 5.0, hostile) as $t);
@@ -219,38 +280,50 @@ macro_rules! agree {
                     pick(rng, -1.0, 1.0, hostile) as $t
                 }
             });
+            let gamma: [$t; Q] = std::array::from_fn(|_| pick(rng, 0.5, 5.0, hostile) as $t);
+            let theta_hat: [$t; Q] = std::array::from_fn(|_| pick(rng, -2.0, 2.0, hostile) as $t);
             let mut c_u: $t = -7.0;
-            let mut c_out = COutput::<$t, $n> {
+            let mut c_out = COutput::<$t, $n, Q> {
                 u: -7.0,
                 z: [-7.0; $n],
                 alpha: [-7.0; $n],
                 v: -7.0,
                 v_dot: -7.0,
+                theta_hat_dot: [-7.0; Q],
             };
             $( let (params, c_params) = ($gen)(&mut *rng, hostile); )?
             // SAFETY: the pointers are to arrays of the sizes the header
             // declares, and to a `NAME_params` of its layout.
             let (su, sc) = unsafe {
                 (
-                    $c_u(kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? x.as_ptr(), yd.as_ptr(), &mut c_u),
-                    $c_control(kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? x.as_ptr(), yd.as_ptr(), &mut c_out),
+                    $c_u(
+                        kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? $({ stringify!($q); gamma.as_ptr() },)?
+                        x.as_ptr(), $({ stringify!($q); theta_hat.as_ptr() },)? yd.as_ptr(), &mut c_u,
+                    ),
+                    $c_control(
+                        kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? $({ stringify!($q); gamma.as_ptr() },)?
+                        x.as_ptr(), $({ stringify!($q); theta_hat.as_ptr() },)? yd.as_ptr(), &mut c_out,
+                    ),
                 )
             };
-            let (Ok(gains), Ok(bounds)) = (Gains::new(kappa), Bounds::new(ka, kb)) else {
+            let (Ok(gains), Ok(bounds), Ok(adaptation)) =
+                (Gains::new(kappa), Bounds::new(ka, kb), Adaptation::new(gamma))
+            else {
                 assert_eq!(
                     (su, sc),
                     (INVALID_PARAMETER, INVALID_PARAMETER),
-                    "{}: kappa = {kappa:?}, ka = {ka}, kb = {kb}",
+                    "{}: kappa = {kappa:?}, ka = {ka}, kb = {kb}, gamma = {gamma:?}",
                     stringify!($law)
                 );
                 assert_eq!(c_u, -7.0, "written on error");
                 stats[INVALID_PARAMETER as usize] += 1;
                 continue;
             };
-            let law = <$law>::new(gains, bounds $(, { stringify!($gen); params })?);
+            let _ = (adaptation, theta_hat);
+            let law = <$law>::new(gains, bounds $(, { stringify!($gen); params })? $(, { stringify!($q); adaptation })?);
             let r = Reference::new(yd[0], std::array::from_fn(|i| yd[i + 1]));
             // `u` checks only u among the results, `control` every output.
-            match law.u(&x, &r) {
+            match law.u(&x, $({ stringify!($q); &theta_hat },)? &r) {
                 Ok(u) => {
                     assert_eq!(
                         su,
@@ -274,7 +347,7 @@ macro_rules! agree {
                     assert_eq!(c_u, -7.0, "written on error");
                 }
             }
-            match law.control(&x, &r) {
+            match law.control(&x, $({ stringify!($q); &theta_hat },)? &r) {
                 Ok(out) => {
                     assert_eq!(
                         sc,
@@ -285,7 +358,8 @@ macro_rules! agree {
                     let pairs = [(out.u, c_out.u), (out.v, c_out.v), (out.v_dot, c_out.v_dot)]
                         .into_iter()
                         .chain(out.z.iter().copied().zip(c_out.z))
-                        .chain(out.alpha.iter().copied().zip(c_out.alpha));
+                        .chain(out.alpha.iter().copied().zip(c_out.alpha))
+                        $( .chain({ stringify!($q); out.theta_hat_dot.iter().copied().zip(c_out.theta_hat_dot) }) )?;
                     for (a, b) in pairs {
                         assert!(
                             close(f64::from(a), f64::from(b), $tol),
@@ -311,6 +385,14 @@ macro_rules! agree {
     }};
 }
 
+/// [`agree!`] for several laws of one module, with the same scalar, order,
+/// tolerance and options (`, params = gen`, `, adaptive = Q`).
+macro_rules! agree_all {
+    ($rng:expr, $t:ty, $n:literal, $tol:expr, $opts:tt; $($law:path, $u:ident, $c:ident);* $(;)?) => {
+        [$( agree!($law, $u, $c, $t, $n, $rng, $tol, $opts) ),*]
+    };
+}
+
 /// Prints the counts and asserts that the points reached every outcome
 /// the checks can produce here: admissible points, bad states, references
 /// and parameters for every law, z1 outside the barrier for every law with
@@ -318,8 +400,8 @@ macro_rules! agree {
 fn report(module: &str, stats: &[Stats], also: &[usize]) {
     for (law, s) in stats.iter().enumerate() {
         println!(
-            "{module} law {law}: ok {}, state {}, reference {}, barrier {}, gain {}, result {}, parameter {}",
-            s[0], s[1], s[2], s[3], s[4], s[5], s[6]
+            "{module} law {law}: ok {}, state {}, reference {}, barrier {}, gain {}, result {}, parameter {}, estimate {}",
+            s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]
         );
         assert!(
             s[0] > 3000,
@@ -934,135 +1016,96 @@ fn arm_params_f32_of(rng: &mut Rng, hostile: bool) -> (arm_params_f32::Params, C
 #[test]
 fn arm_params_every_law_agrees() {
     let mut rng = Rng(0xA5);
-    let stats = [
-        agree!(
-            arm_params::Unified,
-            arm_params_unified_u,
-            arm_params_unified_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64,
-            params = arm_params_of
-        ),
-        agree!(
-            arm_params::Tee2009,
-            arm_params_tee2009_u,
-            arm_params_tee2009_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64,
-            params = arm_params_of
-        ),
-        agree!(
-            arm_params::Sblf,
-            arm_params_sblf_u,
-            arm_params_sblf_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64,
-            params = arm_params_of
-        ),
-        agree!(
-            arm_params::Quadratic,
-            arm_params_quadratic_u,
-            arm_params_quadratic_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64,
-            params = arm_params_of
-        ),
-        agree!(
-            arm_params::Tan,
-            arm_params_tan_u,
-            arm_params_tan_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64,
-            params = arm_params_of
-        ),
-        agree!(
-            arm_params::Universal,
-            arm_params_universal_u,
-            arm_params_universal_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64,
-            params = arm_params_of
-        ),
-    ];
+    let stats = agree_all!(&mut rng, f64, 2, TOL_F64, [, params = arm_params_of];
+        arm_params::Unified, arm_params_unified_u, arm_params_unified_control;
+        arm_params::Tee2009, arm_params_tee2009_u, arm_params_tee2009_control;
+        arm_params::Sblf, arm_params_sblf_u, arm_params_sblf_control;
+        arm_params::Quadratic, arm_params_quadratic_u, arm_params_quadratic_control;
+        arm_params::Tan, arm_params_tan_u, arm_params_tan_control;
+        arm_params::Universal, arm_params_universal_u, arm_params_universal_control;
+    );
     report("arm_params", &stats, &[4, 5]);
 }
 
 #[test]
 fn arm_params_f32_every_law_agrees() {
     let mut rng = Rng(0xA6);
-    let stats = [
-        agree!(
-            arm_params_f32::Unified,
-            arm_params_f32_unified_u,
-            arm_params_f32_unified_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32,
-            params = arm_params_f32_of
-        ),
-        agree!(
-            arm_params_f32::Tee2009,
-            arm_params_f32_tee2009_u,
-            arm_params_f32_tee2009_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32,
-            params = arm_params_f32_of
-        ),
-        agree!(
-            arm_params_f32::Sblf,
-            arm_params_f32_sblf_u,
-            arm_params_f32_sblf_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32,
-            params = arm_params_f32_of
-        ),
-        agree!(
-            arm_params_f32::Quadratic,
-            arm_params_f32_quadratic_u,
-            arm_params_f32_quadratic_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32,
-            params = arm_params_f32_of
-        ),
-        agree!(
-            arm_params_f32::Tan,
-            arm_params_f32_tan_u,
-            arm_params_f32_tan_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32,
-            params = arm_params_f32_of
-        ),
-        agree!(
-            arm_params_f32::Universal,
-            arm_params_f32_universal_u,
-            arm_params_f32_universal_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32,
-            params = arm_params_f32_of
-        ),
-    ];
+    let stats = agree_all!(&mut rng, f32, 2, TOL_F32, [, params = arm_params_f32_of];
+        arm_params_f32::Unified, arm_params_f32_unified_u, arm_params_f32_unified_control;
+        arm_params_f32::Tee2009, arm_params_f32_tee2009_u, arm_params_f32_tee2009_control;
+        arm_params_f32::Sblf, arm_params_f32_sblf_u, arm_params_f32_sblf_control;
+        arm_params_f32::Quadratic, arm_params_f32_quadratic_u, arm_params_f32_quadratic_control;
+        arm_params_f32::Tan, arm_params_f32_tan_u, arm_params_f32_tan_control;
+        arm_params_f32::Universal, arm_params_f32_universal_u, arm_params_f32_universal_control;
+    );
     report("arm_params_f32", &stats, &[4]);
+}
+
+/// `ex1_load!`'s parameter (not read by the adaptive law: any value).
+fn load_of(rng: &mut Rng, hostile: bool) -> (ex1_load::Params, CLoadParams<f64>) {
+    let d = pick(rng, -5.0, 5.0, hostile);
+    (ex1_load::Params { d }, CLoadParams { d })
+}
+
+/// The same in f32.
+fn load_f32_of(rng: &mut Rng, hostile: bool) -> (ex1_load_f32::Params, CLoadParams<f32>) {
+    let d = pick(rng, -5.0, 5.0, hostile) as f32;
+    (ex1_load_f32::Params { d }, CLoadParams { d })
+}
+
+/// `dc_arm!`'s parameters: j and mgl read by the law (sometimes hostile),
+/// b and load adapted.
+fn dc_arm_of(rng: &mut Rng, hostile: bool) -> (dc_arm::Params, CDcArmParams) {
+    let (j, mgl, b, load) = (
+        pick(rng, 0.02, 0.2, hostile),
+        pick(rng, 0.5, 2.0, hostile),
+        pick(rng, 0.0, 1.0, hostile),
+        pick(rng, -1.0, 1.0, hostile),
+    );
+    (
+        dc_arm::Params { j, mgl, b, load },
+        CDcArmParams { j, mgl, b, load },
+    )
+}
+
+#[test]
+fn ex1_load_every_law_agrees() {
+    let mut rng = Rng(0xAD1);
+    let stats = agree_all!(&mut rng, f64, 2, TOL_F64, [, params = load_of, adaptive = 1];
+        ex1_load::Unified, ex1_load_unified_u, ex1_load_unified_control;
+        ex1_load::Tee2009, ex1_load_tee2009_u, ex1_load_tee2009_control;
+        ex1_load::Sblf, ex1_load_sblf_u, ex1_load_sblf_control;
+        ex1_load::Quadratic, ex1_load_quadratic_u, ex1_load_quadratic_control;
+        ex1_load::Tan, ex1_load_tan_u, ex1_load_tan_control;
+        ex1_load::Universal, ex1_load_universal_u, ex1_load_universal_control;
+    );
+    report("ex1_load", &stats, &[4, 5, 7]);
+}
+
+#[test]
+fn ex1_load_f32_every_law_agrees() {
+    let mut rng = Rng(0xAD2);
+    let stats = agree_all!(&mut rng, f32, 2, TOL_F32, [, params = load_f32_of, adaptive = 1];
+        ex1_load_f32::Unified, ex1_load_f32_unified_u, ex1_load_f32_unified_control;
+        ex1_load_f32::Tee2009, ex1_load_f32_tee2009_u, ex1_load_f32_tee2009_control;
+        ex1_load_f32::Sblf, ex1_load_f32_sblf_u, ex1_load_f32_sblf_control;
+        ex1_load_f32::Quadratic, ex1_load_f32_quadratic_u, ex1_load_f32_quadratic_control;
+        ex1_load_f32::Tan, ex1_load_f32_tan_u, ex1_load_f32_tan_control;
+        ex1_load_f32::Universal, ex1_load_f32_universal_u, ex1_load_f32_universal_control;
+    );
+    report("ex1_load_f32", &stats, &[7]);
+}
+
+#[test]
+fn dc_arm_every_law_agrees() {
+    let mut rng = Rng(0xAD3);
+    let stats = agree_all!(&mut rng, f64, 2, TOL_F64, [, params = dc_arm_of, adaptive = 2];
+        dc_arm::Unified, dc_arm_unified_u, dc_arm_unified_control;
+        dc_arm::Tee2009, dc_arm_tee2009_u, dc_arm_tee2009_control;
+        dc_arm::Sblf, dc_arm_sblf_u, dc_arm_sblf_control;
+        dc_arm::Quadratic, dc_arm_quadratic_u, dc_arm_quadratic_control;
+        dc_arm::Tan, dc_arm_tan_u, dc_arm_tan_control;
+        dc_arm::Universal, dc_arm_universal_u, dc_arm_universal_control;
+    );
+    report("dc_arm", &stats, &[5, 7]);
 }
