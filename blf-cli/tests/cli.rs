@@ -1,5 +1,6 @@
 //! The `blf` binary on real files: expansion (with snapshots of the
-//! paper's examples), export, and the errors a user sees.
+//! paper's examples and of example 1's adaptive law), export, and the
+//! errors a user sees.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -56,6 +57,17 @@ fn expand_snapshot_example_2() {
         "ex2.rs",
         "laws(unified, tee2009(p = 4))",
         blf_test_support::ex2!(source)
+    ));
+}
+
+/// A plant with run-time parameters and an adaptive law: example 1 with an
+/// unknown load d.
+#[test]
+fn expand_snapshot_adaptive_example_1() {
+    insta::assert_snapshot!(expanded(
+        "ex1_load.rs",
+        "laws(unified), adapt(d)",
+        blf_test_support::ex1_load!(source)
     ));
 }
 
