@@ -1,8 +1,9 @@
 //! Evaluation time of the adaptive laws' `control` (ns per call over 4096
-//! admissible inputs) on the adaptive family (benches/adaptive_family.rs:
-//! the benchmark family with two unknowns, `adapt(a, b)`) at n = 2, 4, 6,
-//! 8, next to the non-adaptive law of the same family, in interleaved
-//! rounds. build.rs exports the modules.
+//! admissible inputs) on the adaptive family
+//! (`blf_test_support::adaptive_family!`: the benchmark family with two
+//! unknowns in fₙ, `adapt(a, b)`) at n = 2, 4, 6, 8, and on its unmatched
+//! variant (unknowns in f1) at n = 4, 6, each next to the non-adaptive law
+//! of the same family, in interleaved rounds.
 //!
 //! `cargo bench --bench adaptive`
 

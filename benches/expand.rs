@@ -70,7 +70,9 @@ fn expand(c: &mut Criterion) {
         );
     }
     // The unknowns in f1 instead: every α_i reads θ̂, and the law grows
-    // with every derivation it nests (timed up to n = 6, counted at n = 8).
+    // with every derivation it nests (timed up to n = 6; n = 8, one
+    // expansion of about 25 s, only with BLF_BENCH_SLOW=1).
+    let slow = std::env::var_os("BLF_BENCH_SLOW").is_some();
     let unmatched = [
         (
             2,
@@ -90,6 +92,9 @@ fn expand(c: &mut Criterion) {
         ),
     ];
     for (n, source) in unmatched {
+        if n == 8 && !slow {
+            continue;
+        }
         let input = tokens(source);
         let start = std::time::Instant::now();
         let cost = blf_codegen::compile(adapt.clone(), input.clone())

@@ -66,7 +66,7 @@ def design(n, f, g, theta, xs, yds, theta_hat, kappa, gamma, ka, kb):
 
 
 def plant(name):
-    """(n, f, g, theta) of blf_test_support::ex1_load! and of tests/adaptive.rs's `third`."""
+    """(n, f, g, theta) of blf_test_support::ex1_load! and adaptive3! (tests/adaptive.rs's `third`)."""
     if name == "ex1_load":
         x1, x2, d = sp.symbols("x1 x2 d")
         f = [x1 * x1 / 10, x1 * x2 / 10 - x1 / 5 + d]

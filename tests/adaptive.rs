@@ -36,34 +36,10 @@ pub mod first {
     }
 }
 
-/// Order 3, two unknowns entering several f_i, a known parameter next to
-/// them, and an unknown in f1 (every tuning-function term is exercised).
-#[blf_controller(laws(unified, tee2009(p = 4), universal), adapt(b, a))]
-pub mod third {
-    pub struct Params {
-        pub a: f64,
-        pub c: f64,
-        pub b: f64,
-    }
-    pub fn f1(x1: f64, p: &Params) -> f64 {
-        p.a * x1 * x1
-    }
-    pub fn g1(_x1: f64, _p: &Params) -> f64 {
-        1.0
-    }
-    pub fn f2(x1: f64, x2: f64, p: &Params) -> f64 {
-        p.b * x2.sin() + p.c * x1 * x2
-    }
-    pub fn g2(x1: f64, _x2: f64, p: &Params) -> f64 {
-        p.c + x1 * x1
-    }
-    pub fn f3(x1: f64, x2: f64, x3: f64, p: &Params) -> f64 {
-        p.a * x2 * x3 - p.b * x1.cos() + x3.tanh()
-    }
-    pub fn g3(_x1: f64, x2: f64, _x3: f64, _p: &Params) -> f64 {
-        2.0 + x2.tanh()
-    }
-}
+// Order 3, two unknowns entering several f_i, a known parameter next to
+// them, `adapt(b, a)` in another order than the fields (every
+// tuning-function term is exercised).
+blf_test_support::adaptive3!(pub mod third: f64, laws(unified, tee2009(p = 4), universal), adapt(b, a));
 
 /// The relative error of the identity at one point: the numerical
 /// derivative of V (with the true θ) along ẋ = F(x, u) on the true plant,

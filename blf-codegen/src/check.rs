@@ -82,6 +82,12 @@ fn check_params(ast: &PlantAst, scalar: Scalar, errors: &mut Errors) -> Option<P
         return None;
     };
     let before = errors.is_empty();
+    if !matches!(item.vis, syn::Visibility::Public(_)) {
+        errors.push_spanned(
+            &item.ident,
+            "write `pub struct Params`: the generated laws and plant take and return it in public functions",
+        );
+    }
     if !item.generics.params.is_empty() || item.generics.where_clause.is_some() {
         errors.push_spanned(&item.generics, "`Params` must not be generic");
     }
@@ -205,13 +211,16 @@ fn check_signature<'a>(
     // A misplaced `Params` is reported above, not counted as a state.
     let states = kinds.iter().filter(|k| k.is_none()).count();
     if states != index {
+        // The states only: a `&Params` last is counted and written apart.
+        let (with, suggested) = if takes_params {
+            (" besides `&Params`", format!("{expected}, p: &Params"))
+        } else {
+            ("", expected.clone())
+        };
         let message = format!(
-            "`{name}` takes {} parameter{} but must take exactly {index}{}: in strict-feedback form {}{index} depends on {states} only; write `fn {name}({expected}) -> {t}`",
-            sig.inputs.len(),
-            if sig.inputs.len() == 1 { "" } else { "s" },
-            if takes_params { " and `&Params`" } else { "" },
+            "`{name}` takes {states} state parameter{}{with} but must take exactly {index}: in strict-feedback form {}{index} depends on {state_names} only; write `fn {name}({suggested}) -> {t}`",
+            if states == 1 { "" } else { "s" },
             kind.letter(),
-            states = state_names,
         );
         if sig.inputs.is_empty() {
             errors.push(syn::Error::new(sig.paren_token.span.join(), message));
@@ -571,12 +580,17 @@ pub fn check_adaptive(
             });
             let phi = d.apply(graph, fi);
             if graph.mentions(phi, is_theta) {
+                let read: Vec<String> = (1..=unknowns.len())
+                    .filter(|&r| graph.mentions(phi, |v| v == Var::ThetaHat(r)))
+                    .map(|r| format!("`{}`", unknowns[r - 1]))
+                    .collect();
                 errors.push_spanned(
                     &model.f[i].item.sig.ident,
                     format!(
-                        "`f{}` is not affine in `{name}`: ∂f{}/∂{name} still depends on the unknown parameters (as with `{name}²`, `{name}.sin()` or `{name}·{name}`); an adaptive law needs each f_i linear in them, f_i = f_i⁰ + Σ φ_i·θ",
+                        "`f{}` is not linear in the unknown parameters: ∂f{}/∂{name} still reads {} (as in `{name} * {name}`, `{name}.sin()` or a product of two unknowns); an adaptive law needs f_i = f_i⁰ + Σ φ_i·θ with each φ_i free of θ",
                         i + 1,
-                        i + 1
+                        i + 1,
+                        read.join(", ")
                     ),
                 );
             }

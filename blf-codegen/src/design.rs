@@ -28,7 +28,8 @@ pub struct Law {
     pub f: Vec<Id>,
     pub z: Vec<Id>,
     pub alpha: Vec<Id>,
-    /// α̇1..α̇(n−1), the Lie derivatives that α2..αn use.
+    /// α̇1..α̇(n−1), the Lie derivatives that α2..αn use (for an adaptive
+    /// law with θ̂ held constant, plus the tuning-function terms).
     pub alpha_dot: Vec<Id>,
     /// g_1..g_n, which the law divides by (checked at run time).
     pub g: Vec<Id>,

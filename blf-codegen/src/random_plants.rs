@@ -352,7 +352,7 @@ fn lip_plant() -> impl Strategy<Value = LipPlant> {
 }
 
 /// The closed-loop identity of the adaptive laws (tuning functions) on
-/// random plants linear in 1..=3 unknowns, orders 1..=5: with the true θ
+/// random plants linear in 1..=3 unknowns, orders 1..=5, every law: with the true θ
 /// and θ̂′ = Γτ, d/dt (Vn + ½·θ̃ᵀΓ⁻¹θ̃) by Ridders equals v_dot.
 #[test]
 fn random_lip_plants_satisfy_the_adaptive_identity() {
@@ -374,7 +374,7 @@ fn random_lip_plants_satisfy_the_adaptive_identity() {
         let n = plant.base.f.len();
         let q = plant.unknowns();
         let fields: Vec<String> = (1..=q).map(|j| format!("t{j}")).collect();
-        let attr: TokenStream = format!("laws(unified, tee2009(p = 8), quadratic, universal), adapt({})", fields.join(", "))
+        let attr: TokenStream = format!("{LAWS}, adapt({})", fields.join(", "))
             .parse()
             .unwrap();
         let compiled = crate::compile(attr, plant.source().parse().unwrap())
@@ -386,8 +386,9 @@ fn random_lip_plants_satisfy_the_adaptive_identity() {
         let kappa = vec![1.0; n];
         for (kind, law, _) in &compiled.laws {
             prop_assert_eq!(law.theta_hat_dot.len(), q);
+            let (lo, hi) = if matches!(kind, LawKind::Sblf) { (0.3, 0.3) } else { (ka, kb) };
             let yd0 = 0.05;
-            let z1 = if frac < 0.0 { frac * ka } else { frac * kb };
+            let z1 = if frac < 0.0 { frac * lo } else { frac * hi };
             if z1.abs() < 1e-3 {
                 continue;
             }
@@ -404,6 +405,7 @@ fn random_lip_plants_satisfy_the_adaptive_identity() {
                     Var::Kb => kb,
                     Var::KappaTilde => ka.max(kb).powi(2) / ka.min(kb),
                     Var::KSwitch => if x[0] - yd[0] > 0.0 { kb } else { ka },
+                    Var::KMin => ka.min(kb),
                     Var::ThetaHat(j) => th[j - 1],
                     Var::Gamma(j) => gamma[j - 1],
                     other => panic!("unexpected {other:?}"),
@@ -418,7 +420,7 @@ fn random_lip_plants_satisfy_the_adaptive_identity() {
                 continue;
             }
             let dx = plant.vector_field(&x, u, theta);
-            let margin = (z1 + ka).min(kb - z1).min(z1.abs());
+            let margin = (z1 + lo).min(hi - z1).min(z1.abs());
             // No state or estimate moves by more than 0.01 in the first step.
             let fastest = dx.iter().chain(&dots).fold(0.0f64, |m, d| m.max(d.abs()));
             let h0 = (0.1 * margin / (dx[0] - yd[1]).abs().max(1e-12))
@@ -442,7 +444,7 @@ fn random_lip_plants_satisfy_the_adaptive_identity() {
         panic!("{e}");
     }
     let checked = checked.get();
-    assert!(checked > 80, "only {checked} identity checks ran");
+    assert!(checked > 150, "only {checked} identity checks ran");
     println!("adaptive closed-loop identity checked {checked} times on 40 random LIP plants");
 }
 

@@ -49,7 +49,9 @@ pub struct Output<const N: usize, S: Scalar = f64> {
 ///
 /// `v` is V₁ + Σ zᵢ²/2 without the term ½·θ̃ᵀΓ⁻¹θ̃ (which needs the true
 /// θ); `v_dot` = −W₁ − Σ κᵢ·zᵢ² is the exact time derivative of the full
-/// V = V₁ + Σ zᵢ²/2 + ½·θ̃ᵀΓ⁻¹θ̃ along the loop with θ̂′ = `theta_hat_dot`.
+/// V = V₁ + Σ zᵢ²/2 + ½·θ̃ᵀΓ⁻¹θ̃ along the loop with θ̂′ = Γτₙ, which is
+/// `theta_hat_dot` unless a box is set and its projection acts (then see
+/// `Adaptation::with_box`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveOutput<const N: usize, const Q: usize, S: Scalar = f64> {
     /// The control input u = α_N.

@@ -286,7 +286,9 @@ impl<const Q: usize, S: Scalar> Adaptation<Q, S> {
     /// One step of a fixed-rate loop (firmware): θ̂ + `dt`·`theta_hat_dot`,
     /// with the rate the law returned at this sample (explicit Euler), and
     /// with a box set clamped into it (a step can overshoot the layer).
-    /// Refuses a `dt` that is not finite and > 0.
+    /// Refuses a `dt` that is not finite and > 0, a non-finite estimate or
+    /// rate, and a step that overflows (`ParamError::NonFinite` naming
+    /// `theta_hat`, `theta_hat_dot` or `theta_hat + dt * theta_hat_dot`).
     pub fn step(
         &self,
         theta_hat: [S; Q],
@@ -294,9 +296,23 @@ impl<const Q: usize, S: Scalar> Adaptation<Q, S> {
         dt: S,
     ) -> Result<[S; Q], ParamError> {
         let dt = positive("dt", dt)?;
+        let finite = |name: &'static str, v: S| {
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(ParamError::NonFinite {
+                    name,
+                    value: v.to_f64(),
+                })
+            }
+        };
         let mut next = theta_hat;
         for q in 0..Q {
-            next[q] = theta_hat[q] + dt * theta_hat_dot[q];
+            let (th, rate) = (
+                finite("theta_hat", theta_hat[q])?,
+                finite("theta_hat_dot", theta_hat_dot[q])?,
+            );
+            next[q] = finite("theta_hat + dt * theta_hat_dot", th + dt * rate)?;
             if let Some((min, max, _)) = &self.bounds {
                 if next[q] > max[q] {
                     next[q] = max[q];
@@ -422,6 +438,21 @@ mod tests {
             a.step([0.0; 2], [1.0; 2], 0.0),
             Err(ParamError::NotPositive { name: "dt", .. })
         ));
+        assert!(matches!(
+            a.step([f64::NAN, 0.0], [1.0; 2], 1.0),
+            Err(ParamError::NonFinite {
+                name: "theta_hat",
+                ..
+            })
+        ));
+        assert!(matches!(
+            a.step([0.0; 2], [1.0, f64::INFINITY], 1.0),
+            Err(ParamError::NonFinite {
+                name: "theta_hat_dot",
+                ..
+            })
+        ));
+        assert!(a.step([f64::MAX; 2], [f64::MAX; 2], 1.0).is_err());
         // Without a box, projection is the identity and steps are not clamped.
         assert_eq!(a.project(&[1e9, -1e9], [5.0, -5.0]), [5.0, -5.0]);
         assert_eq!(a.step([0.0, 0.0], [5.0, -5.0], 1.0).unwrap(), [5.0, -5.0]);

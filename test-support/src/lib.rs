@@ -317,6 +317,56 @@ macro_rules! __dc_arm {
     };
 }
 
+/// Order 3 with two unknowns in f1, f2 and f3 and a known parameter next to
+/// them, `Params { a, c, b }`: f1 = a·x1², f2 = b·sin x2 + c·x1·x2,
+/// f3 = a·x2·x3 − b·cos x1 + tanh x3, g1 = 1, g2 = c + x1², g3 = 2 + tanh x2
+/// (unmatched: every αᵢ reads θ̂). Compile it with `adapt(b, a)`, an order
+/// that differs from the fields'. The same forms as [`ex1!`].
+#[macro_export]
+macro_rules! adaptive3 {
+    (source) => {
+        $crate::__adaptive3! { __source [adaptive3], f64 }
+    };
+    (source $name:ident : $t:ident) => {
+        $crate::__adaptive3! { __source [$name], $t }
+    };
+    ($(#[$m:meta])* $vis:vis mod $name:ident : $t:ident $(, $($arg:tt)*)?) => {
+        $crate::__adaptive3! { __module [$(#[$m])* $vis mod $name [$($($arg)*)?]], $t }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __adaptive3 {
+    ($cb:ident $head:tt, $t:ident) => {
+        $crate::$cb! { $head
+            pub struct Params {
+                pub a: $t,
+                pub c: $t,
+                pub b: $t,
+            }
+            pub fn f1(x1: $t, p: &Params) -> $t {
+                p.a * x1 * x1
+            }
+            pub fn g1(_x1: $t, _p: &Params) -> $t {
+                1.0
+            }
+            pub fn f2(x1: $t, x2: $t, p: &Params) -> $t {
+                p.b * x2.sin() + p.c * x1 * x2
+            }
+            pub fn g2(x1: $t, _x2: $t, p: &Params) -> $t {
+                p.c + x1 * x1
+            }
+            pub fn f3(x1: $t, x2: $t, x3: $t, p: &Params) -> $t {
+                p.a * x2 * x3 - p.b * x1.cos() + x3.tanh()
+            }
+            pub fn g3(_x1: $t, x2: $t, _x3: $t, _p: &Params) -> $t {
+                2.0 + x2.tanh()
+            }
+        }
+    };
+}
+
 /// A plant that calls every elementary function a body may use, for the
 /// exporters: f2 = √(1+x1²) + e^(0.3·x2) + log10(2+x1²) + 0.1·sinh x1 +
 /// cosh(0.2·x2) + tanh x2 + atan x1 + (1+x1²)^1.5/10 + ln(1+x2²) +

@@ -252,6 +252,24 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         quote! {}
     };
     let m = Literal::usize_unsuffixed(plan.order + unknowns);
+    let u_doc = docs::docs(if adaptive {
+        "The control input alone: the same value and the same checks as\n\
+         `control(x, theta_hat, r)?.u`, without computing Vₙ, V̇ₙ, θ̂′ and the\n\
+         other outputs."
+    } else {
+        "The control input alone: the same value and the same checks as\n\
+         `control(x, r)?.u`, without computing Vₙ, V̇ₙ and the other\n\
+         outputs (for a firmware loop that needs only u)."
+    });
+    // The per-law doc describes the static design; an adaptive law adds
+    // the tuning-function terms to the same steps.
+    let adaptive_doc = if adaptive {
+        docs::docs(
+            "Adaptive (`adapt(...)`): the fᵢ read the estimate θ̂ where the unknowns stand, each αᵢ (i ≥ 2) adds ∂αᵢ₋₁/∂θ̂·Γτᵢ + Σₖ₌₂..ᵢ₋₁ zₖ·∂αₖ₋₁/∂θ̂·Γwᵢ (tuning functions), and θ̂′ = Γτₙ; the `alphaI_dot` locals hold α̇ with θ̂ held constant plus these terms.",
+        )
+    } else {
+        TokenStream::new()
+    };
     let controller_impl_of = |lints: &TokenStream| {
         if adaptive {
             quote! {
@@ -311,6 +329,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     let controller_impl = controller_impl_of(&lints);
     let items = quote! {
         #doc_attrs
+        #adaptive_doc
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             gains: ::blf_runtime::Gains<#n, #st>,
@@ -327,9 +346,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             /// Operation counts of the `u` fast path.
             pub const U_COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #uadd, mul: #umul, div: #udiv, call: #ucall };
 
-            /// The control input alone: the same value and the same checks as
-            /// `control(x, r)?.u`, without computing Vₙ, V̇ₙ and the other
-            /// outputs (for a firmware loop that needs only u).
+            #u_doc
             #lints
             #[inline]
             pub fn u(

@@ -50,6 +50,10 @@ pub fn plants() -> Vec<(String, &'static str)> {
             blf_test_support::dc_arm!(source),
         ),
         (
+            format!("laws(unified, tee2009(p = 4), {ALL}), adapt(b, a)"),
+            blf_test_support::adaptive3!(source),
+        ),
+        (
             format!("laws(unified, tee2009(p = 2), {ALL})"),
             blf_test_support::zoo!(source),
         ),

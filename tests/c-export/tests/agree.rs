@@ -64,6 +64,11 @@ blf_test_support::dc_arm!(
     laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal),
     adapt(b, load)
 );
+blf_test_support::adaptive3!(
+    mod adaptive3: f64,
+    laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal),
+    adapt(b, a)
+);
 blf_test_support::zoo!(
     mod zoo: f64,
     laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal)
@@ -121,6 +126,15 @@ struct CDcArmParams {
     mgl: f64,
     b: f64,
     load: f64,
+}
+
+/// `NAME_params` of `adaptive3!` (a and b adapted, c read).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+struct CAdaptive3Params {
+    a: f64,
+    c: f64,
+    b: f64,
 }
 
 /// The `NAME_LAW_u` and `NAME_LAW_control` of one exported module (with
@@ -186,6 +200,7 @@ c_module!(f32, 2, params CArmParams<f32>: arm_params_f32_unified_u arm_params_f3
 c_module!(f64, 2, params CLoadParams<f64>, adaptive 1: ex1_load_unified_u ex1_load_unified_control, ex1_load_tee2009_u ex1_load_tee2009_control, ex1_load_sblf_u ex1_load_sblf_control, ex1_load_quadratic_u ex1_load_quadratic_control, ex1_load_tan_u ex1_load_tan_control, ex1_load_universal_u ex1_load_universal_control);
 c_module!(f32, 2, params CLoadParams<f32>, adaptive 1: ex1_load_f32_unified_u ex1_load_f32_unified_control, ex1_load_f32_tee2009_u ex1_load_f32_tee2009_control, ex1_load_f32_sblf_u ex1_load_f32_sblf_control, ex1_load_f32_quadratic_u ex1_load_f32_quadratic_control, ex1_load_f32_tan_u ex1_load_f32_tan_control, ex1_load_f32_universal_u ex1_load_f32_universal_control);
 c_module!(f64, 2, params CDcArmParams, adaptive 2: dc_arm_unified_u dc_arm_unified_control, dc_arm_tee2009_u dc_arm_tee2009_control, dc_arm_sblf_u dc_arm_sblf_control, dc_arm_quadratic_u dc_arm_quadratic_control, dc_arm_tan_u dc_arm_tan_control, dc_arm_universal_u dc_arm_universal_control);
+c_module!(f64, 3, params CAdaptive3Params, adaptive 2: adaptive3_unified_u adaptive3_unified_control, adaptive3_tee2009_u adaptive3_tee2009_control, adaptive3_sblf_u adaptive3_sblf_control, adaptive3_quadratic_u adaptive3_quadratic_control, adaptive3_tan_u adaptive3_tan_control, adaptive3_universal_u adaptive3_universal_control);
 c_module!(f64, 2: zoo_unified_u zoo_unified_control, zoo_tee2009_u zoo_tee2009_control, zoo_sblf_u zoo_sblf_control, zoo_quadratic_u zoo_quadratic_control, zoo_tan_u zoo_tan_control, zoo_universal_u zoo_universal_control);
 c_module!(f32, 2: zoo_f32_unified_u zoo_f32_unified_control, zoo_f32_tee2009_u zoo_f32_tee2009_control, zoo_f32_sblf_u zoo_f32_sblf_control, zoo_f32_quadratic_u zoo_f32_quadratic_control, zoo_f32_tan_u zoo_f32_tan_control, zoo_f32_universal_u zoo_f32_universal_control);
 
@@ -1108,4 +1123,31 @@ fn dc_arm_every_law_agrees() {
         dc_arm::Universal, dc_arm_universal_u, dc_arm_universal_control;
     );
     report("dc_arm", &stats, &[5, 7]);
+}
+
+/// `adaptive3!`'s parameters: c read by the law (sometimes hostile), a and b
+/// adapted.
+fn adaptive3_of(rng: &mut Rng, hostile: bool) -> (adaptive3::Params, CAdaptive3Params) {
+    let (a, c, b) = (
+        pick(rng, -1.0, 1.0, hostile),
+        pick(rng, 1.0, 2.0, hostile),
+        pick(rng, -1.0, 1.0, hostile),
+    );
+    (adaptive3::Params { a, c, b }, CAdaptive3Params { a, c, b })
+}
+
+/// The unmatched case (every αᵢ reads θ̂, so Γ and ∂α/∂θ̂ enter u), with
+/// `adapt(b, a)` in another order than the fields.
+#[test]
+fn adaptive3_every_law_agrees() {
+    let mut rng = Rng(0xAD4);
+    let stats = agree_all!(&mut rng, f64, 3, TOL_F64, [, params = adaptive3_of, adaptive = 2];
+        adaptive3::Unified, adaptive3_unified_u, adaptive3_unified_control;
+        adaptive3::Tee2009, adaptive3_tee2009_u, adaptive3_tee2009_control;
+        adaptive3::Sblf, adaptive3_sblf_u, adaptive3_sblf_control;
+        adaptive3::Quadratic, adaptive3_quadratic_u, adaptive3_quadratic_control;
+        adaptive3::Tan, adaptive3_tan_u, adaptive3_tan_control;
+        adaptive3::Universal, adaptive3_universal_u, adaptive3_universal_control;
+    );
+    report("adaptive3", &stats, &[7]);
 }
