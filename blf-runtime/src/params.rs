@@ -84,12 +84,8 @@ pub struct Bounds<S: Scalar = f64> {
 /// one check behind every positive parameter (gains, bounds, a law's κ̃1
 /// and g₀, the simulator's settings).
 pub fn positive<S: Scalar>(name: &'static str, value: S) -> Result<S, ParamError> {
-    if !value.is_finite() {
-        Err(ParamError::NonFinite {
-            name,
-            value: value.to_f64(),
-        })
-    } else if value <= S::ZERO {
+    let value = finite(name, value)?;
+    if value <= S::ZERO {
         Err(ParamError::NotPositive {
             name,
             value: value.to_f64(),
@@ -238,19 +234,8 @@ impl<const Q: usize, S: Scalar> Adaptation<Q, S> {
         }
         let mut width = [S::ZERO; Q];
         for q in 0..Q {
-            if !min[q].is_finite() {
-                return Err(ParamError::NonFinite {
-                    name: "theta_min",
-                    value: min[q].to_f64(),
-                });
-            }
-            if !max[q].is_finite() {
-                return Err(ParamError::NonFinite {
-                    name: "theta_max",
-                    value: max[q].to_f64(),
-                });
-            }
-            width[q] = positive("theta_max - theta_min", max[q] - min[q])? * layer;
+            let (lo, hi) = (finite("theta_min", min[q])?, finite("theta_max", max[q])?);
+            width[q] = positive("theta_max - theta_min", hi - lo)? * layer;
         }
         self.bounds = Some((min, max, width));
         Ok(self)
@@ -296,16 +281,6 @@ impl<const Q: usize, S: Scalar> Adaptation<Q, S> {
         dt: S,
     ) -> Result<[S; Q], ParamError> {
         let dt = positive("dt", dt)?;
-        let finite = |name: &'static str, v: S| {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(ParamError::NonFinite {
-                    name,
-                    value: v.to_f64(),
-                })
-            }
-        };
         let mut next = theta_hat;
         for q in 0..Q {
             let (th, rate) = (
