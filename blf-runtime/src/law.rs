@@ -70,7 +70,35 @@ pub struct AdaptiveOutput<const N: usize, const Q: usize, S: Scalar = f64> {
 
 /// An adaptive control law of order N in Q unknown parameters: a dynamic
 /// controller whose state is the estimate θ̂, which the caller integrates
-/// with θ̂′ = `theta_hat_dot`.
+/// with θ̂′ = `theta_hat_dot`. `#[blf_controller(adapt(...))]` implements it
+/// for each generated law; code generic over adaptive laws takes
+/// `impl AdaptiveController<N, Q>`.
+///
+/// ```
+/// use blf_runtime::prelude::*;
+///
+/// #[blf_controller(laws(unified, quadratic), adapt(d))]
+/// pub mod cart {
+///     pub struct Params { pub d: f64 }
+///     pub fn f1(_x1: f64, _p: &Params) -> f64 { 0.0 }
+///     pub fn g1(_x1: f64, _p: &Params) -> f64 { 1.0 }
+///     pub fn f2(_x1: f64, _x2: f64, p: &Params) -> f64 { p.d }
+///     pub fn g2(_x1: f64, _x2: f64, _p: &Params) -> f64 { 1.0 }
+/// }
+///
+/// /// One Euler step of the law's estimate.
+/// fn advance(law: &impl AdaptiveController<2, 1>, x: [f64; 2], theta_hat: [f64; 1], dt: f64) -> [f64; 1] {
+///     let out = law.control(&x, &theta_hat, &Reference::new(0.0, [0.0, 0.0])).expect("admissible");
+///     [theta_hat[0] + dt * out.theta_hat_dot[0]]
+/// }
+///
+/// let (gains, bounds, gamma) = (Gains::new([1.0, 1.0])?, Bounds::new(0.5, 0.5)?, Adaptation::new([2.0])?);
+/// let p = cart::Params { d: 0.0 };
+/// let a = advance(&cart::Unified::new(gains, bounds, p, gamma), [0.1, 0.0], [0.0], 0.01);
+/// let b = advance(&cart::Quadratic::new(gains, bounds, p, gamma), [0.1, 0.0], [0.0], 0.01);
+/// assert!(a[0] != 0.0 && b[0] != 0.0);
+/// # Ok::<(), blf_runtime::ParamError>(())
+/// ```
 pub trait AdaptiveController<const N: usize, const Q: usize, S: Scalar = f64> {
     /// Evaluates the law at state `x`, estimate `theta_hat` and reference `r`.
     fn control(
@@ -91,6 +119,26 @@ pub trait AdaptiveController<const N: usize, const Q: usize, S: Scalar = f64> {
 /// (stable Rust cannot write N + Q as a type's length). The macro
 /// implements it for each adaptive law; the simulator
 /// (`sim::simulate_adaptive`) infers M from it.
+///
+/// ```
+/// use blf_runtime::prelude::*;
+///
+/// #[blf_controller(adapt(d))]
+/// pub mod cart {
+///     pub struct Params { pub d: f64 }
+///     pub fn f1(_x1: f64, _p: &Params) -> f64 { 0.0 }
+///     pub fn g1(_x1: f64, _p: &Params) -> f64 { 1.0 }
+///     pub fn f2(_x1: f64, _x2: f64, p: &Params) -> f64 { p.d }
+///     pub fn g2(_x1: f64, _x2: f64, _p: &Params) -> f64 { 1.0 }
+/// }
+///
+/// fn states<const M: usize>(_: &impl blf_runtime::AugmentedState<M>) -> usize {
+///     M
+/// }
+/// let law = cart::Unified::new(Gains::new([1.0, 1.0])?, Bounds::new(0.5, 0.5)?, cart::Params { d: 0.0 }, Adaptation::new([2.0])?);
+/// assert_eq!(states(&law), 3); // x1, x2 and d̂
+/// # Ok::<(), blf_runtime::ParamError>(())
+/// ```
 pub trait AugmentedState<const M: usize> {}
 
 /// A control law of order N (in `f64`, or `f32` with `scalar = f32`).
