@@ -541,8 +541,8 @@ where
 /// Simulates the closed loop from `x0` at t = 0 through `rig`: sampled
 /// with zero-order hold, saturated, disturbed, with noisy measurements, as
 /// the rig says. `plant` need not be the plant the law was designed on
-/// (model mismatch: pass the `Plant` of a second module with other
-/// constants).
+/// (model mismatch: `Plant::new(params)` with other values for a module
+/// with `Params`, or the `Plant` of a second module with other constants).
 ///
 /// The recorded u is what reaches the plant (held, rate-limited,
 /// saturated); z, α, Vn and V̇n are the law's at the true state. A law that
