@@ -4,6 +4,7 @@
 
     pip install casadi
     python3 benches/casadi/gen.py        # writes benches/casadi/generated/*.c
+    python3 benches/casadi/gen.py --count 10 12 14   # op counts only, at those orders
     cargo bench --bench casadi           # compiles them (cc, -O3 -march=native) and times both
 
 CasADi 3.8 SX, the Lie derivative of each alpha as one `jtimes` over the
@@ -82,7 +83,22 @@ def arithmetic_ops(fn):
     return sum(1 for k in range(fn.n_instructions()) if fn.instruction_id(k) not in skip)
 
 
+def count(orders):
+    """`--count N ...`: CasADi's op counts (and build times) of the family's
+    u and full functions at those orders, without generating C."""
+    import time
+
+    for n in orders:
+        start = time.perf_counter()
+        u, full = law(n, family(n))
+        u_ops, full_ops = arithmetic_ops(u), arithmetic_ops(full)
+        print(f"family{n}: u {u_ops} ops, full {full_ops} ops, built in {time.perf_counter() - start:.1f} s", flush=True)
+    return 0
+
+
 def main():
+    if "--count" in sys.argv:
+        return count([int(a) for a in sys.argv[sys.argv.index("--count") + 1:]])
     out = os.path.join(HERE, "generated")
     os.makedirs(out, exist_ok=True)
     plants = {"ex1": (2, ex1), "ex2": (3, ex2)}
