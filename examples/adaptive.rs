@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 
 use blf_runtime::Trajectory;
-use blf_runtime::metrics::Metrics;
+use blf_runtime::metrics::{Metrics, max_abs_z1_from};
 use blf_runtime::plot::{Curve, PlotOptions, Series, plot_lines, plot_tracking_error};
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, sine};
@@ -20,16 +20,6 @@ blf_test_support::ex1_load!(pub mod ex1_d: f64, laws(unified), adapt(d));
 blf_test_support::ex1_load!(pub mod ex1_fixed: f64);
 blf_test_support::dc_arm!(pub mod arm: f64, laws(unified), adapt(b, load));
 blf_test_support::dc_arm!(pub mod arm_fixed: f64);
-
-/// The largest |z1| over the samples with t ≥ `from`.
-fn tail<const N: usize>(traj: &Trajectory<N>, from: f64) -> f64 {
-    traj.t()
-        .iter()
-        .zip(traj.z1())
-        .filter(|(t, _)| **t >= from)
-        .map(|(_, z)| z.abs())
-        .fold(0.0, f64::max)
-}
 
 /// z1 of both laws, and each estimate against its true value (dashed).
 fn figures<const N: usize, const Q: usize>(
@@ -110,8 +100,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let m = Metrics::of(run.trajectory(), &bounds).ok_or("empty run")?;
     println!(
         "example 1, load d = 5 (gamma = 20): max |z1| over t in [30, 40] s: non-adaptive {:.3e}, adaptive {:.3e}; d_hat(40) = {:.12}; |y| <= {ky}: {}",
-        tail(&fixed_run, 30.0),
-        tail(run.trajectory(), 30.0),
+        max_abs_z1_from(&fixed_run, 30.0).ok_or("empty run")?,
+        max_abs_z1_from(run.trajectory(), 30.0).ok_or("empty run")?,
         run.theta_hat().last().ok_or("empty run")?[0],
         m.constraint_held(ky)
     );
@@ -170,8 +160,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let [b_hat, load_hat] = *run.theta_hat().last().ok_or("empty run")?;
     println!(
         "DC arm, b = 0.4, load = 0.8 (gamma = 5, 5): max |z1| over t in [50, 60] s: non-adaptive {:.3e}, adaptive {:.3e}; b_hat(60) = {b_hat:.4}, load_hat(60) = {load_hat:.4}; |y| <= {ky}: {}",
-        tail(&fixed_run, 50.0),
-        tail(run.trajectory(), 50.0),
+        max_abs_z1_from(&fixed_run, 50.0).ok_or("empty run")?,
+        max_abs_z1_from(run.trajectory(), 50.0).ok_or("empty run")?,
         m.constraint_held(ky)
     );
     figures(

@@ -6,32 +6,14 @@
 //!
 //! `cargo run --release --example params`
 
-use blf_runtime::metrics::Metrics;
+use blf_runtime::metrics::{Metrics, max_abs_z1_from};
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, sine};
 use blf_runtime::sim::{Settings, simulate};
 
-/// J·θ̈ = −mgl·sin θ − b·θ̇ + u, θ in x1, θ̇ in x2.
-#[blf_controller]
-pub mod pendulum {
-    pub struct Params {
-        pub mgl: f64,
-        pub j: f64,
-        pub b: f64,
-    }
-    pub fn f1(_x1: f64, _p: &Params) -> f64 {
-        0.0
-    }
-    pub fn g1(_x1: f64, _p: &Params) -> f64 {
-        1.0
-    }
-    pub fn f2(x1: f64, x2: f64, p: &Params) -> f64 {
-        -p.mgl / p.j * x1.sin() - p.b / p.j * x2
-    }
-    pub fn g2(_x1: f64, _x2: f64, p: &Params) -> f64 {
-        1.0 / p.j
-    }
-}
+// J·θ̈ = −mgl·sin θ − b·θ̇ + u, θ in x1, θ̇ in x2, with `Params { mgl, j, b }`
+// (f2 = −mgl/j·sin x1 − b/j·x2, g2 = 1/j).
+blf_test_support::pendulum!(pub mod pendulum: f64);
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let nominal = pendulum::Params {
@@ -60,13 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map_err(|f| f.error)?;
         let m = Metrics::of(&run, &bounds).ok_or("empty run")?;
         // The tracking error once the transient is over: the last 5 s.
-        let tail = run
-            .t()
-            .iter()
-            .zip(run.z1())
-            .filter(|(t, _)| **t >= 10.0)
-            .map(|(_, z)| z.abs())
-            .fold(0.0, f64::max);
+        let tail = max_abs_z1_from(&run, 10.0).ok_or("no sample after 10 s")?;
         println!(
             "{name:<34} max |z1| over t in [10, 15] s = {tail:.3e}, |y| <= {ky}: {}, peak |u| = {:.3}",
             m.constraint_held(ky),

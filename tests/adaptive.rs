@@ -6,7 +6,6 @@
 
 mod common;
 
-use blf_runtime::Trajectory;
 use blf_runtime::metrics::Metrics;
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, sine};
@@ -267,16 +266,6 @@ fn u_is_control_u_and_estimates_are_checked() {
     );
 }
 
-/// The largest |z1| over the samples with t ≥ `from`.
-fn tail<const N: usize>(traj: &Trajectory<N>, from: f64) -> f64 {
-    traj.t()
-        .iter()
-        .zip(traj.z1())
-        .filter(|(t, _)| **t >= from)
-        .map(|(_, z)| z.abs())
-        .fold(0.0, f64::max)
-}
-
 fn settings(t_end: f64) -> Settings {
     Settings::new(t_end, 0.01)
         .unwrap()
@@ -297,9 +286,7 @@ fn an_unknown_load_on_example_1_is_learned() {
     let fixed = ex1_fixed::Unified::new(gains, bounds, ex1_fixed::Params { d: 0.0 });
     let plant = ex1_fixed::Plant::new(ex1_fixed::Params { d: truth });
     let run = simulate(&plant, &fixed, &yd, [0.1, 0.0], &settings(40.0)).unwrap();
-    let m = Metrics::of(&run, &bounds).unwrap();
-    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
-    let offset = tail(&run, 30.0);
+    let offset = common::constrained_tail(&run, &bounds, ky, 30.0);
 
     let law = ex1_d::Unified::new(
         gains,
@@ -309,9 +296,7 @@ fn an_unknown_load_on_example_1_is_learned() {
     );
     let plant = ex1_d::Plant::new(ex1_d::Params { d: truth });
     let run = simulate_adaptive(&plant, &law, &yd, [0.1, 0.0], [0.0], &settings(40.0)).unwrap();
-    let m = Metrics::of(run.trajectory(), &bounds).unwrap();
-    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
-    let adaptive = tail(run.trajectory(), 30.0);
+    let adaptive = common::constrained_tail(run.trajectory(), &bounds, ky, 30.0);
     let d_hat = run.theta_hat().last().unwrap()[0];
     println!(
         "example 1, load d = 5: max |z1| over t in [30, 40] s: non-adaptive {offset:e}, adaptive {adaptive:e}; d_hat(40) = {d_hat}"
@@ -348,9 +333,7 @@ fn an_unknown_coefficient_of_example_2_is_learned() {
         &settings(60.0),
     )
     .unwrap();
-    let m = Metrics::of(&run, &bounds).unwrap();
-    assert!(m.inside_barrier() && m.constraint_held(1.0), "{m:?}");
-    let offset = tail(&run, 50.0);
+    let offset = common::constrained_tail(&run, &bounds, 1.0, 50.0);
 
     let law = ex2_a::Unified::new(
         gains,
@@ -360,9 +343,7 @@ fn an_unknown_coefficient_of_example_2_is_learned() {
     );
     let plant = ex2_a::Plant::new(ex2_a::Params { a: 1.0 });
     let run = simulate_adaptive(&plant, &law, &yd, x0, [0.3], &settings(60.0)).unwrap();
-    let m = Metrics::of(run.trajectory(), &bounds).unwrap();
-    assert!(m.inside_barrier() && m.constraint_held(1.0), "{m:?}");
-    let adaptive = tail(run.trajectory(), 50.0);
+    let adaptive = common::constrained_tail(run.trajectory(), &bounds, 1.0, 50.0);
     let a_hat = run.theta_hat().last().unwrap()[0];
     println!(
         "example 2, a = 1 (model 0.3): max |z1| over t in [50, 60] s: non-adaptive {offset:e}, adaptive {adaptive:e}; a_hat(60) = {a_hat}"
@@ -437,9 +418,7 @@ fn unknown_friction_and_load_of_a_dc_arm_are_learned() {
         &settings(60.0),
     )
     .unwrap();
-    let m = Metrics::of(&run, &bounds).unwrap();
-    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
-    let offset = tail(&run, 50.0);
+    let offset = common::constrained_tail(&run, &bounds, ky, 50.0);
 
     let law = arm::Unified::new(gains, bounds, model, Adaptation::new([5.0, 5.0]).unwrap());
     let run = simulate_adaptive(
@@ -451,9 +430,7 @@ fn unknown_friction_and_load_of_a_dc_arm_are_learned() {
         &settings(60.0),
     )
     .unwrap();
-    let m = Metrics::of(run.trajectory(), &bounds).unwrap();
-    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
-    let adaptive = tail(run.trajectory(), 50.0);
+    let adaptive = common::constrained_tail(run.trajectory(), &bounds, ky, 50.0);
     let [b_hat, load_hat] = *run.theta_hat().last().unwrap();
     println!(
         "DC arm, b = 0.4, load = 0.8 (model 0, 0): max |z1| over t in [50, 60] s: non-adaptive {offset:e}, adaptive {adaptive:e}; b_hat = {b_hat}, load_hat = {load_hat}"

@@ -5,7 +5,6 @@
 
 mod common;
 
-use blf_runtime::metrics::Metrics;
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, sine};
 use blf_runtime::sim::{Settings, simulate};
@@ -14,27 +13,8 @@ use common::{Rng, check_identity};
 blf_test_support::arm!(mod arm: f64, laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal));
 blf_test_support::arm_params!(mod arm_params: f64, laws(unified, tee2009(p = 2), sblf, quadratic, tan, universal));
 
-/// The pendulum of the issue: J·θ̈ = −mgl·sin θ − b·θ̇ + u.
-#[blf_controller(laws(unified, tee2009(p = 4)))]
-pub mod pendulum {
-    pub struct Params {
-        pub mgl: f64,
-        pub j: f64,
-        pub b: f64,
-    }
-    pub fn f1(_x1: f64, _p: &Params) -> f64 {
-        0.0
-    }
-    pub fn g1(_x1: f64, _p: &Params) -> f64 {
-        1.0
-    }
-    pub fn f2(x1: f64, x2: f64, p: &Params) -> f64 {
-        -p.mgl / p.j * x1.sin() - p.b / p.j * x2
-    }
-    pub fn g2(_x1: f64, _x2: f64, p: &Params) -> f64 {
-        1.0 / p.j
-    }
-}
+// The pendulum of the issue: J·θ̈ = −mgl·sin θ − b·θ̇ + u.
+blf_test_support::pendulum!(pub mod pendulum: f64, laws(unified, tee2009(p = 4)));
 
 /// Parameters in f1, in a `powf` exponent, in g2 and f3, next to a const;
 /// g1 and g3 take none.
@@ -287,17 +267,10 @@ fn a_law_simulates_against_a_mismatched_plant() {
         .unwrap()
         .dormand_prince(1e-10, 1e-12)
         .unwrap();
+    // The largest |z1| over the last 5 s.
     let tail = |plant: &pendulum::Plant| {
         let run = simulate(plant, &law, &yd, [0.0, 0.0], &s).unwrap();
-        let m = Metrics::of(&run, &bounds).unwrap();
-        assert!(m.inside_barrier() && m.constraint_held(0.6), "{m:?}");
-        // The largest |z1| over the last 5 s.
-        run.t()
-            .iter()
-            .zip(run.z1())
-            .filter(|(t, _)| **t >= 10.0)
-            .map(|(_, z)| z.abs())
-            .fold(0.0, f64::max)
+        common::constrained_tail(&run, &bounds, 0.6, 10.0)
     };
     let exact = tail(&pendulum::Plant::new(nominal));
     let mismatched = tail(&pendulum::Plant::new(actual));

@@ -209,6 +209,30 @@ pub fn settling_time_within<const N: usize>(traj: &Trajectory<N>, band: f64) -> 
     }
 }
 
+/// The largest |z1| over the samples at t ≥ `from`: the error left once a
+/// transient is over (an offset under an unmodelled load, say); `None` if
+/// no sample is that late.
+///
+/// ```
+/// use blf_runtime::metrics::max_abs_z1_from;
+/// use blf_runtime::{Output, Reference, Trajectory};
+/// let mut run = Trajectory::<1>::new();
+/// for (t, z) in [(0.0, -0.5), (1.0, 0.2), (2.0, -0.03), (3.0, 0.01)] {
+///     let out = Output { u: 0.0, z: [z], alpha: [0.0], v: 0.0, v_dot: 0.0 };
+///     run.push(t, [z], Reference::new(0.0, [0.0]), out);
+/// }
+/// assert_eq!(max_abs_z1_from(&run, 2.0), Some(0.03));
+/// assert_eq!(max_abs_z1_from(&run, 4.0), None);
+/// ```
+pub fn max_abs_z1_from<const N: usize>(traj: &Trajectory<N>, from: f64) -> Option<f64> {
+    traj.t()
+        .iter()
+        .zip(traj.z1())
+        .filter(|(t, _)| **t >= from)
+        .map(|(_, z)| z.abs())
+        .reduce(f64::max)
+}
+
 /// The exponential decay rate λ of |z1|: the least-squares slope of
 /// −ln E(t), where E(t) = max over s ≥ t of |z1(s)| is the envelope (so
 /// oscillation and zero crossings do not matter), over the samples where E

@@ -137,6 +137,49 @@ macro_rules! __arm {
     };
 }
 
+/// A pendulum with its coefficients as run-time parameters,
+/// J·θ̈ = −mgl·sin θ − b·θ̇ + u (θ in x1, θ̇ in x2): `Params { mgl, j, b }`,
+/// f2 = −mgl/j·sin x1 − b/j·x2, g2 = 1/j (f1 = 0, g1 = 1). The same forms
+/// as [`ex1!`].
+#[macro_export]
+macro_rules! pendulum {
+    (source) => {
+        $crate::__pendulum! { __source [pendulum], f64 }
+    };
+    (source $name:ident : $t:ident) => {
+        $crate::__pendulum! { __source [$name], $t }
+    };
+    ($(#[$m:meta])* $vis:vis mod $name:ident : $t:ident $(, $($arg:tt)*)?) => {
+        $crate::__pendulum! { __module [$(#[$m])* $vis mod $name [$($($arg)*)?]], $t }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __pendulum {
+    ($cb:ident $head:tt, $t:ident) => {
+        $crate::$cb! { $head
+            pub struct Params {
+                pub mgl: $t,
+                pub j: $t,
+                pub b: $t,
+            }
+            pub fn f1(_x1: $t, _p: &Params) -> $t {
+                0.0
+            }
+            pub fn g1(_x1: $t, _p: &Params) -> $t {
+                1.0
+            }
+            pub fn f2(x1: $t, x2: $t, p: &Params) -> $t {
+                -p.mgl / p.j * x1.sin() - p.b / p.j * x2
+            }
+            pub fn g2(_x1: $t, _x2: $t, p: &Params) -> $t {
+                1.0 / p.j
+            }
+        }
+    };
+}
+
 /// The arm of [`arm!`] with its coefficients as run-time parameters:
 /// `pub struct Params { mgl, b, gain }`, every function taking `p: &Params`
 /// (f1 and g1 as `_p`), and `pub const NOMINAL: Params` holding the

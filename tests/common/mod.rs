@@ -118,3 +118,16 @@ pub fn admissible_point<const N: usize>(
     let yd: [f64; N] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
     (x, yd0, yd)
 }
+
+/// Asserts that `traj` stayed inside the barrier and kept |y| ≤ `ky`, and
+/// returns the largest |z1| over its samples at t ≥ `from`.
+pub fn constrained_tail<const N: usize>(
+    traj: &blf_runtime::Trajectory<N>,
+    bounds: &Bounds,
+    ky: f64,
+    from: f64,
+) -> f64 {
+    let m = blf_runtime::metrics::Metrics::of(traj, bounds).expect("samples");
+    assert!(m.inside_barrier() && m.constraint_held(ky), "{m:?}");
+    blf_runtime::metrics::max_abs_z1_from(traj, from).expect("samples after `from`")
+}
