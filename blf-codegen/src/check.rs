@@ -556,12 +556,16 @@ pub fn check_adaptive(
     };
     let unknowns = params.unknowns();
     let is_theta = |v: Var| matches!(v, Var::ThetaHat(_));
+    // The unknowns an expression reads, by name.
+    let read_by = |graph: &crate::ir::Graph, id: crate::ir::Id| -> Vec<String> {
+        (1..=unknowns.len())
+            .filter(|&q| graph.mentions(id, |v| v == Var::ThetaHat(q)))
+            .map(|q| format!("`{}`", unknowns[q - 1]))
+            .collect()
+    };
     for (i, &gi) in g.iter().enumerate() {
         if graph.mentions(gi, is_theta) {
-            let names: Vec<String> = (1..=unknowns.len())
-                .filter(|&q| graph.mentions(gi, |v| v == Var::ThetaHat(q)))
-                .map(|q| format!("`{}`", unknowns[q - 1]))
-                .collect();
+            let names = read_by(graph, gi);
             errors.push_spanned(
                 &model.g[i].item.sig.ident,
                 format!(
@@ -574,16 +578,9 @@ pub fn check_adaptive(
     }
     for (i, &fi) in f.iter().enumerate() {
         for (q, name) in unknowns.iter().enumerate() {
-            let theta = Var::ThetaHat(q + 1);
-            let mut d = crate::diff::Derivation::new(move |g: &mut crate::ir::Graph, v: Var| {
-                g.num(if v == theta { 1.0 } else { 0.0 })
-            });
-            let phi = d.apply(graph, fi);
+            let phi = crate::diff::partial_in(Var::ThetaHat(q + 1)).apply(graph, fi);
             if graph.mentions(phi, is_theta) {
-                let read: Vec<String> = (1..=unknowns.len())
-                    .filter(|&r| graph.mentions(phi, |v| v == Var::ThetaHat(r)))
-                    .map(|r| format!("`{}`", unknowns[r - 1]))
-                    .collect();
+                let read = read_by(graph, phi);
                 errors.push_spanned(
                     &model.f[i].item.sig.ident,
                     format!(

@@ -17,7 +17,7 @@
 //! D(y_d^(m)) = y_d^(m+1): one memoized pass, shared by every step and law.
 
 use crate::attr::LawKind;
-use crate::diff::Derivation;
+use crate::diff::{Derivation, Partial, partial_in};
 use crate::ir::{Func, Graph, Id, Var};
 
 /// The nodes of a designed law.
@@ -39,15 +39,6 @@ pub struct Law {
     pub v_dot: Id,
     /// The adaptation law θ̂′_q = γ_q·τ_(n,q) of an adaptive law (empty otherwise).
     pub theta_hat_dot: Vec<Id>,
-}
-
-/// ∂/∂v for one variable, memoized across the steps of a law.
-type Partial = Derivation<Box<dyn FnMut(&mut Graph, Var) -> Id>>;
-
-fn partial_in(v: Var) -> Partial {
-    Derivation::new(Box::new(move |g: &mut Graph, w: Var| {
-        g.num(if w == v { 1.0 } else { 0.0 })
-    }))
 }
 
 /// The tuning functions of an adaptive law (Krstić, Kanellakopoulos &

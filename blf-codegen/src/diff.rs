@@ -11,6 +11,17 @@ use std::collections::HashMap;
 
 use crate::ir::{Func, Graph, Id, Node, Var};
 
+/// ∂/∂v as a derivation (seed 1 at v, 0 elsewhere), memoized across the
+/// roots it is applied to.
+pub type Partial = Derivation<Box<dyn FnMut(&mut Graph, Var) -> Id>>;
+
+/// The partial derivative in `v`.
+pub fn partial_in(v: Var) -> Partial {
+    Derivation::new(Box::new(move |g: &mut Graph, w: Var| {
+        g.num(if w == v { 1.0 } else { 0.0 })
+    }))
+}
+
 /// A derivation with a fixed seed and its memo.
 pub struct Derivation<S> {
     seed: S,
@@ -170,8 +181,7 @@ mod tests {
 
     /// ∂root/∂v.
     fn partial(g: &mut Graph, root: Id, v: Var) -> Id {
-        Derivation::new(move |g: &mut Graph, w: Var| g.num(if w == v { 1.0 } else { 0.0 }))
-            .apply(g, root)
+        partial_in(v).apply(g, root)
     }
 
     fn env(v: Var) -> f64 {
