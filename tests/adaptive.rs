@@ -439,6 +439,16 @@ fn unknown_friction_and_load_of_a_dc_arm_are_learned() {
     assert_v_decreases(&run, [0.4, 0.8], [5.0, 5.0]);
 }
 
+/// u, v, v_dot, the z, the α and θ̂′ in one list, in the JSON's order.
+fn flat<const N: usize, const Q: usize>(o: &AdaptiveOutput<N, Q>) -> Vec<f64> {
+    [o.u, o.v, o.v_dot]
+        .into_iter()
+        .chain(o.z)
+        .chain(o.alpha)
+        .chain(o.theta_hat_dot)
+        .collect()
+}
+
 /// The adaptive unified law against an independent SymPy derivation of
 /// the tuning functions (scripts/crosscheck_adaptive.py, evaluated at 40
 /// digits; tests/data/adaptive_sympy.json) on example 1 with a load and on
@@ -499,12 +509,7 @@ fn the_laws_match_an_independent_sympy_derivation() {
                             &Reference::new(yd[0], [yd[1], yd[2]]),
                         )
                         .unwrap();
-                    [o.u, o.v, o.v_dot]
-                        .into_iter()
-                        .chain(o.z)
-                        .chain(o.alpha)
-                        .chain(o.theta_hat_dot)
-                        .collect()
+                    flat(&o)
                 }
                 "third" => {
                     let c = case["known"]["c"].as_f64().unwrap();
@@ -522,12 +527,7 @@ fn the_laws_match_an_independent_sympy_derivation() {
                     let o = law
                         .control(&[x[0], x[1], x[2]], &[th[0], th[1]], &r)
                         .unwrap();
-                    [o.u, o.v, o.v_dot]
-                        .into_iter()
-                        .chain(o.z)
-                        .chain(o.alpha)
-                        .chain(o.theta_hat_dot)
-                        .collect()
+                    flat(&o)
                 }
                 other => panic!("unknown plant {other}"),
             };
