@@ -1,5 +1,5 @@
 //! C99 export: the laws the macro generates, as a header and a source file
-//! that need only `<math.h>`. The bindings are the Rust law's (the same
+//! that need only `<math.h>` (and `<stdint.h>`, a freestanding header, for φ). The bindings are the Rust law's (the same
 //! [`Schedule`]), the checks the same in the same order, so a C law returns
 //! the error the Rust law returns and computes its values to rounding.
 
@@ -459,7 +459,12 @@ impl CPlan<'_> {
         }
         // Only the helpers the laws call (clang warns about unused ones).
         let uses = |f: &str| laws.contains(&format!("{name}_{f}("));
-        let mut s = format!("#include \"{name}.h\"\n\n#include <math.h>\n\n");
+        let mut s = format!("#include \"{name}.h\"\n\n#include <math.h>\n");
+        if uses("phi") || uses("phi32") {
+            // phi reads the exponent of a double (stdint.h is freestanding).
+            s += "#include <stdint.h>\n";
+        }
+        s += "\n";
         let one = self.lit(1.0);
         if uses("powi") {
             s += "/* x^n by repeated squaring, as Rust's powi. */\n";
@@ -469,15 +474,35 @@ impl CPlan<'_> {
             );
         }
         if uses("phi") || uses("phi32") {
-            s += "/* phi(x) = x - ln(1 + x), without cancellation near 0, as blf_runtime::barrier::phi. */\n";
-            let _ = write!(
-                s,
-                "static inline double {name}_phi(double x)\n{{\n    if (-0.25 < x && x < 0.5) {{\n        /* ln(1+x) = 2 atanh(s), s = x/(2+x): phi = x^2/(2+x) - 2 sum s^(2k+1)/(2k+1) */\n        const double s = x / (2.0 + x);\n        const double s2 = s * s;\n        double series = 1.0 / 27.0;\n"
-            );
-            for k in (1..=12).rev() {
-                let _ = writeln!(s, "        series = series * s2 + 1.0 / {}.0;", 2 * k + 1);
-            }
-            s += "        return x * x / (2.0 + x) - 2.0 * s * s2 * series;\n    }\n    return x - log(1.0 + x);\n}\n\n";
+            s += "/* phi(x) = x - ln(1 + x), without cancellation near 0, operation for operation as\n * blf_runtime::barrier::phi: 1 + x = 2^k m, m in [0.75, 1.5), ln m = f - f^2/2 + s (f^2/2 + z Q(z)). */\n";
+            s += concat!(
+                "static inline double NAME_phi(double x)\n{\n",
+                "    union { double d; uint64_t u; } v;\n",
+                "    const double y = 1.0 + x;\n",
+                "    if (!(0.0 < y && y < 1e300)) {\n",
+                "        /* phi(x) rounds to x from 1e300 on; +inf at -1; NaN below -1 or for NaN. */\n",
+                "        return y >= 1e300 ? x : y == 0.0 ? HUGE_VAL : NAN;\n",
+                "    }\n",
+                "    v.d = y;\n",
+                "    const int k = (int)((v.u + ((uint64_t)1 << 51)) >> 52) - 1023;\n",
+                "    v.u = (uint64_t)(1023 - k) << 52;\n",
+                "    const double scale = v.d;\n",
+                "    const double f = x * scale + (scale - 1.0);\n",
+                "    const double s = f / (2.0 + f);\n",
+                "    const double z = s * s;\n",
+                "    const double hfsq = 0.5 * f * f;\n",
+                "    const double z2 = z * z;\n",
+                "    const double q = (0.6666666666666666 + 0.4000000000000794 * z)\n",
+                "        + z2 * (0.28571428567275936 + 0.2222222304835159 * z)\n",
+                "        + (z2 * z2) * ((0.18181737626302938 + 0.15388867805613718 * z)\n",
+                "            + z2 * (0.13209708242059462 + 0.13609030262858499 * z));\n",
+                "    const double kf = (double)k;\n",
+                "    return ((x - f) - kf * 0.6931471805598903)\n",
+                "        + ((hfsq - kf * 5.497923018708371e-14) - s * (hfsq + z * q));\n",
+                "}\n\n",
+            )
+            .replace("NAME", name)
+            .as_str();
         }
         if uses("phi32") {
             let _ = writeln!(
@@ -872,7 +897,7 @@ mod tests {
     }
 
     #[test]
-    fn only_math_h_no_globals_no_allocation() {
+    fn only_math_h_and_stdint_h_no_globals_no_allocation() {
         for t in ["f64", "f32"] {
             let c = exported(t);
             let includes: Vec<&str> = c
@@ -880,7 +905,14 @@ mod tests {
                 .lines()
                 .filter(|l| l.starts_with("#include"))
                 .collect();
-            assert_eq!(includes, ["#include \"arm.h\"", "#include <math.h>"]);
+            assert_eq!(
+                includes,
+                [
+                    "#include \"arm.h\"",
+                    "#include <math.h>",
+                    "#include <stdint.h>"
+                ]
+            );
             for line in c.source.lines().chain(c.header.lines()) {
                 // At file scope only preprocessor lines, comments, the enum
                 // and struct, the static inline helpers and the laws.

@@ -65,7 +65,7 @@ impl PlantModule {
     }
 
     /// The laws as C99: `NAME.h` and `NAME.c` for a module `NAME`, needing
-    /// only `<math.h>` (see [`CFiles`](crate::CFiles)); or the macro's
+    /// only `<math.h>` and `<stdint.h>` (see [`CFiles`](crate::CFiles)); or the macro's
     /// errors. The module's consts become locals of each function, folded
     /// in f64 the way the compiler folds the bodies (for an f32 plant a
     /// folded const may differ from rustc's f32 evaluation by an ulp).

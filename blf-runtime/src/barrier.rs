@@ -5,8 +5,17 @@
 //! V1 = ka·φ(z/ka) + kb·φ(−z/kb) with φ(x) = x − ln(1+x) it keeps full
 //! relative accuracy down to the smallest z.
 
-/// φ(x) = x − ln(1 + x) for x > −1, within 1.5e-15 relative (+∞ at −1, NaN
-/// below −1 or for NaN).
+/// φ(x) = x − ln(1 + x) for x > −1, within 1.8e-15 relative (+∞ at −1 and
+/// at +∞, NaN below −1 or for NaN).
+///
+/// Branch-free and inline for every x the laws meet (1 + x below 1e300), with
+/// no call into libm:
+/// 1 + x = 2ᵏ·m with m in [0.75, 1.5), f = m − 1 formed from x without
+/// rounding when k = 0, and ln(1 + f) = f − f²/2 + s·(f²/2 + z·Q(z)) with
+/// s = f/(2 + f), z = s² ≤ 0.04 and Q a degree-7 polynomial
+/// (`scripts/phi_reference.py` fits it and measures the bound against
+/// mpmath). For k = 0 the f terms cancel exactly, which is where φ is
+/// small.
 ///
 /// ```
 /// use blf_runtime::barrier::phi;
@@ -17,37 +26,46 @@
 /// ```
 #[inline]
 pub fn phi(x: f64) -> f64 {
-    // 1/(2k+1), k = 1..=13.
-    const C: [f64; 13] = [
-        1.0 / 3.0,
-        1.0 / 5.0,
-        1.0 / 7.0,
-        1.0 / 9.0,
-        1.0 / 11.0,
-        1.0 / 13.0,
-        1.0 / 15.0,
-        1.0 / 17.0,
-        1.0 / 19.0,
-        1.0 / 21.0,
-        1.0 / 23.0,
-        1.0 / 25.0,
-        1.0 / 27.0,
+    // ln 2 with its low 11 bits cleared (k·LN2_HI is exact) and the rest.
+    const LN2_HI: f64 = 0.6931471805598903;
+    const LN2_LO: f64 = 5.497923018708371e-14;
+    // Q(z) ≈ Σ 2zʲ/(2j + 3) on [0, 0.0401], relative error 3.9e-17.
+    const Q: [f64; 8] = [
+        0.6666666666666666,
+        0.4000000000000794,
+        0.28571428567275936,
+        0.2222222304835159,
+        0.18181737626302938,
+        0.15388867805613718,
+        0.13209708242059462,
+        0.13609030262858499,
     ];
-    if -0.25 < x && x < 0.5 {
-        // ln(1+x) = 2·atanh(s), s = x/(2+x), so φ(x) = x²/(2+x) − 2·Σ_{k≥1} s^(2k+1)/(2k+1);
-        // |s| < 1/5 here, so thirteen terms reach below 1e-17 relative.
-        let s = x / (2.0 + x);
-        let s2 = s * s;
-        let mut series = C[12];
-        for &c in C[..12].iter().rev() {
-            series = series * s2 + c;
-        }
-        x * x / (2.0 + x) - 2.0 * s * s2 * series
-    } else {
-        // Here φ(x) ≥ 0.037·|x|, and 1 + x is exact or within half an ulp, so
-        // `ln` (several times faster than `ln_1p`) loses at most a few ulps.
-        x - crate::__private::math::ln(1.0 + x)
+    let y = 1.0 + x;
+    if !(0.0 < y && y < 1e300) {
+        // From 1e300 on ln(1 + x) < 710 is below half an ulp of x, so
+        // φ(x) rounds to x (and φ(+∞) = +∞); no call to `ln` anywhere.
+        return if y >= 1e300 {
+            x
+        } else if y == 0.0 {
+            f64::INFINITY
+        } else {
+            f64::NAN
+        };
     }
+    // k rounds the exponent of y up when its mantissa is ≥ 1.5.
+    let k = ((y.to_bits() + (1 << 51)) >> 52) as i32 - 1023;
+    let scale = f64::from_bits(((1023 - k) as u64) << 52);
+    let f = x * scale + (scale - 1.0);
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let hfsq = 0.5 * f * f;
+    // Estrin's scheme: a short dependency chain.
+    let z2 = z * z;
+    let q = (Q[0] + Q[1] * z)
+        + z2 * (Q[2] + Q[3] * z)
+        + (z2 * z2) * ((Q[4] + Q[5] * z) + z2 * (Q[6] + Q[7] * z));
+    let kf = f64::from(k);
+    ((x - f) - kf * LN2_HI) + ((hfsq - kf * LN2_LO) - s * (hfsq + z * q))
 }
 
 /// The unified ABLF V1(z1) on (−ka, kb) (NaN outside).
@@ -73,17 +91,42 @@ mod tests {
     use super::*;
 
     #[test]
-    fn phi_matches_both_branches_at_the_switch() {
-        for &x in &[0.4999999f64, 0.5, -0.2499999, -0.25, 0.6, -0.3, 0.01, -0.01] {
-            let direct = x - x.ln_1p();
-            assert!(
-                (phi(x) - direct).abs() <= 2e-15 * direct.abs().max(1e-3),
-                "x = {x}"
-            );
+    fn phi_matches_mpmath() {
+        // `scripts/phi_reference.py`: x and φ(x) correctly rounded, from
+        // 2⁻¹⁰⁵⁰ to 1e304, across every reduction boundary and near −1.
+        let data = include_str!("../testdata/phi_reference.txt");
+        let (mut worst, mut at, mut count) = (0.0f64, 0.0, 0);
+        for line in data.lines() {
+            let mut it = line.split(' ').map(|v| v.parse::<f64>().unwrap());
+            let (x, r) = (it.next().unwrap(), it.next().unwrap());
+            count += 1;
+            if r < f64::MIN_POSITIVE {
+                // x² underflows: within the smallest subnormal.
+                assert!((phi(x) - r).abs() <= 5e-324, "x = {x:e}");
+                continue;
+            }
+            let e = (phi(x) - r).abs() / r;
+            if e > worst {
+                (worst, at) = (e, x);
+            }
         }
+        assert!(count > 3000, "{count} reference points");
+        assert!(
+            worst < 1.8e-15,
+            "worst relative error {worst:e} at x = {at:e}"
+        );
+    }
+
+    #[test]
+    fn phi_outside_the_fast_range() {
         assert_eq!(phi(-1.0), f64::INFINITY);
         assert!(phi(-1.5).is_nan());
         assert!(phi(f64::NAN).is_nan());
+        assert!(phi(f64::NEG_INFINITY).is_nan());
+        assert_eq!(phi(f64::INFINITY), f64::INFINITY);
+        for x in [1e300, 1e305, f64::MAX] {
+            assert_eq!(phi(x), x - x.ln(), "x = {x:e}");
+        }
     }
 
     #[test]

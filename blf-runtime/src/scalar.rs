@@ -67,9 +67,9 @@ impl Scalar for f32 {
     }
 }
 
-/// Whether every value is finite, with no branch per value (the tests are
-/// combined with a non-short-circuit `&`). The generated laws test all their
-/// inputs and results with one call, so the hot path has a single branch.
+/// Whether every value is finite, the tests combined with a non-short-circuit
+/// `&`. The generated laws test all their inputs and results with one call
+/// and one `if` (which LLVM may still lay out as a few predictable branches).
 ///
 /// ```
 /// use blf_runtime::__private::all_finite;

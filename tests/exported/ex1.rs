@@ -122,7 +122,7 @@ impl Unified {
             & ((-ka < z1) & (z1 < kb)) & ((g2 >= g_floor) | (g2 <= -g_floor)))
         {
             return ::core::result::Result::Err(
-                ::blf_runtime::__private::cold(|| {
+                ::blf_runtime::__private::cold(move || {
                     if !x1.is_finite() {
                         return ::blf_runtime::ControlError::NonFiniteState {
                             index: 1,
@@ -293,7 +293,7 @@ impl ::blf_runtime::Controller<2, f64> for Unified {
             & ((g2 >= g_floor) | (g2 <= -g_floor)))
         {
             return ::core::result::Result::Err(
-                ::blf_runtime::__private::cold(|| {
+                ::blf_runtime::__private::cold(move || {
                     if !x1.is_finite() {
                         return ::blf_runtime::ControlError::NonFiniteState {
                             index: 1,

@@ -299,7 +299,7 @@ fn checked(checks: &[Check], skip: &[TokenStream], scalar: crate::attr::Scalar) 
     let last = &last.error;
     quote! {
         if !(::blf_runtime::__private::all_finite::<#st, _>([#(#finite),*]) #(& #conds)*) {
-            return ::core::result::Result::Err(::blf_runtime::__private::cold(|| {
+            return ::core::result::Result::Err(::blf_runtime::__private::cold(move || {
                 #(#replay)*
                 #last
             }));
