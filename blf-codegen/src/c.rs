@@ -635,6 +635,12 @@ impl CPlan<'_> {
                     Step::Bind { name, id } => {
                         writeln!(body, "    const {t} {name} = {};", c.render_node(id).0)
                     }
+                    // Two calls: C compilers vectorize (or not) on their own.
+                    Step::PhiPair { names, ids, .. } => {
+                        names.iter().zip(ids).try_for_each(|(n, id)| {
+                            writeln!(body, "    const {t} {n} = {};", c.render_node(id).0)
+                        })
+                    }
                 };
             });
         };

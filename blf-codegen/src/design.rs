@@ -209,11 +209,12 @@ fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
             let den = graph.mul(lo, hi);
             let r = graph.div(num, den);
             let pa = graph.div(z1, ka);
-            let pa = graph.call(Func::Phi, pa);
-            let ta = graph.mul(ka, pa);
             let nz = graph.neg(z1);
             let pb = graph.div(nz, kb);
+            // Adjacent, so that emit can evaluate them as one pair.
+            let pa = graph.call(Func::Phi, pa);
             let pb = graph.call(Func::Phi, pb);
+            let ta = graph.mul(ka, pa);
             let tb = graph.mul(kb, pb);
             let v1 = graph.add(ta, tb);
             let kt = graph.var(Var::KappaTilde);

@@ -72,6 +72,11 @@ pub struct Schedule<'a> {
     /// Denominators of two or more divisions, and the name of their
     /// reciprocal once it is bound: one division, then products.
     reciprocals: HashMap<Id, Option<String>>,
+    /// Two φ calls created next to each other (V₁ of the unified law),
+    /// bound together by one `phi_pair`.
+    phi_pair: Option<[Id; 2]>,
+    /// The arguments of the paired φ calls.
+    phi_args: [Id; 2],
     pub cost: Cost,
 }
 
@@ -81,6 +86,13 @@ pub enum Step {
     Reciprocal { name: String, den: Id },
     /// `name = <node id>`.
     Bind { name: String, id: Id },
+    /// `names[k] = <node ids[k]>` for two φ calls `ids` of `args`,
+    /// evaluated together.
+    PhiPair {
+        names: [String; 2],
+        ids: [Id; 2],
+        args: [Id; 2],
+    },
 }
 
 /// The Rust of a law: a [`Schedule`] rendered as `let` statements.
@@ -146,6 +158,25 @@ impl<'a> Schedule<'a> {
                 names.entry(*id).or_insert_with(|| name.to_string());
             }
         }
+        let phis: Vec<(Id, Id)> = (0..n)
+            .map(Id::from_index)
+            .filter(|id| reachable[id.index()])
+            .filter_map(|id| match graph.node(id) {
+                Node::Call(Func::Phi, x) => Some((id, x)),
+                _ => None,
+            })
+            .collect();
+        let (phi_pair, phi_args) = match phis[..] {
+            [(a, x), (b, y)] if b.index() == a.index() + 1 => {
+                for (k, id) in [a, b].into_iter().enumerate() {
+                    names
+                        .entry(id)
+                        .or_insert_with(|| names::numbered("phi", k + 1).to_string());
+                }
+                (Some([a, b]), [x, y])
+            }
+            _ => (None, [Id::from_index(0); 2]),
+        };
         // Bind shared and named nodes; inline the rest unless that nests too deep.
         let mut bound = vec![false; n];
         let mut depth = vec![0usize; n];
@@ -171,7 +202,8 @@ impl<'a> Schedule<'a> {
                 .unwrap_or(0)
                 + 1;
             depth[i] = d;
-            if uses[i] > 1 || names.contains_key(&id) || d > MAX_INLINE_DEPTH {
+            let paired = phi_pair.is_some_and(|p| p.contains(&id));
+            if uses[i] > 1 || names.contains_key(&id) || paired || d > MAX_INLINE_DEPTH {
                 bound[i] = true;
                 depth[i] = 0;
             }
@@ -184,6 +216,8 @@ impl<'a> Schedule<'a> {
             emitted: vec![false; n],
             next_temp: 0,
             reciprocals,
+            phi_pair,
+            phi_args,
             cost,
         }
     }
@@ -194,12 +228,20 @@ impl<'a> Schedule<'a> {
     pub fn steps(&mut self, targets: &[Id], mut emit: impl FnMut(&Self, Step)) {
         let mut need = vec![false; self.graph.len()];
         let mut stack: Vec<Id> = targets.to_vec();
-        while let Some(id) = stack.pop() {
-            if need[id.index()] || self.emitted[id.index()] {
-                continue;
+        // Either φ of the pair brings the other (and what it needs).
+        for pass in 0..2 {
+            while let Some(id) = stack.pop() {
+                if need[id.index()] || self.emitted[id.index()] {
+                    continue;
+                }
+                need[id.index()] = true;
+                stack.extend(self.graph.node(id).children());
             }
-            need[id.index()] = true;
-            stack.extend(self.graph.node(id).children());
+            if let (0, Some(pair)) = (pass, self.phi_pair)
+                && pair.iter().any(|p| need[p.index()])
+            {
+                stack.extend(pair);
+            }
         }
         for (i, &needed) in need.iter().enumerate() {
             if !needed || self.emitted[i] {
@@ -232,6 +274,26 @@ impl<'a> Schedule<'a> {
                 self.reciprocals.insert(b, Some(name));
             }
             if !self.bound[i] {
+                continue;
+            }
+            if let Some(pair) = self.phi_pair.filter(|p| p.contains(&id)) {
+                // Bound where the second is: the first's neighbour in the
+                // arena, so nothing between them can read either.
+                if id == pair[1] {
+                    let names = pair.map(|p| self.names[&p].clone());
+                    let args = self.phi_args;
+                    emit(
+                        self,
+                        Step::PhiPair {
+                            names,
+                            ids: pair,
+                            args,
+                        },
+                    );
+                    for p in pair {
+                        self.emitted[p.index()] = true;
+                    }
+                }
                 continue;
             }
             let name = match self.names.get(&id) {
@@ -328,6 +390,12 @@ impl<'a> Emitter<'a> {
                     let (name, (value, _)) =
                         (Ident::new(&name, Span::call_site()), rust.render_node(id));
                     quote! { let #name = #value; }
+                }
+                Step::PhiPair { names, args, .. } => {
+                    let [a, b] = names.map(|n| Ident::new(&n, Span::call_site()));
+                    let [x, y] = args.map(|x| rust.value(x));
+                    let pair = format_ident!("{}_pair", phi);
+                    quote! { let [#a, #b] = ::blf_runtime::__private::#pair([#x, #y]); }
                 }
             });
         });

@@ -41,7 +41,7 @@ const LOCALS: &[&str] = &[
 ];
 
 /// Prefixes of numbered locals (`x1`, `yd0`, `kappa2`, `alpha3`, `t17`,
-/// `theta_hat1`, `gamma2`, `tau1`, …).
+/// `theta_hat1`, `gamma2`, `tau1`, `phi1`, …).
 const NUMBERED: &[&str] = &[
     "x",
     "yd",
@@ -55,6 +55,7 @@ const NUMBERED: &[&str] = &[
     "theta_hat_dot",
     "gamma",
     "tau",
+    "phi",
 ];
 
 /// The numbered local `prefix``i` (`x1`, `alpha2`, …).

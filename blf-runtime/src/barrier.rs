@@ -8,8 +8,8 @@
 /// φ(x) = x − ln(1 + x) for x > −1, within 1.8e-15 relative (+∞ at −1 and
 /// at +∞, NaN below −1 or for NaN).
 ///
-/// Branch-free and inline for every x the laws meet (1 + x below 1e300), with
-/// no call into libm:
+/// Inline, with no call into libm and one branch (on the range, which the
+/// laws' arguments never leave). For 1 + x below 1e300,
 /// 1 + x = 2ᵏ·m with m in [0.75, 1.5), f = m − 1 formed from x without
 /// rounding when k = 0, and ln(1 + f) = f − f²/2 + s·(f²/2 + z·Q(z)) with
 /// s = f/(2 + f), z = s² ≤ 0.04 and Q a degree-7 polynomial
@@ -26,6 +26,57 @@
 /// ```
 #[inline]
 pub fn phi(x: f64) -> f64 {
+    phi_lanes([x])[0]
+}
+
+/// φ of two arguments at once, bit for bit [`phi`] of each: the two
+/// evaluations are written lane by lane so that the compiler can run them
+/// as one vector (V₁ of the unified law needs φ(z₁/ka) and φ(−z₁/kb)).
+///
+/// ```
+/// use blf_runtime::barrier::{phi, phi_pair};
+/// let [a, b] = phi_pair([0.03 / 0.46, -0.03 / 0.06]);
+/// assert_eq!((a.to_bits(), b.to_bits()), (phi(0.03 / 0.46).to_bits(), phi(-0.5).to_bits()));
+/// let [c, d] = phi_pair([-1.0, 0.25]);
+/// assert_eq!((c, d), (f64::INFINITY, phi(0.25)));
+/// ```
+#[inline]
+pub fn phi_pair(x: [f64; 2]) -> [f64; 2] {
+    phi_lanes(x)
+}
+
+/// φ of each lane: one branch on whether every lane is in the scaling's
+/// range, then the same operations in every lane, so that L lanes vectorize.
+#[inline(always)]
+fn phi_lanes<const L: usize>(x: [f64; L]) -> [f64; L] {
+    let y = x.map(|x| 1.0 + x);
+    if y.iter().fold(true, |ok, &y| ok & (0.0 < y) & (y < 1e300)) {
+        phi_reduced(x, y)
+    } else {
+        x.map(phi_edge)
+    }
+}
+
+/// φ one lane at a time, for pairs with a lane outside the scaling's range.
+#[cold]
+fn phi_edge(x: f64) -> f64 {
+    let y = 1.0 + x;
+    if 0.0 < y && y < 1e300 {
+        phi_reduced([x], [y])[0]
+    } else if y >= 1e300 {
+        // ln(1 + x) < 710 is below half an ulp of x here, so φ(x) rounds to
+        // x (and φ(+∞) = +∞); no call to `ln` anywhere.
+        x
+    } else if y == 0.0 {
+        f64::INFINITY
+    } else {
+        f64::NAN
+    }
+}
+
+/// φ of lanes whose y = 1 + x lie in (0, 1e300).
+#[inline(always)]
+fn phi_reduced<const L: usize>(x: [f64; L], y: [f64; L]) -> [f64; L] {
     // ln 2 with its low 11 bits cleared (k·LN2_HI is exact) and the rest.
     const LN2_HI: f64 = 0.6931471805598903;
     const LN2_LO: f64 = 5.497923018708371e-14;
@@ -40,32 +91,27 @@ pub fn phi(x: f64) -> f64 {
         0.13209708242059462,
         0.13609030262858499,
     ];
-    let y = 1.0 + x;
-    if !(0.0 < y && y < 1e300) {
-        // From 1e300 on ln(1 + x) < 710 is below half an ulp of x, so
-        // φ(x) rounds to x (and φ(+∞) = +∞); no call to `ln` anywhere.
-        return if y >= 1e300 {
-            x
-        } else if y == 0.0 {
-            f64::INFINITY
-        } else {
-            f64::NAN
-        };
+    // 1.5·2⁵²: its bits plus a small integer k are the float 1.5·2⁵² + k.
+    const MAGIC: f64 = 6755399441055744.0;
+    // k rounds the exponent of y up when its mantissa is ≥ 1.5 (wrapping:
+    // k < 0 is its two's complement); 2⁻ᵏ and k as a float from its bits.
+    let k = y.map(|y| ((y.to_bits() + (1 << 51)) >> 52).wrapping_sub(1023));
+    let scale = k.map(|k| f64::from_bits(1023u64.wrapping_sub(k) << 52));
+    let kf = k.map(|k| f64::from_bits(MAGIC.to_bits().wrapping_add(k)) - MAGIC);
+    let mut out = [0.0; L];
+    for i in 0..L {
+        let f = x[i] * scale[i] + (scale[i] - 1.0);
+        let s = f / (2.0 + f);
+        let z = s * s;
+        let hfsq = 0.5 * f * f;
+        // Estrin's scheme: a short dependency chain.
+        let z2 = z * z;
+        let q = (Q[0] + Q[1] * z)
+            + z2 * (Q[2] + Q[3] * z)
+            + (z2 * z2) * ((Q[4] + Q[5] * z) + z2 * (Q[6] + Q[7] * z));
+        out[i] = ((x[i] - f) - kf[i] * LN2_HI) + ((hfsq - kf[i] * LN2_LO) - s * (hfsq + z * q));
     }
-    // k rounds the exponent of y up when its mantissa is ≥ 1.5.
-    let k = ((y.to_bits() + (1 << 51)) >> 52) as i32 - 1023;
-    let scale = f64::from_bits(((1023 - k) as u64) << 52);
-    let f = x * scale + (scale - 1.0);
-    let s = f / (2.0 + f);
-    let z = s * s;
-    let hfsq = 0.5 * f * f;
-    // Estrin's scheme: a short dependency chain.
-    let z2 = z * z;
-    let q = (Q[0] + Q[1] * z)
-        + z2 * (Q[2] + Q[3] * z)
-        + (z2 * z2) * ((Q[4] + Q[5] * z) + z2 * (Q[6] + Q[7] * z));
-    let kf = f64::from(k);
-    ((x - f) - kf * LN2_HI) + ((hfsq - kf * LN2_LO) - s * (hfsq + z * q))
+    out
 }
 
 /// The unified ABLF V1(z1) on (−ka, kb) (NaN outside).
@@ -115,6 +161,32 @@ mod tests {
             worst < 1.8e-15,
             "worst relative error {worst:e} at x = {at:e}"
         );
+    }
+
+    #[test]
+    fn phi_pair_is_phi_in_each_lane() {
+        let edges = [
+            -1.0,
+            -1.5,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+            0.0,
+            -0.0,
+        ];
+        let xs: Vec<f64> = include_str!("../testdata/phi_reference.txt")
+            .lines()
+            .filter_map(|l| l.split(' ').next()?.parse().ok())
+            .chain(edges)
+            .collect();
+        assert!(xs.len() > 3000);
+        for (i, &a) in xs.iter().enumerate() {
+            let b = xs[(7 * i + 3) % xs.len()];
+            let [p, q] = phi_pair([a, b]);
+            assert_eq!(p.to_bits(), phi(a).to_bits(), "a = {a:e}");
+            assert_eq!(q.to_bits(), phi(b).to_bits(), "b = {b:e}");
+        }
     }
 
     #[test]

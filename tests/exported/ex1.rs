@@ -275,6 +275,7 @@ impl ::blf_runtime::Controller<2, f64> for Unified {
         let t7 = t5 * t6;
         let inv_t7 = 1.0 / t7;
         let r1 = z1 * t4 * inv_t7;
+        let [phi1, phi2] = ::blf_runtime::__private::phi_pair([z1 / ka, -(z1 / kb)]);
         let t8 = kappa1 * kappa_tilde;
         let alpha1 = yd1 - t2 - r1 * t8;
         let z2 = x2 - alpha1;
@@ -283,8 +284,7 @@ impl ::blf_runtime::Controller<2, f64> for Unified {
             - t8 * ((t4 * t9 - r1 * (t6 * t9 - t5 * t9)) * inv_t7);
         let alpha2 = (alpha1_dot - (0.1 * (x1 * x2) - 0.2 * x1) - r1 - z2 * kappa2) / g2;
         let t10 = ::blf_runtime::__private::math::powi(z2, 2);
-        let v = ka * ::blf_runtime::__private::phi(z1 / ka)
-            + kb * ::blf_runtime::__private::phi(-(z1 / kb)) + 0.5 * t10;
+        let v = ka * phi1 + kb * phi2 + 0.5 * t10;
         let v_dot = -(t8 * ::blf_runtime::__private::math::powi(r1, 2)) - kappa2 * t10;
         if !(::blf_runtime::__private::all_finite::<
             f64,

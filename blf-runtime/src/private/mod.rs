@@ -5,7 +5,7 @@
 
 pub mod math;
 
-pub use crate::barrier::phi;
+pub use crate::barrier::{phi, phi_pair};
 pub use crate::params::positive;
 pub use crate::scalar::{all_finite, cold};
 pub use math::math32;
@@ -15,4 +15,10 @@ pub use math::math32;
 #[inline]
 pub fn phi32(x: f32) -> f32 {
     crate::barrier::phi(f64::from(x)) as f32
+}
+
+/// [`phi32`] of two arguments at once, bit for bit (see `barrier::phi_pair`).
+#[inline]
+pub fn phi32_pair(x: [f32; 2]) -> [f32; 2] {
+    crate::barrier::phi_pair(x.map(f64::from)).map(|p| p as f32)
 }
