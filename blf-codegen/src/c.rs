@@ -460,7 +460,7 @@ impl CPlan<'_> {
         // Only the helpers the laws call (clang warns about unused ones).
         let uses = |f: &str| laws.contains(&format!("{name}_{f}("));
         let mut s = format!("#include \"{name}.h\"\n\n#include <math.h>\n");
-        if uses("phi") || uses("phi32") {
+        if uses("phi") || uses("phi32") || uses("phi_pair") {
             // phi reads the exponent of a double (stdint.h is freestanding).
             s += "#include <stdint.h>\n";
         }
@@ -473,32 +473,64 @@ impl CPlan<'_> {
                 "static inline {t} {name}_powi({t} x, int n)\n{{\n    unsigned int e = n < 0 ? 0u - (unsigned int)n : (unsigned int)n;\n    {t} r = {one};\n    while (e) {{\n        if (e & 1u) {{\n            r *= x;\n        }}\n        e >>= 1;\n        if (e) {{\n            x *= x;\n        }}\n    }}\n    return n < 0 ? {one} / r : r;\n}}\n"
             );
         }
-        if uses("phi") || uses("phi32") {
-            s += "/* phi(x) = x - ln(1 + x), without cancellation near 0, operation for operation as\n * blf_runtime::barrier::phi: 1 + x = 2^k m, m in [0.75, 1.5), ln m = f - f^2/2 + s (f^2/2 + z Q(z)). */\n";
+        if uses("phi") || uses("phi32") || uses("phi_pair") {
+            s += "/* phi(x) = x - ln(1 + x), without cancellation near 0, operation for operation as\n * blf_runtime::barrier::phi: 1 + x = 2^k m, m in [0.75, 1.5), ln m = f - f^2/2 + s (f^2/2 + z Q(z)).\n * Two lanes, which a vectorizing compiler runs as one (the pair below). */\n";
             s += concat!(
-                "static inline double NAME_phi(double x)\n{\n",
-                "    union { double d; uint64_t u; } v;\n",
-                "    const double y = 1.0 + x;\n",
-                "    if (!(0.0 < y && y < 1e300)) {\n",
-                "        /* phi(x) rounds to x from 1e300 on; +inf at -1; NaN below -1 or for NaN. */\n",
-                "        return y >= 1e300 ? x : y == 0.0 ? HUGE_VAL : NAN;\n",
+                "static inline void NAME_phi_lanes(const double x[2], const double y[2], double out[2])\n{\n",
+                "    double scale[2];\n    double kf[2];\n    int i;\n",
+                "    for (i = 0; i < 2; i++) {\n",
+                "        union { double d; uint64_t u; } v;\n",
+                "        uint64_t k;\n",
+                "        v.d = y[i];\n",
+                "        k = ((v.u + ((uint64_t)1 << 51)) >> 52) - 1023u;\n",
+                "        v.u = (1023u - k) << 52;\n",
+                "        scale[i] = v.d;\n",
+                "        /* k as a double: the bits of 1.5 2^52 plus k. */\n",
+                "        v.d = 6755399441055744.0;\n",
+                "        v.u += k;\n",
+                "        kf[i] = v.d - 6755399441055744.0;\n",
                 "    }\n",
-                "    v.d = y;\n",
-                "    const int k = (int)((v.u + ((uint64_t)1 << 51)) >> 52) - 1023;\n",
-                "    v.u = (uint64_t)(1023 - k) << 52;\n",
-                "    const double scale = v.d;\n",
-                "    const double f = x * scale + (scale - 1.0);\n",
-                "    const double s = f / (2.0 + f);\n",
-                "    const double z = s * s;\n",
-                "    const double hfsq = 0.5 * f * f;\n",
-                "    const double z2 = z * z;\n",
-                "    const double q = (0.6666666666666666 + 0.4000000000000794 * z)\n",
-                "        + z2 * (0.28571428567275936 + 0.2222222304835159 * z)\n",
-                "        + (z2 * z2) * ((0.18181737626302938 + 0.15388867805613718 * z)\n",
-                "            + z2 * (0.13209708242059462 + 0.13609030262858499 * z));\n",
-                "    const double kf = (double)k;\n",
-                "    return ((x - f) - kf * 0.6931471805598903)\n",
-                "        + ((hfsq - kf * 5.497923018708371e-14) - s * (hfsq + z * q));\n",
+                "    for (i = 0; i < 2; i++) {\n",
+                "        const double f = x[i] * scale[i] + (scale[i] - 1.0);\n",
+                "        const double s = f / (2.0 + f);\n",
+                "        const double z = s * s;\n",
+                "        const double hfsq = 0.5 * f * f;\n",
+                "        const double z2 = z * z;\n",
+                "        const double q = (0.6666666666666666 + 0.4000000000000794 * z)\n",
+                "            + z2 * (0.28571428567275936 + 0.2222222304835159 * z)\n",
+                "            + (z2 * z2) * ((0.18181737626302938 + 0.15388867805613718 * z)\n",
+                "                + z2 * (0.13209708242059462 + 0.13609030262858499 * z));\n",
+                "        out[i] = ((x[i] - f) - kf[i] * 0.6931471805598903)\n",
+                "            + ((hfsq - kf[i] * 5.497923018708371e-14) - s * (hfsq + z * q));\n",
+                "    }\n",
+                "}\n\n",
+                "static inline double NAME_phi(double x)\n{\n",
+                "    /* The second lane idles (phi(0) = 0). */\n",
+                "    const double xs[2] = {x, 0.0};\n",
+                "    const double y[2] = {1.0 + x, 1.0};\n",
+                "    double out[2];\n",
+                "    if (0.0 < y[0] && y[0] < 1e300) {\n",
+                "        NAME_phi_lanes(xs, y, out);\n",
+                "        return out[0];\n",
+                "    }\n",
+                "    /* phi(x) rounds to x from 1e300 on; +inf at -1; NaN below -1 or for NaN. */\n",
+                "    return y[0] >= 1e300 ? x : y[0] == 0.0 ? HUGE_VAL : NAN;\n",
+                "}\n\n",
+            )
+            .replace("NAME", name)
+            .as_str();
+        }
+        if uses("phi_pair") {
+            s += concat!(
+                "/* phi of two arguments, bit for bit NAME_phi of each, as blf_runtime::barrier::phi_pair. */\n",
+                "static inline void NAME_phi_pair(const double x[2], double out[2])\n{\n",
+                "    const double y[2] = {1.0 + x[0], 1.0 + x[1]};\n",
+                "    if ((0.0 < y[0]) & (y[0] < 1e300) & (0.0 < y[1]) & (y[1] < 1e300)) {\n",
+                "        NAME_phi_lanes(x, y, out);\n",
+                "    } else {\n",
+                "        out[0] = NAME_phi(x[0]);\n",
+                "        out[1] = NAME_phi(x[1]);\n",
+                "    }\n",
                 "}\n\n",
             )
             .replace("NAME", name)
@@ -635,11 +667,19 @@ impl CPlan<'_> {
                     Step::Bind { name, id } => {
                         writeln!(body, "    const {t} {name} = {};", c.render_node(id).0)
                     }
-                    // Two calls: C compilers vectorize (or not) on their own.
-                    Step::PhiPair { names, ids, .. } => {
+                    // f32 laws: two calls of phi32 (the same values).
+                    Step::PhiPair { names, ids, .. } if self.scalar == Scalar::F32 => {
                         names.iter().zip(ids).try_for_each(|(n, id)| {
                             writeln!(body, "    const {t} {n} = {};", c.render_node(id).0)
                         })
+                    }
+                    Step::PhiPair { names: [a, b], args, .. } => {
+                        let [x, y] = args.map(|x| c.value(x));
+                        let name = &self.name;
+                        writeln!(
+                            body,
+                            "    {t} {a};\n    {t} {b};\n    {{\n        const {t} arg[2] = {{{x}, {y}}};\n        {t} out[2];\n        {name}_phi_pair(arg, out);\n        {a} = out[0];\n        {b} = out[1];\n    }}"
+                        )
                     }
                 };
             });
