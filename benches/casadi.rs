@@ -2,6 +2,9 @@
 //! by side in one run, over the same 4096 inputs (u only on both sides; our
 //! `control` also returns v, v_dot, every α and z); and blf's exported C
 //! (`blf export --lang c`) compiled with CasADi's flags, so that C meets C.
+//! The adaptive laws of `blf_test_support::adaptive_family!` (two unknowns,
+//! in fₙ at n = 2, 4, 6, 8 and in f1 at n = 4) meet CasADi's tuning-function
+//! design of `gen.py` the same way (Rust only).
 //!
 //! ```sh
 //! pip install casadi && python3 benches/casadi/gen.py
@@ -56,6 +59,16 @@ mod side_by_side {
         casadi_family4_full, casadi_family4_full_work;
         casadi_family6_full, casadi_family6_full_work;
         casadi_family8_full, casadi_family8_full_work;
+        casadi_adaptive2, casadi_adaptive2_work;
+        casadi_adaptive4, casadi_adaptive4_work;
+        casadi_adaptive6, casadi_adaptive6_work;
+        casadi_adaptive8, casadi_adaptive8_work;
+        casadi_unmatched4, casadi_unmatched4_work;
+        casadi_adaptive2_full, casadi_adaptive2_full_work;
+        casadi_adaptive4_full, casadi_adaptive4_full_work;
+        casadi_adaptive6_full, casadi_adaptive6_full_work;
+        casadi_adaptive8_full, casadi_adaptive8_full_work;
+        casadi_unmatched4_full, casadi_unmatched4_full_work;
     }
 
     /// `NAME_output` of the exported C.
@@ -186,26 +199,50 @@ mod side_by_side {
         }
     }
 
-    /// A law with both entry points, `control` and the `u` fast path.
-    pub trait Both<const N: usize>: Controller<N> {
-        fn u_only(&self, x: &[f64; N], r: &Reference<N>) -> Result<f64, ControlError>;
+    /// CasADi's input vector at `x`, `r`: [x, y_d and its derivatives,
+    /// κ = 1…1, ka, kb, κ̃₁, `extra`].
+    fn casadi_input<const N: usize>(
+        x: &[f64; N],
+        r: &Reference<N>,
+        b: &Bounds,
+        extra: &[f64],
+    ) -> Vec<f64> {
+        let mut v: Vec<f64> = x.to_vec();
+        v.push(r.yd());
+        v.extend_from_slice(r.derivatives());
+        v.extend(std::iter::repeat_n(1.0, N));
+        v.extend([b.ka(), b.kb(), b.kappa_tilde_paper()]);
+        v.extend_from_slice(extra);
+        v
     }
 
-    macro_rules! both {
-        ($($m:ident: $n:literal),*) => {$(
-            impl Both<$n> for $m::Unified {
-                fn u_only(&self, x: &[f64; $n], r: &Reference<$n>) -> Result<f64, ControlError> {
-                    self.u(x, r)
-                }
-            }
-        )*};
+    /// Widens `worst` (u, all outputs) by our `outputs` (u first) against
+    /// CasADi's at `input`.
+    fn compare(
+        worst: &mut (f64, f64),
+        (cas, full): (&mut Casadi, &mut Casadi),
+        input: &[f64],
+        outputs: impl IntoIterator<Item = f64>,
+    ) {
+        let mut outputs = outputs.into_iter().peekable();
+        if let Some(&u) = outputs.peek() {
+            worst.0 = worst.0.max(rel(u, cas.call(input)));
+        }
+        full.call(input);
+        for (a, b) in outputs.zip(&full.out) {
+            worst.1 = worst.1.max(rel(a, *b));
+        }
     }
-    both!(ex1: 2, ex2: 3, family4: 4, family6: 6, family8: 8);
 
+    /// A unified law (its `control`, and `u` as a closure) against CasADi's
+    /// u and full functions and against its own exported C.
     fn pair<const N: usize>(
         c: &mut Criterion,
         name: &str,
-        law: &impl Both<N>,
+        (law, u): (
+            &impl Controller<N>,
+            impl Fn(&[f64; N], &Reference<N>) -> Result<f64, ControlError>,
+        ),
         (mut cas, mut full): (Casadi, Casadi),
         mut exported: Exported<N>,
         b: &Bounds,
@@ -220,33 +257,22 @@ mod side_by_side {
                     .collect()
             })
             .collect();
-        let kt = b.kappa_tilde_paper();
         let flat: Vec<Vec<f64>> = data
             .iter()
-            .map(|(x, r)| {
-                let mut v: Vec<f64> = x.to_vec();
-                v.push(r.yd());
-                v.extend_from_slice(r.derivatives());
-                v.extend(std::iter::repeat_n(1.0, N));
-                v.extend([b.ka(), b.kb(), kt]);
-                v
-            })
+            .map(|(x, r)| casadi_input(x, r, b, &[]))
             .collect();
         // Same law on both sides: u, and every output of `control`, agree.
-        let (mut worst_u, mut worst_full) = (0.0f64, 0.0f64);
+        let mut worst = (0.0f64, 0.0f64);
         for ((x, r), input) in data.iter().zip(&flat) {
             if let Ok(out) = law.control(x, r) {
-                worst_u = worst_u.max(rel(out.u, cas.call(input)));
-                full.call(input);
                 let ours = std::iter::once(out.u)
                     .chain(out.z)
                     .chain(out.alpha)
                     .chain([out.v, out.v_dot]);
-                for (a, b) in ours.zip(&full.out) {
-                    worst_full = worst_full.max(rel(a, *b));
-                }
+                compare(&mut worst, (&mut cas, &mut full), input, ours);
             }
         }
+        let (worst_u, worst_full) = worst;
         let mut worst_c = 0.0f64;
         for ((x, r), yd) in data.iter().zip(&yds) {
             if let Ok(out) = law.control(x, r) {
@@ -260,49 +286,150 @@ mod side_by_side {
         // The pairs C vs C time CasADi again, in the same rounds.
         let (mut cas2, mut full2) = (cas.clone(), full.clone());
         let mut exported_full = exported.clone();
+        let mut casadi_again = || flat.iter().map(|i| cas2.call(black_box(i))).sum();
+        let mut c_u = || {
+            data.iter()
+                .zip(&yds)
+                .map(|((x, _), yd)| exported.call_u(&kappa, b, black_box(x), black_box(yd)))
+                .sum()
+        };
+        let mut casadi_full_again = || flat.iter().map(|i| full2.call(black_box(i))).sum();
+        let mut c_control = || {
+            data.iter()
+                .zip(&yds)
+                .map(|((x, _), yd)| {
+                    exported_full.call_control(&kappa, b, black_box(x), black_box(yd))
+                })
+                .sum()
+        };
+        time_side_by_side(
+            c,
+            name,
+            (&data, &flat),
+            (&mut cas, &mut full),
+            |x, r| u(x, r).unwrap_or(0.0),
+            |x, r| law.control(x, r).map_or(0.0, |o| o.u),
+            vec![
+                ("casadi_again", &mut casadi_again),
+                ("blf_c_u", &mut c_u),
+                ("casadi_full_again", &mut casadi_full_again),
+                ("blf_c_control", &mut c_control),
+            ],
+        );
+    }
+
+    /// One input of the laws: the state and the reference.
+    type Input<const N: usize> = ([f64; N], Reference<N>);
+
+    /// Times CasADi's u and full functions against our `u` and `control`
+    /// (their u, 0 on error) over the inputs, then the `more` variants, in
+    /// the same interleaved rounds.
+    fn time_side_by_side<'a, const N: usize>(
+        c: &mut Criterion,
+        name: &str,
+        (data, flat): (&[Input<N>], &[Vec<f64>]),
+        (cas, full): (&mut Casadi, &mut Casadi),
+        u: impl Fn(&[f64; N], &Reference<N>) -> f64,
+        control: impl Fn(&[f64; N], &Reference<N>) -> f64,
+        more: Vec<(&'a str, &'a mut dyn FnMut() -> f64)>,
+    ) {
+        let mut run_cas = || flat.iter().map(|i| cas.call(black_box(i))).sum();
+        let mut run_u = || {
+            data.iter()
+                .map(|(x, r)| u(black_box(x), black_box(r)))
+                .sum()
+        };
+        let mut run_full = || flat.iter().map(|i| full.call(black_box(i))).sum();
+        let mut run_control = || {
+            data.iter()
+                .map(|(x, r)| control(black_box(x), black_box(r)))
+                .sum()
+        };
+        let mut variants: Vec<(&str, &mut dyn FnMut() -> f64)> = vec![
+            ("casadi", &mut run_cas),
+            ("blf_u", &mut run_u),
+            ("casadi_full", &mut run_full),
+            ("blf_control", &mut run_control),
+        ];
+        for (name, run) in more {
+            variants.push((name, &mut *run));
+        }
         super::eval::side_by_side(
             c,
             &format!("casadi_vs_blf/{name}"),
             data.len(),
-            &mut [
-                ("casadi", &mut || {
-                    flat.iter().map(|i| cas.call(black_box(i))).sum()
-                }),
-                ("blf_u", &mut || {
-                    data.iter()
-                        .map(|(x, r)| law.u_only(black_box(x), black_box(r)).unwrap_or(0.0))
-                        .sum()
-                }),
-                ("casadi_full", &mut || {
-                    flat.iter().map(|i| full.call(black_box(i))).sum()
-                }),
-                ("blf_control", &mut || {
-                    data.iter()
-                        .map(|(x, r)| law.control(black_box(x), black_box(r)).map_or(0.0, |o| o.u))
-                        .sum()
-                }),
-                ("casadi_again", &mut || {
-                    flat.iter().map(|i| cas2.call(black_box(i))).sum()
-                }),
-                ("blf_c_u", &mut || {
-                    data.iter()
-                        .zip(&yds)
-                        .map(|((x, _), yd)| exported.call_u(&kappa, b, black_box(x), black_box(yd)))
-                        .sum()
-                }),
-                ("casadi_full_again", &mut || {
-                    flat.iter().map(|i| full2.call(black_box(i))).sum()
-                }),
-                ("blf_c_control", &mut || {
-                    data.iter()
-                        .zip(&yds)
-                        .map(|((x, _), yd)| {
-                            exported_full.call_control(&kappa, b, black_box(x), black_box(yd))
-                        })
-                        .sum()
-                }),
-            ],
+            &mut variants,
         );
+    }
+
+    blf_test_support::adaptive_family!(pub mod adaptive2: f64, order = 2, adapt(a, b));
+    blf_test_support::adaptive_family!(pub mod adaptive4: f64, order = 4, adapt(a, b));
+    blf_test_support::adaptive_family!(pub mod adaptive6: f64, order = 6, adapt(a, b));
+    blf_test_support::adaptive_family!(pub mod adaptive8: f64, order = 8, adapt(a, b));
+    blf_test_support::adaptive_family!(pub mod unmatched4: f64, order = 4, unknowns in f1, adapt(a, b));
+
+    /// The adaptive law `law` (its `control`, and `u` as a closure) against
+    /// CasADi's u and full functions, as [`pair`] does for the fixed laws,
+    /// at θ̂ = `theta_hat` with Γ = I.
+    fn adaptive_pair<const N: usize>(
+        c: &mut Criterion,
+        name: &str,
+        (law, u): (
+            &impl AdaptiveController<N, 2>,
+            impl Fn(&[f64; N], &[f64; 2], &Reference<N>) -> Result<f64, ControlError>,
+        ),
+        (mut cas, mut full): (Casadi, Casadi),
+        b: &Bounds,
+    ) {
+        let data = super::eval::inputs::<N>(b);
+        let theta_hat = [0.3, -0.2];
+        let flat: Vec<Vec<f64>> = data
+            .iter()
+            .map(|(x, r)| casadi_input(x, r, b, &[theta_hat[0], theta_hat[1], 1.0, 1.0]))
+            .collect();
+        let mut worst = (0.0f64, 0.0f64);
+        for ((x, r), input) in data.iter().zip(&flat) {
+            if let Ok(out) = law.control(x, &theta_hat, r) {
+                let ours = std::iter::once(out.u)
+                    .chain(out.z)
+                    .chain(out.alpha)
+                    .chain([out.v, out.v_dot])
+                    .chain(out.theta_hat_dot);
+                compare(&mut worst, (&mut cas, &mut full), input, ours);
+            }
+        }
+        let (worst_u, worst_full) = worst;
+        println!(
+            "{name}: max relative difference blf vs CasADi: u {worst_u:.1e}, all outputs of control {worst_full:.1e}"
+        );
+        time_side_by_side(
+            c,
+            name,
+            (&data, &flat),
+            (&mut cas, &mut full),
+            |x, r| u(x, &theta_hat, r).unwrap_or(0.0),
+            |x, r| law.control(x, &theta_hat, r).map_or(0.0, |o| o.u),
+            Vec::new(),
+        );
+    }
+
+    /// The adaptive law of module `$m` (order `$n`) against CasADi's.
+    macro_rules! adaptive {
+        ($c:expr, $m:ident, $n:literal, $u:ident, $u_work:ident, $full:ident, $full_work:ident) => {{
+            let b = Bounds::new(0.46, 0.06).unwrap();
+            let law = $m::Unified::new(
+                gains::<$n>(),
+                b,
+                $m::Params { a: 0.0, b: 0.0 },
+                Adaptation::new([1.0, 1.0]).unwrap(),
+            );
+            let cas = (
+                Casadi::new($u, $u_work, 1),
+                Casadi::new($full, $full_work, 2 * $n + 5),
+            );
+            let u = |x: &[f64; $n], th: &[f64; 2], r: &Reference<$n>| law.u(x, th, r);
+            adaptive_pair($c, stringify!($m), (&law, u), cas, &b);
+        }};
     }
 
     /// u and the full output set of one plant's CasADi functions.
@@ -323,10 +450,11 @@ mod side_by_side {
         let mut c = Criterion::default().configure_from_args();
         let b1 = Bounds::new(0.46, 0.06).unwrap();
         let b2 = Bounds::new(0.21, 0.61).unwrap();
+        let law = ex1::Unified::new(gains(), b1);
         pair(
             &mut c,
             "ex1",
-            &ex1::Unified::new(gains(), b1),
+            (&law, |x, r| law.u(x, r)),
             casadi!(
                 2,
                 casadi_ex1,
@@ -337,10 +465,11 @@ mod side_by_side {
             Exported::new(ex1_unified_u, ex1_unified_control),
             &b1,
         );
+        let law = ex2::Unified::new(gains(), b2);
         pair(
             &mut c,
             "ex2",
-            &ex2::Unified::new(gains(), b2),
+            (&law, |x, r| law.u(x, r)),
             casadi!(
                 3,
                 casadi_ex2,
@@ -351,10 +480,11 @@ mod side_by_side {
             Exported::new(ex2_unified_u, ex2_unified_control),
             &b2,
         );
+        let law = family4::Unified::new(gains(), b1);
         pair(
             &mut c,
             "family4",
-            &family4::Unified::new(gains(), b1),
+            (&law, |x, r| law.u(x, r)),
             casadi!(
                 4,
                 casadi_family4,
@@ -365,10 +495,11 @@ mod side_by_side {
             Exported::new(family4_unified_u, family4_unified_control),
             &b1,
         );
+        let law = family6::Unified::new(gains(), b1);
         pair(
             &mut c,
             "family6",
-            &family6::Unified::new(gains(), b1),
+            (&law, |x, r| law.u(x, r)),
             casadi!(
                 6,
                 casadi_family6,
@@ -379,10 +510,11 @@ mod side_by_side {
             Exported::new(family6_unified_u, family6_unified_control),
             &b1,
         );
+        let law = family8::Unified::new(gains(), b1);
         pair(
             &mut c,
             "family8",
-            &family8::Unified::new(gains(), b1),
+            (&law, |x, r| law.u(x, r)),
             casadi!(
                 8,
                 casadi_family8,
@@ -392,6 +524,51 @@ mod side_by_side {
             ),
             Exported::new(family8_unified_u, family8_unified_control),
             &b1,
+        );
+        adaptive!(
+            &mut c,
+            adaptive2,
+            2,
+            casadi_adaptive2,
+            casadi_adaptive2_work,
+            casadi_adaptive2_full,
+            casadi_adaptive2_full_work
+        );
+        adaptive!(
+            &mut c,
+            adaptive4,
+            4,
+            casadi_adaptive4,
+            casadi_adaptive4_work,
+            casadi_adaptive4_full,
+            casadi_adaptive4_full_work
+        );
+        adaptive!(
+            &mut c,
+            adaptive6,
+            6,
+            casadi_adaptive6,
+            casadi_adaptive6_work,
+            casadi_adaptive6_full,
+            casadi_adaptive6_full_work
+        );
+        adaptive!(
+            &mut c,
+            adaptive8,
+            8,
+            casadi_adaptive8,
+            casadi_adaptive8_work,
+            casadi_adaptive8_full,
+            casadi_adaptive8_full_work
+        );
+        adaptive!(
+            &mut c,
+            unmatched4,
+            4,
+            casadi_unmatched4,
+            casadi_unmatched4_work,
+            casadi_unmatched4_full,
+            casadi_unmatched4_full_work
         );
         c.final_summary();
     }

@@ -17,6 +17,9 @@ instead of 5 929). Inputs in one vector:
 functions a plant: `casadi_<plant>` returns u (against blf's `u`),
 `casadi_<plant>_full` returns what blf's `control` does, in one vector
 [u, z_1..z_n, alpha_1..alpha_n, V_n, dV_n/dt] (against `control`).
+The adaptive laws of blf_test_support::adaptive_family! (`adapt(a, b)`,
+unknowns in f_n at n = 2, 4, 6, 8; in f1 at n = 4) likewise, with theta_hat
+and gamma appended to the inputs and theta_hat_dot to the full outputs.
 """
 import os
 import sys
@@ -77,6 +80,73 @@ def law(n, plant):
     return u, full
 
 
+def adaptive_family(n, unknowns_in_f1=False):
+    """blf_test_support::adaptive_family!: the family with a*x1 + b*cos(x1)
+    added to f_n (or to f1), theta = [a, b] (`adapt(a, b)`)."""
+    base = family(n)
+
+    def plant(x, theta):
+        f, g = base(x)
+        k = 0 if unknowns_in_f1 else n - 1
+        f[k] = f[k] + theta[0] * x[0] + theta[1] * ca.cos(x[0])
+        return f, g
+
+    return plant
+
+
+def adaptive_law(n, plant, q=2):
+    """The adaptive unified law by tuning functions (Krstic, Kanellakopoulos
+    & Kokotovic; the formulas of scripts/crosscheck_adaptive.py), each Lie
+    derivative one `jtimes` along the plant with theta_hat held constant and
+    each w_i one `jtimes` along the regressor. Inputs
+    [x, yd, kappa, ka, kb, kappa_tilde, theta_hat, gamma]; the full function
+    returns [u, z, alpha, V_n, dV_n/dt, theta_hat_dot]."""
+    x = ca.SX.sym("x", n)
+    yd = ca.SX.sym("yd", n + 1)
+    kappa = ca.SX.sym("kappa", n)
+    ka, kb, kt = ca.SX.sym("ka"), ca.SX.sym("kb"), ca.SX.sym("kt")
+    th = ca.SX.sym("theta_hat", q)
+    gamma = ca.SX.sym("gamma", q)
+    f, g = plant([x[i] for i in range(n)], [th[j] for j in range(q)])
+    f = [ca.SX(v) if not isinstance(v, ca.SX) else v for v in f]
+    g = [ca.SX(v) if not isinstance(v, ca.SX) else v for v in g]
+    # The regressor phi_i = df_i/dtheta (f is linear in theta).
+    phi = [[ca.jacobian(f[i], th[j]) for j in range(q)] for i in range(n)]
+    dx = ca.vertcat(*[f[j] + g[j] * x[j + 1] for j in range(n - 1)], ca.SX(0))
+    dyd = ca.vertcat(*[yd[m + 1] for m in range(n)], ca.SX(0))
+    state, state_dot = ca.vertcat(x, yd), ca.vertcat(dx, dyd)
+    z1 = x[0] - yd[0]
+    r = (ka + kb) * z1 / ((ka + z1) * (kb - z1))
+    alpha = (-f[0] - kappa[0] * kt * r + yd[1]) / g[0]
+    zs, alphas = [z1], [alpha]
+    tau = [r * phi[0][j] for j in range(q)]
+    dalpha_dtheta = []
+    for i in range(1, n):
+        zi = x[i] - alpha
+        w = []
+        for j in range(q):
+            field = ca.vertcat(*[phi[k][j] if k < i else ca.SX(0) for k in range(n)])
+            w.append(phi[i][j] - ca.jtimes(alpha, x, field))
+        tau = [tau[j] + zi * w[j] for j in range(q)]
+        da_dth = [ca.jacobian(alpha, th[j]) * gamma[j] for j in range(q)]
+        dalpha_dtheta.append(da_dth)
+        extra = sum(da_dth[j] * tau[j] for j in range(q))
+        for k in range(1, i):
+            extra += zs[k] * sum(dalpha_dtheta[k - 1][j] * w[j] for j in range(q))
+        cross = g[i - 1] * (r if i == 1 else zs[-1])
+        alpha = (-f[i] - cross - kappa[i] * zi + ca.jtimes(alpha, state, state_dot) + extra) / g[i]
+        zs.append(zi)
+        alphas.append(alpha)
+    inputs = ca.vertcat(x, yd, kappa, ka, kb, kt, th, gamma)
+    u = ca.Function("law", [inputs], [alpha], {"cse": True})
+    v = ka * ca.log(ka / (ka + z1)) + kb * ca.log(kb / (kb - z1)) + sum(zi**2 / 2 for zi in zs[1:])
+    v_dot = -kappa[0] * kt * r**2 - sum(kappa[i] * zs[i] ** 2 for i in range(1, n))
+    theta_hat_dot = [gamma[j] * tau[j] for j in range(q)]
+    out = ca.vertcat(alpha, *zs, *alphas, v, v_dot, *theta_hat_dot)
+    full = ca.Function("full", [inputs], [out], {"cse": True})
+    return u, full
+
+
 def arithmetic_ops(fn):
     """+ - * / and calls: every instruction except inputs, outputs, constants and copies."""
     skip = {ca.OP_CONST, ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_ASSIGN, ca.OP_PARAMETER}
@@ -104,8 +174,12 @@ def main():
     plants = {"ex1": (2, ex1), "ex2": (3, ex2)}
     for n in (4, 6, 8):
         plants[f"family{n}"] = (n, family(n))
-    for name, (n, plant) in plants.items():
-        for suffix, fn in zip(("", "_full"), law(n, plant)):
+    laws = {name: (n, law(n, plant)) for name, (n, plant) in plants.items()}
+    for n in (2, 4, 6, 8):
+        laws[f"adaptive{n}"] = (n, adaptive_law(n, adaptive_family(n)))
+    laws["unmatched4"] = (4, adaptive_law(4, adaptive_family(4, unknowns_in_f1=True)))
+    for name, (n, fns) in laws.items():
+        for suffix, fn in zip(("", "_full"), fns):
             fname = f"casadi_{name}{suffix}"
             fn = ca.Function(fname, fn.sx_in(), fn.call(fn.sx_in()), {"cse": True})
             ops = arithmetic_ops(fn)
