@@ -166,7 +166,8 @@ mod side_by_side {
     }
 
     impl Casadi {
-        /// `outputs`: 1 for `casadi_<plant>`, 2n + 3 for `casadi_<plant>_full`.
+        /// `outputs`: 1 for `casadi_<plant>`, 2n + 3 for `casadi_<plant>_full`
+        /// (2n + 5 for an adaptive law's, with θ̂′).
         fn new(f: Eval, work: Work, outputs: usize) -> Self {
             let (mut a, mut r, mut iw, mut w) = (0, 0, 0, 0);
             // SAFETY: the generated work-size query only writes the four sizes.

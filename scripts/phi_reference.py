@@ -86,6 +86,10 @@ def points():
     pts += [rng.uniform(-1, 1) for _ in range(1500)]
     pts += [rng.uniform(-0.3, 0.55) for _ in range(1500)]
     pts += [math.exp(rng.uniform(-700, 700)) for _ in range(500)]
+    # Just outside k = 0, where x - f rounds for an odd last bit of x (the
+    # worst cases): dense, odd last bits only.
+    for lo, hi in ((-0.2505, -0.25), (-0.26, -0.2505), (0.5, 0.505)):
+        pts += [from_bits(bits(rng.uniform(lo, hi)) | 1) for _ in range(1500)]
     return [p for p in pts if p > -1]
 
 

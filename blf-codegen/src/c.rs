@@ -523,14 +523,18 @@ impl CPlan<'_> {
         if uses("phi_pair") {
             s += concat!(
                 "/* phi of two arguments, bit for bit NAME_phi of each, as blf_runtime::barrier::phi_pair. */\n",
-                "static inline void NAME_phi_pair(const double x[2], double out[2])\n{\n",
-                "    const double y[2] = {1.0 + x[0], 1.0 + x[1]};\n",
+                "static inline void NAME_phi_pair(double a, double b, double *phi_a, double *phi_b)\n{\n",
+                "    const double x[2] = {a, b};\n",
+                "    const double y[2] = {1.0 + a, 1.0 + b};\n",
+                "    double out[2];\n",
                 "    if ((0.0 < y[0]) & (y[0] < 1e300) & (0.0 < y[1]) & (y[1] < 1e300)) {\n",
                 "        NAME_phi_lanes(x, y, out);\n",
                 "    } else {\n",
-                "        out[0] = NAME_phi(x[0]);\n",
-                "        out[1] = NAME_phi(x[1]);\n",
+                "        out[0] = NAME_phi(a);\n",
+                "        out[1] = NAME_phi(b);\n",
                 "    }\n",
+                "    *phi_a = out[0];\n",
+                "    *phi_b = out[1];\n",
                 "}\n\n",
             )
             .replace("NAME", name)
@@ -649,8 +653,9 @@ impl CPlan<'_> {
         }
 
         let mut body = String::new();
-        let bind = |schedule: &mut Schedule<'_>, targets: &[Id], body: &mut String| {
-            schedule.steps(targets, |sched, step| {
+        let bind =
+            |schedule: &mut Schedule<'_>, targets: &[Id], body: &mut String| {
+                schedule.steps(targets, |sched, step| {
                 let c = CRender {
                     plan: self,
                     sched: Some(sched),
@@ -678,12 +683,12 @@ impl CPlan<'_> {
                         let name = &self.name;
                         writeln!(
                             body,
-                            "    {t} {a};\n    {t} {b};\n    {{\n        const {t} arg[2] = {{{x}, {y}}};\n        {t} out[2];\n        {name}_phi_pair(arg, out);\n        {a} = out[0];\n        {b} = out[1];\n    }}"
+                            "    {t} {a};\n    {t} {b};\n    {name}_phi_pair({x}, {y}, &{a}, &{b});"
                         )
                     }
                 };
             });
-        };
+            };
         bind(&mut schedule, &[law.z[0]], &mut body);
         let z1 = CRender {
             plan: self,

@@ -5,8 +5,10 @@
 //! V1 = ka·φ(z/ka) + kb·φ(−z/kb) with φ(x) = x − ln(1+x) it keeps full
 //! relative accuracy down to the smallest z.
 
-/// φ(x) = x − ln(1 + x) for x > −1, within 1.8e-15 relative (+∞ at −1 and
-/// at +∞, NaN below −1 or for NaN).
+/// φ(x) = x − ln(1 + x) for x > −1, within 2.1e-15 relative (+∞ at −1 and
+/// at +∞, NaN below −1 or for NaN). The bound is measured, not proven: the
+/// worst of 8298 points against mpmath, dense where it is largest (just
+/// below x = −0.25, where x − f rounds), is 2.0e-15.
 ///
 /// Inline, with no call into libm and one branch (on the range, which the
 /// laws' arguments never leave). For 1 + x below 1e300,
@@ -139,7 +141,8 @@ mod tests {
     #[test]
     fn phi_matches_mpmath() {
         // `scripts/phi_reference.py`: x and φ(x) correctly rounded, from
-        // 2⁻¹⁰⁵⁰ to 1e304, across every reduction boundary and near −1.
+        // 2⁻¹⁰⁵⁴ to 1.7e308, across every reduction boundary (densely where
+        // the error is largest) and near −1.
         let data = include_str!("../testdata/phi_reference.txt");
         let (mut worst, mut at, mut count) = (0.0f64, 0.0, 0);
         for line in data.lines() {
@@ -156,9 +159,9 @@ mod tests {
                 (worst, at) = (e, x);
             }
         }
-        assert!(count > 3000, "{count} reference points");
+        assert!(count > 8000, "{count} reference points");
         assert!(
-            worst < 1.8e-15,
+            worst < 2.1e-15,
             "worst relative error {worst:e} at x = {at:e}"
         );
     }
