@@ -29,55 +29,21 @@ import casadi as ca
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-def ex1(x):
+def ex1(x, _theta=()):
     return [0.1 * x[0] ** 2, 0.1 * x[0] * x[1] - 0.2 * x[0]], [1, 1 + x[0] ** 2]
 
 
-def ex2(x):
+def ex2(x, _theta=()):
     return [x[0] ** 2 * (1 - x[0]), 0, 0], [1, 1, 1]
 
 
 def family(n):
-    def plant(x):
+    def plant(x, _theta=()):
         f = [0.1 * x[0] ** 2] + [0.1 * x[i] * x[0] + ca.sin(x[i - 1]) for i in range(1, n)]
         g = [1 + x[0] ** 2 / (i + 2) for i in range(n)]
         return f, g
 
     return plant
-
-
-def law(n, plant):
-    x = ca.SX.sym("x", n)
-    yd = ca.SX.sym("yd", n + 1)
-    kappa = ca.SX.sym("kappa", n)
-    ka, kb, kt = ca.SX.sym("ka"), ca.SX.sym("kb"), ca.SX.sym("kt")
-    f, g = plant([x[i] for i in range(n)])
-    f = [ca.SX(v) if not isinstance(v, ca.SX) else v for v in f]
-    g = [ca.SX(v) if not isinstance(v, ca.SX) else v for v in g]
-    # Lie derivative direction: dx_j = f_j + g_j x_(j+1) (x_(n+1) never needed), dyd_m = yd_(m+1).
-    dx = ca.vertcat(*[f[j] + g[j] * x[j + 1] for j in range(n - 1)], ca.SX(0))
-    dyd = ca.vertcat(*[yd[m + 1] for m in range(n)], ca.SX(0))
-    state = ca.vertcat(x, yd)
-    state_dot = ca.vertcat(dx, dyd)
-    z1 = x[0] - yd[0]
-    r = (ka + kb) * z1 / ((ka + z1) * (kb - z1))
-    alpha = (-f[0] - kappa[0] * kt * r + yd[1]) / g[0]
-    zs, alphas = [z1], [alpha]
-    for i in range(1, n):
-        zi = x[i] - alpha
-        alpha_dot = ca.jtimes(alpha, state, state_dot)
-        cross = g[i - 1] * (r if i == 1 else zs[-1])
-        alpha = (-f[i] - cross - kappa[i] * zi + alpha_dot) / g[i]
-        zs.append(zi)
-        alphas.append(alpha)
-    inputs = ca.vertcat(x, yd, kappa, ka, kb, kt)
-    u = ca.Function("law", [inputs], [alpha], {"cse": True})
-    # What blf's `control` returns: u, every z and alpha, Vn and its closed-loop
-    # derivative -kappa1*kt*r^2 - sum kappa_i z_i^2.
-    v = ka * ca.log(ka / (ka + z1)) + kb * ca.log(kb / (kb - z1)) + sum(zi**2 / 2 for zi in zs[1:])
-    v_dot = -kappa[0] * kt * r**2 - sum(kappa[i] * zs[i] ** 2 for i in range(1, n))
-    full = ca.Function("full", [inputs], [ca.vertcat(alpha, *zs, *alphas, v, v_dot)], {"cse": True})
-    return u, full
 
 
 def adaptive_family(n, unknowns_in_f1=False):
@@ -94,13 +60,14 @@ def adaptive_family(n, unknowns_in_f1=False):
     return plant
 
 
-def adaptive_law(n, plant, q=2):
-    """The adaptive unified law by tuning functions (Krstic, Kanellakopoulos
-    & Kokotovic; the formulas of scripts/crosscheck_adaptive.py), each Lie
-    derivative one `jtimes` along the plant with theta_hat held constant and
-    each w_i one `jtimes` along the regressor. Inputs
-    [x, yd, kappa, ka, kb, kappa_tilde, theta_hat, gamma]; the full function
-    returns [u, z, alpha, V_n, dV_n/dt, theta_hat_dot]."""
+def law(n, plant, q=0):
+    """The unified law; with q unknowns (plant(x, theta) linear in theta) the
+    adaptive law by tuning functions (Krstic, Kanellakopoulos & Kokotovic;
+    the formulas of scripts/crosscheck_adaptive.py): each Lie derivative one
+    `jtimes` along the plant with theta_hat held constant, each w_i one
+    `jtimes` along the regressor. Inputs
+    [x, yd, kappa, ka, kb, kappa_tilde, theta_hat (q), gamma (q)]; the full
+    function returns [u, z, alpha, V_n, dV_n/dt, theta_hat_dot (q)]."""
     x = ca.SX.sym("x", n)
     yd = ca.SX.sym("yd", n + 1)
     kappa = ca.SX.sym("kappa", n)
@@ -112,6 +79,7 @@ def adaptive_law(n, plant, q=2):
     g = [ca.SX(v) if not isinstance(v, ca.SX) else v for v in g]
     # The regressor phi_i = df_i/dtheta (f is linear in theta).
     phi = [[ca.jacobian(f[i], th[j]) for j in range(q)] for i in range(n)]
+    # Lie derivative direction: dx_j = f_j + g_j x_(j+1) (x_(n+1) never needed), dyd_m = yd_(m+1).
     dx = ca.vertcat(*[f[j] + g[j] * x[j + 1] for j in range(n - 1)], ca.SX(0))
     dyd = ca.vertcat(*[yd[m + 1] for m in range(n)], ca.SX(0))
     state, state_dot = ca.vertcat(x, yd), ca.vertcat(dx, dyd)
@@ -123,22 +91,27 @@ def adaptive_law(n, plant, q=2):
     dalpha_dtheta = []
     for i in range(1, n):
         zi = x[i] - alpha
-        w = []
-        for j in range(q):
-            field = ca.vertcat(*[phi[k][j] if k < i else ca.SX(0) for k in range(n)])
-            w.append(phi[i][j] - ca.jtimes(alpha, x, field))
-        tau = [tau[j] + zi * w[j] for j in range(q)]
-        da_dth = [ca.jacobian(alpha, th[j]) * gamma[j] for j in range(q)]
-        dalpha_dtheta.append(da_dth)
-        extra = sum(da_dth[j] * tau[j] for j in range(q))
-        for k in range(1, i):
-            extra += zs[k] * sum(dalpha_dtheta[k - 1][j] * w[j] for j in range(q))
-        cross = g[i - 1] * (r if i == 1 else zs[-1])
-        alpha = (-f[i] - cross - kappa[i] * zi + ca.jtimes(alpha, state, state_dot) + extra) / g[i]
+        num = -f[i] - g[i - 1] * (r if i == 1 else zs[-1]) - kappa[i] * zi
+        num += ca.jtimes(alpha, state, state_dot)
+        if q:
+            w = []
+            for j in range(q):
+                field = ca.vertcat(*[phi[k][j] if k < i else ca.SX(0) for k in range(n)])
+                w.append(phi[i][j] - ca.jtimes(alpha, x, field))
+            tau = [tau[j] + zi * w[j] for j in range(q)]
+            da_dth = [ca.jacobian(alpha, th[j]) * gamma[j] for j in range(q)]
+            dalpha_dtheta.append(da_dth)
+            extra = sum(da_dth[j] * tau[j] for j in range(q))
+            for k in range(1, i):
+                extra += zs[k] * sum(dalpha_dtheta[k - 1][j] * w[j] for j in range(q))
+            num += extra
+        alpha = num / g[i]
         zs.append(zi)
         alphas.append(alpha)
     inputs = ca.vertcat(x, yd, kappa, ka, kb, kt, th, gamma)
     u = ca.Function("law", [inputs], [alpha], {"cse": True})
+    # What blf's `control` returns: u, every z and alpha, Vn and its closed-loop
+    # derivative -kappa1*kt*r^2 - sum kappa_i z_i^2, and theta_hat'.
     v = ka * ca.log(ka / (ka + z1)) + kb * ca.log(kb / (kb - z1)) + sum(zi**2 / 2 for zi in zs[1:])
     v_dot = -kappa[0] * kt * r**2 - sum(kappa[i] * zs[i] ** 2 for i in range(1, n))
     theta_hat_dot = [gamma[j] * tau[j] for j in range(q)]
@@ -176,8 +149,8 @@ def main():
         plants[f"family{n}"] = (n, family(n))
     laws = {name: (n, law(n, plant)) for name, (n, plant) in plants.items()}
     for n in (2, 4, 6, 8):
-        laws[f"adaptive{n}"] = (n, adaptive_law(n, adaptive_family(n)))
-    laws["unmatched4"] = (4, adaptive_law(4, adaptive_family(4, unknowns_in_f1=True)))
+        laws[f"adaptive{n}"] = (n, law(n, adaptive_family(n), q=2))
+    laws["unmatched4"] = (4, law(4, adaptive_family(4, unknowns_in_f1=True), q=2))
     for name, (n, fns) in laws.items():
         for suffix, fn in zip(("", "_full"), fns):
             fname = f"casadi_{name}{suffix}"
