@@ -72,11 +72,9 @@ pub struct Schedule<'a> {
     /// Denominators of two or more divisions, and the name of their
     /// reciprocal once it is bound: one division, then products.
     reciprocals: HashMap<Id, Option<String>>,
-    /// Two φ calls created next to each other (V₁ of the unified law),
-    /// bound together by one `phi_pair`.
-    phi_pair: Option<[Id; 2]>,
-    /// The arguments of the paired φ calls.
-    phi_args: [Id; 2],
+    /// Two φ calls created next to each other (V₁ of the unified law) and
+    /// their arguments, bound together by one `phi_pair`.
+    phi_pair: Option<([Id; 2], [Id; 2])>,
     pub cost: Cost,
 }
 
@@ -166,16 +164,16 @@ impl<'a> Schedule<'a> {
                 _ => None,
             })
             .collect();
-        let (phi_pair, phi_args) = match phis[..] {
+        let phi_pair = match phis[..] {
             [(a, x), (b, y)] if b.index() == a.index() + 1 => {
                 for (k, id) in [a, b].into_iter().enumerate() {
                     names
                         .entry(id)
                         .or_insert_with(|| names::numbered("phi", k + 1).to_string());
                 }
-                (Some([a, b]), [x, y])
+                Some(([a, b], [x, y]))
             }
-            _ => (None, [Id::from_index(0); 2]),
+            _ => None,
         };
         // Bind shared and named nodes; inline the rest unless that nests too deep.
         let mut bound = vec![false; n];
@@ -202,7 +200,7 @@ impl<'a> Schedule<'a> {
                 .unwrap_or(0)
                 + 1;
             depth[i] = d;
-            let paired = phi_pair.is_some_and(|p| p.contains(&id));
+            let paired = phi_pair.is_some_and(|(p, _)| p.contains(&id));
             if uses[i] > 1 || names.contains_key(&id) || paired || d > MAX_INLINE_DEPTH {
                 bound[i] = true;
                 depth[i] = 0;
@@ -217,7 +215,6 @@ impl<'a> Schedule<'a> {
             next_temp: 0,
             reciprocals,
             phi_pair,
-            phi_args,
             cost,
         }
     }
@@ -237,7 +234,7 @@ impl<'a> Schedule<'a> {
                 need[id.index()] = true;
                 stack.extend(self.graph.node(id).children());
             }
-            if let (0, Some(pair)) = (pass, self.phi_pair)
+            if let (0, Some((pair, _))) = (pass, self.phi_pair)
                 && pair.iter().any(|p| need[p.index()])
             {
                 stack.extend(pair);
@@ -276,12 +273,11 @@ impl<'a> Schedule<'a> {
             if !self.bound[i] {
                 continue;
             }
-            if let Some(pair) = self.phi_pair.filter(|p| p.contains(&id)) {
+            if let Some((pair, args)) = self.phi_pair.filter(|(p, _)| p.contains(&id)) {
                 // Bound where the second is: the first's neighbour in the
                 // arena, so nothing between them can read either.
                 if id == pair[1] {
                     let names = pair.map(|p| self.names[&p].clone());
-                    let args = self.phi_args;
                     emit(
                         self,
                         Step::PhiPair {
