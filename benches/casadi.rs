@@ -247,6 +247,7 @@ mod side_by_side {
         (mut cas, mut full): (Casadi, Casadi),
         mut exported: Exported<N>,
         b: &Bounds,
+        unchecked: Option<impl Fn(&[f64; N], &Reference<N>) -> f64>,
     ) {
         let data = super::eval::inputs::<N>(b);
         let kappa = [1.0; N];
@@ -303,6 +304,34 @@ mod side_by_side {
                 })
                 .sum()
         };
+        let mut cas3 = cas.clone();
+        let mut casadi_third = || flat.iter().map(|i| cas3.call(black_box(i))).sum();
+        let mut arithmetic = || match &unchecked {
+            Some(f) => data
+                .iter()
+                .map(|(x, r)| f(black_box(x), black_box(r)))
+                .sum(),
+            None => 0.0,
+        };
+        let mut more: Vec<(&str, &mut dyn FnMut() -> f64)> = vec![
+            ("casadi_again", &mut casadi_again),
+            ("blf_c_u", &mut c_u),
+            ("casadi_full_again", &mut casadi_full_again),
+            ("blf_c_control", &mut c_control),
+        ];
+        if let Some(f) = &unchecked {
+            // The lower bound of what `u`'s checks cost: the same arithmetic.
+            for (x, r) in &data {
+                let checked = u(x, r).expect("admissible input");
+                assert_eq!(
+                    f(x, r).to_bits(),
+                    checked.to_bits(),
+                    "{name}: unchecked arithmetic is not u's"
+                );
+            }
+            more.push(("casadi_third", &mut casadi_third));
+            more.push(("u_arithmetic_unchecked", &mut arithmetic));
+        }
         time_side_by_side(
             c,
             name,
@@ -310,13 +339,84 @@ mod side_by_side {
             (&mut cas, &mut full),
             |x, r| u(x, r).unwrap_or(0.0),
             |x, r| law.control(x, r).map_or(0.0, |o| o.u),
-            vec![
-                ("casadi_again", &mut casadi_again),
-                ("blf_c_u", &mut c_u),
-                ("casadi_full_again", &mut casadi_full_again),
-                ("blf_c_control", &mut c_control),
-            ],
+            more,
         );
+    }
+
+    /// The arithmetic of example 2's generated `u` (`blf export --lang rust`
+    /// of `blf_test_support::ex2!`) with κ = (1, 1, 1) and none of its
+    /// checks, as [`ex1_unchecked`] is example 1's.
+    fn ex2_unchecked(x: &[f64; 3], r: &Reference<3>, b: &Bounds) -> f64 {
+        let powi = f64::powi;
+        let [x1, x2, x3] = *x;
+        let yd0 = r.yd();
+        let [yd1, yd2, yd3] = *r.derivatives();
+        let (kappa1, kappa2, kappa3, ka, kb) = (1.0, 1.0, 1.0, b.ka(), b.kb());
+        let kappa_tilde = b.kappa_tilde_paper();
+        let z1 = x1 - yd0;
+        let t1 = powi(x1, 2);
+        let t2 = 1.0 - x1;
+        let t3 = t1 * t2;
+        let t4 = t3 + x2;
+        let t5 = ka + kb;
+        let t6 = z1 + ka;
+        let t7 = kb - z1;
+        let t8 = t6 * t7;
+        let inv_t8 = 1.0 / t8;
+        let r1 = z1 * t5 * inv_t8;
+        let t9 = kappa1 * kappa_tilde;
+        let alpha1 = yd1 - t3 - r1 * t9;
+        let z2 = x2 - alpha1;
+        let t10 = t4 - yd1;
+        let t11 = t7 * t10 - t6 * t10;
+        let t12 = (t5 * t10 - r1 * t11) * inv_t8;
+        let t13 = x1 * t4;
+        let t14 = 2.0 * (t2 * t13) - t1 * t4;
+        let alpha1_dot = yd2 - t14 - t9 * t12;
+        let alpha2 = alpha1_dot - r1 - z2 * kappa2;
+        let z3 = x3 - alpha2;
+        let t15 = x3 + t14;
+        let t16 = t15 - yd2;
+        let t17 = powi(t10, 2);
+        let t18 = t11 * t12;
+        let t19 = t4 * t13;
+        let alpha2_dot = yd3
+            - (2.0 * (t2 * (powi(t4, 2) + x1 * t15) - t19) - (2.0 * t19 + t1 * t15))
+            - t9 * ((t5 * t16 - (t18 + r1 * (t7 * t16 - t17 - (t17 + t6 * t16))) - t18) * inv_t8)
+            - t12
+            - kappa2 * (x3 - alpha1_dot);
+        alpha2_dot - z2 - z3 * kappa3
+    }
+
+    /// The arithmetic of example 1's generated `u` (`tests/exported/ex1.rs`)
+    /// with κ = (1, 1) and none of its checks, in the same order, so bit for
+    /// bit its u on admissible inputs (`pair` asserts it). Not a law anyone
+    /// should run: it measures what the checks cost, which an unchecked
+    /// variant of the product would save (issue 15 rules that out).
+    fn ex1_unchecked(x: &[f64; 2], r: &Reference<2>, b: &Bounds) -> f64 {
+        let [x1, x2] = *x;
+        let yd0 = r.yd();
+        let [yd1, yd2] = *r.derivatives();
+        let (kappa1, kappa2, ka, kb) = (1.0, 1.0, b.ka(), b.kb());
+        let kappa_tilde = b.kappa_tilde_paper();
+        let z1 = x1 - yd0;
+        let t1 = x1.powi(2);
+        let t2 = 0.1 * t1;
+        let g2 = 1.0 + t1;
+        let t3 = t2 + x2;
+        let t4 = ka + kb;
+        let t5 = z1 + ka;
+        let t6 = kb - z1;
+        let t7 = t5 * t6;
+        let inv_t7 = 1.0 / t7;
+        let r1 = z1 * t4 * inv_t7;
+        let t8 = kappa1 * kappa_tilde;
+        let alpha1 = yd1 - t2 - r1 * t8;
+        let z2 = x2 - alpha1;
+        let t9 = t3 - yd1;
+        let alpha1_dot =
+            yd2 - 0.2 * (x1 * t3) - t8 * ((t4 * t9 - r1 * (t6 * t9 - t5 * t9)) * inv_t7);
+        (alpha1_dot - (0.1 * (x1 * x2) - 0.2 * x1) - r1 - z2 * kappa2) / g2
     }
 
     /// One input of the laws: the state and the reference.
@@ -465,6 +565,7 @@ mod side_by_side {
             ),
             Exported::new(ex1_unified_u, ex1_unified_control),
             &b1,
+            Some(|x: &[f64; 2], r: &Reference<2>| ex1_unchecked(x, r, &b1)),
         );
         let law = ex2::Unified::new(gains(), b2);
         pair(
@@ -480,6 +581,7 @@ mod side_by_side {
             ),
             Exported::new(ex2_unified_u, ex2_unified_control),
             &b2,
+            Some(|x: &[f64; 3], r: &Reference<3>| ex2_unchecked(x, r, &b2)),
         );
         let law = family4::Unified::new(gains(), b1);
         pair(
@@ -495,6 +597,7 @@ mod side_by_side {
             ),
             Exported::new(family4_unified_u, family4_unified_control),
             &b1,
+            None::<fn(&_, &_) -> f64>,
         );
         let law = family6::Unified::new(gains(), b1);
         pair(
@@ -510,6 +613,7 @@ mod side_by_side {
             ),
             Exported::new(family6_unified_u, family6_unified_control),
             &b1,
+            None::<fn(&_, &_) -> f64>,
         );
         let law = family8::Unified::new(gains(), b1);
         pair(
@@ -525,6 +629,7 @@ mod side_by_side {
             ),
             Exported::new(family8_unified_u, family8_unified_control),
             &b1,
+            None::<fn(&_, &_) -> f64>,
         );
         adaptive!(
             &mut c,

@@ -5,6 +5,7 @@
     pip install casadi
     python3 benches/casadi/gen.py        # writes benches/casadi/generated/*.c
     python3 benches/casadi/gen.py --count 10 12 14   # op counts only, at those orders
+    python3 benches/casadi/gen.py --count 16 --cse-steps   # the same, CSE before each jtimes
     cargo bench --bench casadi           # compiles them (cc, -O3 -march=native) and times both
 
 CasADi 3.8 SX, the Lie derivative of each alpha as one `jtimes` over the
@@ -60,14 +61,17 @@ def adaptive_family(n, unknowns_in_f1=False):
     return plant
 
 
-def law(n, plant, q=0):
+def law(n, plant, q=0, cse_steps=False):
     """The unified law; with q unknowns (plant(x, theta) linear in theta) the
     adaptive law by tuning functions (Krstic, Kanellakopoulos & Kokotovic;
     the formulas of scripts/crosscheck_adaptive.py): each Lie derivative one
     `jtimes` along the plant with theta_hat held constant, each w_i one
     `jtimes` along the regressor. Inputs
     [x, yd, kappa, ka, kb, kappa_tilde, theta_hat (q), gamma (q)]; the full
-    function returns [u, z, alpha, V_n, dV_n/dt, theta_hat_dot (q)]."""
+    function returns [u, z, alpha, V_n, dV_n/dt, theta_hat_dot (q)].
+    With `cse_steps`, each alpha is passed through `ca.cse` before it is
+    differentiated: the graph the final CSE sees is then far smaller (n = 14
+    builds in 25 s instead of 851 s) and its op count a little lower."""
     x = ca.SX.sym("x", n)
     yd = ca.SX.sym("yd", n + 1)
     kappa = ca.SX.sym("kappa", n)
@@ -88,16 +92,20 @@ def law(n, plant, q=0):
     alpha = (-f[0] - kappa[0] * kt * r + yd[1]) / g[0]
     zs, alphas = [z1], [alpha]
     tau = [r * phi[0][j] for j in range(q)]
+
+    def jtimes(expr, arg, direction):
+        return ca.jtimes(ca.cse(expr) if cse_steps else expr, arg, direction)
+
     dalpha_dtheta = []
     for i in range(1, n):
         zi = x[i] - alpha
         num = -f[i] - g[i - 1] * (r if i == 1 else zs[-1]) - kappa[i] * zi
-        num += ca.jtimes(alpha, state, state_dot)
+        num += jtimes(alpha, state, state_dot)
         if q:
             w = []
             for j in range(q):
                 field = ca.vertcat(*[phi[k][j] if k < i else ca.SX(0) for k in range(n)])
-                w.append(phi[i][j] - ca.jtimes(alpha, x, field))
+                w.append(phi[i][j] - jtimes(alpha, x, field))
             tau = [tau[j] + zi * w[j] for j in range(q)]
             da_dth = [ca.jacobian(alpha, th[j]) * gamma[j] for j in range(q)]
             dalpha_dtheta.append(da_dth)
@@ -126,14 +134,15 @@ def arithmetic_ops(fn):
     return sum(1 for k in range(fn.n_instructions()) if fn.instruction_id(k) not in skip)
 
 
-def count(orders):
-    """`--count N ...`: CasADi's op counts (and build times) of the family's
-    u and full functions at those orders, without generating C."""
+def count(orders, cse_steps):
+    """`--count N ... [--cse-steps]`: CasADi's op counts (and build times)
+    of the family's u and full functions at those orders, without
+    generating C."""
     import time
 
     for n in orders:
         start = time.perf_counter()
-        u, full = law(n, family(n))
+        u, full = law(n, family(n), cse_steps=cse_steps)
         u_ops, full_ops = arithmetic_ops(u), arithmetic_ops(full)
         print(f"family{n}: u {u_ops} ops, full {full_ops} ops, built in {time.perf_counter() - start:.1f} s", flush=True)
     return 0
@@ -141,7 +150,8 @@ def count(orders):
 
 def main():
     if "--count" in sys.argv:
-        return count([int(a) for a in sys.argv[sys.argv.index("--count") + 1:]])
+        args = sys.argv[sys.argv.index("--count") + 1:]
+        return count([int(a) for a in args if a != "--cse-steps"], "--cse-steps" in args)
     out = os.path.join(HERE, "generated")
     os.makedirs(out, exist_ok=True)
     plants = {"ex1": (2, ex1), "ex2": (3, ex2)}
