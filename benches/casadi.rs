@@ -71,15 +71,30 @@ mod side_by_side {
         casadi_unmatched4_full, casadi_unmatched4_full_work;
     }
 
-    /// `NAME_output` of the exported C.
+    /// `NAME_output` of the exported C; an adaptive law's (Q unknowns) ends
+    /// with θ̂′, which for Q = 0 takes no space, as in the C.
     #[repr(C)]
     #[derive(Clone)]
-    pub struct COutput<const N: usize> {
+    pub struct COutput<const N: usize, const Q: usize = 0> {
         u: f64,
         z: [f64; N],
         alpha: [f64; N],
         v: f64,
         v_dot: f64,
+        theta_hat_dot: [f64; Q],
+    }
+
+    impl<const N: usize, const Q: usize> COutput<N, Q> {
+        fn zeroed() -> Self {
+            COutput {
+                u: 0.0,
+                z: [0.0; N],
+                alpha: [0.0; N],
+                v: 0.0,
+                v_dot: 0.0,
+                theta_hat_dot: [0.0; Q],
+            }
+        }
     }
 
     type CU = unsafe extern "C" fn(*const f64, f64, f64, *const f64, *const f64, *mut f64) -> i32;
@@ -111,14 +126,11 @@ mod side_by_side {
 
     impl<const N: usize> Exported<N> {
         fn new(u: CU, control: CControl<N>) -> Self {
-            let out = COutput {
-                u: 0.0,
-                z: [0.0; N],
-                alpha: [0.0; N],
-                v: 0.0,
-                v_dot: 0.0,
-            };
-            Exported { u, control, out }
+            Exported {
+                u,
+                control,
+                out: COutput::zeroed(),
+            }
         }
 
         /// `_u` at `x`, `yd` (y_d and its derivatives).
@@ -152,6 +164,126 @@ mod side_by_side {
                 )
             };
             self.out.u
+        }
+    }
+
+    /// `NAME_params` of `adaptive_family!` (a and b, which the adaptive
+    /// laws estimate instead of reading).
+    #[repr(C)]
+    pub struct CParams {
+        a: f64,
+        b: f64,
+    }
+
+    type CAdaptiveU = unsafe extern "C" fn(
+        *const f64,
+        f64,
+        f64,
+        *const CParams,
+        *const f64,
+        *const f64,
+        *const f64,
+        *const f64,
+        *mut f64,
+    ) -> i32;
+    type CAdaptiveControl<const N: usize> = unsafe extern "C" fn(
+        *const f64,
+        f64,
+        f64,
+        *const CParams,
+        *const f64,
+        *const f64,
+        *const f64,
+        *const f64,
+        *mut COutput<N, 2>,
+    ) -> i32;
+
+    macro_rules! exported_adaptive {
+        ($($u:ident, $control:ident, $n:literal;)*) => {
+            #[link(name = "blf_exported", kind = "static")]
+            unsafe extern "C" { $( fn $u(kappa: *const f64, ka: f64, kb: f64, params: *const CParams, gamma: *const f64, x: *const f64, theta_hat: *const f64, yd: *const f64, u: *mut f64) -> i32; fn $control(kappa: *const f64, ka: f64, kb: f64, params: *const CParams, gamma: *const f64, x: *const f64, theta_hat: *const f64, yd: *const f64, out: *mut COutput<$n, 2>) -> i32; )* }
+        };
+    }
+    exported_adaptive! {
+        adaptive2_unified_u, adaptive2_unified_control, 2;
+        adaptive4_unified_u, adaptive4_unified_control, 4;
+        adaptive6_unified_u, adaptive6_unified_control, 6;
+        adaptive8_unified_u, adaptive8_unified_control, 8;
+        unmatched4_unified_u, unmatched4_unified_control, 4;
+    }
+
+    /// The exported C of one adaptive law at Γ = I, as [`Exported`] is of
+    /// a fixed one; the parameters it is given are the unknowns, not read.
+    #[derive(Clone)]
+    struct ExportedAdaptive<const N: usize> {
+        u: CAdaptiveU,
+        control: CAdaptiveControl<N>,
+        out: COutput<N, 2>,
+    }
+
+    impl<const N: usize> ExportedAdaptive<N> {
+        const PARAMS: CParams = CParams { a: 0.0, b: 0.0 };
+        const GAMMA: [f64; 2] = [1.0, 1.0];
+
+        fn new(u: CAdaptiveU, control: CAdaptiveControl<N>) -> Self {
+            ExportedAdaptive {
+                u,
+                control,
+                out: COutput::zeroed(),
+            }
+        }
+
+        /// `_u` at `x`, θ̂ and `yd`.
+        fn call_u(
+            &self,
+            kappa: &[f64; N],
+            b: &Bounds,
+            x: &[f64; N],
+            th: &[f64; 2],
+            yd: &[f64],
+        ) -> f64 {
+            let mut u = 0.0;
+            // SAFETY: arrays of the lengths the header declares (yd: N + 1).
+            unsafe {
+                (self.u)(
+                    kappa.as_ptr(),
+                    b.ka(),
+                    b.kb(),
+                    &Self::PARAMS,
+                    Self::GAMMA.as_ptr(),
+                    x.as_ptr(),
+                    th.as_ptr(),
+                    yd.as_ptr(),
+                    &mut u,
+                )
+            };
+            u
+        }
+
+        /// `_control` at `x`, θ̂ and `yd`; returns its output.
+        fn call_control(
+            &mut self,
+            kappa: &[f64; N],
+            b: &Bounds,
+            x: &[f64; N],
+            th: &[f64; 2],
+            yd: &[f64],
+        ) -> &COutput<N, 2> {
+            // SAFETY: as in `call_u`; `out` is a `NAME_output` of order N.
+            unsafe {
+                (self.control)(
+                    kappa.as_ptr(),
+                    b.ka(),
+                    b.kb(),
+                    &Self::PARAMS,
+                    Self::GAMMA.as_ptr(),
+                    x.as_ptr(),
+                    th.as_ptr(),
+                    yd.as_ptr(),
+                    &mut self.out,
+                )
+            };
+            &self.out
         }
     }
 
@@ -217,6 +349,13 @@ mod side_by_side {
         v
     }
 
+    /// y_d and its derivatives, as the exported C takes them.
+    fn reference_values<const N: usize>(r: &Reference<N>) -> Vec<f64> {
+        std::iter::once(r.yd())
+            .chain(r.derivatives().iter().copied())
+            .collect()
+    }
+
     /// Widens `worst` (u, all outputs) by our `outputs` (u first) against
     /// CasADi's at `input`.
     fn compare(
@@ -251,14 +390,7 @@ mod side_by_side {
     ) {
         let data = super::eval::inputs::<N>(b);
         let kappa = [1.0; N];
-        let yds: Vec<Vec<f64>> = data
-            .iter()
-            .map(|(_, r)| {
-                std::iter::once(r.yd())
-                    .chain(r.derivatives().iter().copied())
-                    .collect()
-            })
-            .collect();
+        let yds: Vec<Vec<f64>> = data.iter().map(|(_, r)| reference_values(r)).collect();
         let flat: Vec<Vec<f64>> = data
             .iter()
             .map(|(x, r)| casadi_input(x, r, b, &[]))
@@ -480,10 +612,12 @@ mod side_by_side {
             impl Fn(&[f64; N], &[f64; 2], &Reference<N>) -> Result<f64, ControlError>,
         ),
         (mut cas, mut full): (Casadi, Casadi),
+        mut exported: ExportedAdaptive<N>,
         b: &Bounds,
     ) {
         let data = super::eval::inputs::<N>(b);
         let theta_hat = [0.3, -0.2];
+        let kappa = [1.0; N];
         let flat: Vec<Vec<f64>> = data
             .iter()
             .map(|(x, r)| casadi_input(x, r, b, &[theta_hat[0], theta_hat[1], 1.0, 1.0]))
@@ -500,9 +634,65 @@ mod side_by_side {
             }
         }
         let (worst_u, worst_full) = worst;
+        let yds: Vec<Vec<f64>> = data.iter().map(|(_, r)| reference_values(r)).collect();
+        // The exported C against the Rust law, every output.
+        let mut worst_c = 0.0f64;
+        for ((x, r), yd) in data.iter().zip(&yds) {
+            if let Ok(out) = law.control(x, &theta_hat, r) {
+                worst_c = worst_c.max(rel(out.u, exported.call_u(&kappa, b, x, &theta_hat, yd)));
+                let c_out = exported.call_control(&kappa, b, x, &theta_hat, yd);
+                let ours = std::iter::once(out.u)
+                    .chain(out.z)
+                    .chain(out.alpha)
+                    .chain([out.v, out.v_dot])
+                    .chain(out.theta_hat_dot);
+                let theirs = std::iter::once(c_out.u)
+                    .chain(c_out.z)
+                    .chain(c_out.alpha)
+                    .chain([c_out.v, c_out.v_dot])
+                    .chain(c_out.theta_hat_dot);
+                for (a, c) in ours.zip(theirs) {
+                    worst_c = worst_c.max(rel(a, c));
+                }
+            }
+        }
         println!(
-            "{name}: max relative difference blf vs CasADi: u {worst_u:.1e}, all outputs of control {worst_full:.1e}"
+            "{name}: max relative difference blf vs CasADi: u {worst_u:.1e}, all outputs of control {worst_full:.1e}; blf's exported C vs blf: {worst_c:.1e}"
         );
+        let (mut cas2, mut full2) = (cas.clone(), full.clone());
+        let mut exported_full = exported.clone();
+        let mut casadi_again = || flat.iter().map(|i| cas2.call(black_box(i))).sum();
+        let mut c_u = || {
+            data.iter()
+                .zip(&yds)
+                .map(|((x, _), yd)| {
+                    exported.call_u(
+                        &kappa,
+                        b,
+                        black_box(x),
+                        black_box(&theta_hat),
+                        black_box(yd),
+                    )
+                })
+                .sum()
+        };
+        let mut casadi_full_again = || flat.iter().map(|i| full2.call(black_box(i))).sum();
+        let mut c_control = || {
+            data.iter()
+                .zip(&yds)
+                .map(|((x, _), yd)| {
+                    exported_full
+                        .call_control(
+                            &kappa,
+                            b,
+                            black_box(x),
+                            black_box(&theta_hat),
+                            black_box(yd),
+                        )
+                        .u
+                })
+                .sum()
+        };
         time_side_by_side(
             c,
             name,
@@ -510,13 +700,18 @@ mod side_by_side {
             (&mut cas, &mut full),
             |x, r| u(x, &theta_hat, r).unwrap_or(0.0),
             |x, r| law.control(x, &theta_hat, r).map_or(0.0, |o| o.u),
-            Vec::new(),
+            vec![
+                ("casadi_again", &mut casadi_again),
+                ("blf_c_u", &mut c_u),
+                ("casadi_full_again", &mut casadi_full_again),
+                ("blf_c_control", &mut c_control),
+            ],
         );
     }
 
     /// The adaptive law of module `$m` (order `$n`) against CasADi's.
     macro_rules! adaptive {
-        ($c:expr, $m:ident, $n:literal, $u:ident, $u_work:ident, $full:ident, $full_work:ident) => {{
+        ($c:expr, $m:ident, $n:literal, $u:ident, $u_work:ident, $full:ident, $full_work:ident, $c_u:ident, $c_control:ident) => {{
             let b = Bounds::new(0.46, 0.06).unwrap();
             let law = $m::Unified::new(
                 gains::<$n>(),
@@ -529,7 +724,8 @@ mod side_by_side {
                 Casadi::new($full, $full_work, 2 * $n + 5),
             );
             let u = |x: &[f64; $n], th: &[f64; 2], r: &Reference<$n>| law.u(x, th, r);
-            adaptive_pair($c, stringify!($m), (&law, u), cas, &b);
+            let exported = ExportedAdaptive::new($c_u, $c_control);
+            adaptive_pair($c, stringify!($m), (&law, u), cas, exported, &b);
         }};
     }
 
@@ -638,7 +834,9 @@ mod side_by_side {
             casadi_adaptive2,
             casadi_adaptive2_work,
             casadi_adaptive2_full,
-            casadi_adaptive2_full_work
+            casadi_adaptive2_full_work,
+            adaptive2_unified_u,
+            adaptive2_unified_control
         );
         adaptive!(
             &mut c,
@@ -647,7 +845,9 @@ mod side_by_side {
             casadi_adaptive4,
             casadi_adaptive4_work,
             casadi_adaptive4_full,
-            casadi_adaptive4_full_work
+            casadi_adaptive4_full_work,
+            adaptive4_unified_u,
+            adaptive4_unified_control
         );
         adaptive!(
             &mut c,
@@ -656,7 +856,9 @@ mod side_by_side {
             casadi_adaptive6,
             casadi_adaptive6_work,
             casadi_adaptive6_full,
-            casadi_adaptive6_full_work
+            casadi_adaptive6_full_work,
+            adaptive6_unified_u,
+            adaptive6_unified_control
         );
         adaptive!(
             &mut c,
@@ -665,7 +867,9 @@ mod side_by_side {
             casadi_adaptive8,
             casadi_adaptive8_work,
             casadi_adaptive8_full,
-            casadi_adaptive8_full_work
+            casadi_adaptive8_full_work,
+            adaptive8_unified_u,
+            adaptive8_unified_control
         );
         adaptive!(
             &mut c,
@@ -674,7 +878,9 @@ mod side_by_side {
             casadi_unmatched4,
             casadi_unmatched4_work,
             casadi_unmatched4_full,
-            casadi_unmatched4_full_work
+            casadi_unmatched4_full_work,
+            unmatched4_unified_u,
+            unmatched4_unified_control
         );
         c.final_summary();
     }
