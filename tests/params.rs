@@ -281,3 +281,40 @@ fn a_law_simulates_against_a_mismatched_plant() {
         "mismatched model: |z1| up to {mismatched:e} (exact {exact:e})"
     );
 }
+
+#[test]
+fn set_params_recomputes_the_constant_part() {
+    // The pendulum's law reads mgl/J, b/J and g2 = 1/J, which `new`
+    // computes once (SETUP_COST: one division, 1/J, and its products);
+    // `set_params` must compute them again.
+    let (gains, bounds) = (
+        Gains::new([2.0, 3.0]).unwrap(),
+        Bounds::new(0.5, 0.4).unwrap(),
+    );
+    let (p1, p2) = (
+        pendulum::Params {
+            mgl: 2.0,
+            j: 0.5,
+            b: 0.1,
+        },
+        pendulum::Params {
+            mgl: 3.0,
+            j: 0.8,
+            b: 0.4,
+        },
+    );
+    const { assert!(pendulum::Unified::SETUP_COST.div == 1) };
+    let mut law = pendulum::Unified::new(gains, bounds, p1);
+    let (x, r) = ([0.1, -0.3], Reference::new(0.05, [0.2, 0.1]));
+    let before = law.control(&x, &r).unwrap();
+    law.set_params(p2);
+    let fresh = pendulum::Unified::new(gains, bounds, p2);
+    assert_eq!(law.control(&x, &r).unwrap(), fresh.control(&x, &r).unwrap());
+    assert_eq!(
+        law.u(&x, &r).unwrap().to_bits(),
+        fresh.u(&x, &r).unwrap().to_bits()
+    );
+    assert!((law.u(&x, &r).unwrap() - before.u).abs() > 1e-3);
+    // The identity (which asserts at every point) with the new parameters.
+    check_identity(&pendulum::Plant::new(p2), &law, bounds, 7, 30);
+}

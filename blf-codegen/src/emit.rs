@@ -65,7 +65,10 @@ const MAX_INLINE_DEPTH: usize = 12;
 pub struct Schedule<'a> {
     pub graph: &'a Graph,
     names: HashMap<Id, String>,
+    /// What the emitted code computes (given values are not looked into).
     reachable: Vec<bool>,
+    /// What the roots depend on, given values included.
+    reachable_full: Vec<bool>,
     bound: Vec<bool>,
     emitted: Vec<bool>,
     next_temp: usize,
@@ -110,19 +113,29 @@ impl<'a> Schedule<'a> {
     /// Prepares to emit everything `roots` need; `named` gives readable
     /// names to outputs (first name wins for a shared node).
     pub fn new(graph: &'a Graph, roots: &[Id], named: &[(Id, Ident)]) -> Self {
+        Self::with_given(graph, roots, named, &[], roots)
+    }
+
+    /// As [`Schedule::new`], with `given` values already computed (the
+    /// law's constant part, see [`setup_values`]): read by their names,
+    /// neither emitted nor counted, nor what only they need. A denominator
+    /// gets a reciprocal when what `decide_over` needs divides by it twice
+    /// or more.
+    pub fn with_given(
+        graph: &'a Graph,
+        roots: &[Id],
+        named: &[(Id, Ident)],
+        given: &[(Id, String)],
+        decide_over: &[Id],
+    ) -> Self {
         let n = graph.len();
-        let mut reachable = vec![false; n];
-        let mut stack: Vec<Id> = roots.to_vec();
-        while let Some(id) = stack.pop() {
-            if std::mem::replace(&mut reachable[id.index()], true) {
-                continue;
-            }
-            stack.extend(graph.node(id).children());
-        }
+        let given_ids: Vec<Id> = given.iter().map(|(id, _)| *id).collect();
+        let reachable_full = reach(graph, roots, &[]);
+        let reachable = reach(graph, roots, &given_ids);
         let mut uses = vec![0u32; n];
         let mut cost = Cost::default();
         for (i, &live) in reachable.iter().enumerate() {
-            if live {
+            if live && !given_ids.contains(&Id::from_index(i)) {
                 let node = graph.node(Id::from_index(i));
                 cost.count(node);
                 for c in node.children() {
@@ -131,26 +144,37 @@ impl<'a> Schedule<'a> {
             }
         }
         // Per denominator: the divisions by it, and those of 1 (which are
-        // the reciprocal itself, no product).
-        let mut divisions: HashMap<Id, (usize, usize)> = HashMap::new();
-        for (i, &live) in reachable.iter().enumerate() {
-            if let (true, Node::Div(a, b)) = (live, graph.node(Id::from_index(i)))
-                && graph.num_value(b).is_none()
-            {
-                let entry = divisions.entry(b).or_default();
-                entry.0 += 1;
-                entry.1 += usize::from(graph.num_value(a) == Some(1.0));
+        // the reciprocal itself, no product). Which denominators get a
+        // reciprocal is decided over all that `decide_over` needs, so that
+        // the constant part, the per-call part and the C (which computes
+        // both per call) divide the same way, bit for bit.
+        let count = |live: &[bool], skip: &[Id]| {
+            let mut divisions: HashMap<Id, (usize, usize)> = HashMap::new();
+            for (i, &live) in live.iter().enumerate() {
+                if let (true, Node::Div(a, b)) = (live, graph.node(Id::from_index(i)))
+                    && graph.num_value(b).is_none()
+                    && !skip.contains(&Id::from_index(i))
+                {
+                    let entry = divisions.entry(b).or_default();
+                    entry.0 += 1;
+                    entry.1 += usize::from(graph.num_value(a) == Some(1.0));
+                }
             }
-        }
+            divisions
+        };
+        let shared = count(&reach(graph, decide_over, &[]), &[]);
         let mut reciprocals = HashMap::new();
-        for (b, (k, ones)) in divisions {
-            if k >= 2 {
+        for (b, (k, ones)) in count(&reachable, &given_ids) {
+            if shared.get(&b).is_some_and(|&(all, _)| all >= 2) {
                 cost.div -= k - 1;
                 cost.mul += k - ones;
                 reciprocals.insert(b, None);
             }
         }
         let mut names = HashMap::new();
+        for (id, name) in given {
+            names.insert(*id, name.clone());
+        }
         for (id, name) in named {
             if !is_atom(graph.node(*id)) {
                 names.entry(*id).or_insert_with(|| name.to_string());
@@ -178,6 +202,7 @@ impl<'a> Schedule<'a> {
         // Bind shared and named nodes; inline the rest unless that nests too deep.
         let mut bound = vec![false; n];
         let mut depth = vec![0usize; n];
+        let mut emitted = vec![false; n];
         for i in 0..n {
             if !reachable[i] {
                 continue;
@@ -185,6 +210,11 @@ impl<'a> Schedule<'a> {
             let id = Id::from_index(i);
             let node = graph.node(id);
             if is_atom(node) {
+                continue;
+            }
+            if given_ids.contains(&id) {
+                bound[i] = true;
+                emitted[i] = true;
                 continue;
             }
             let d = node
@@ -210,8 +240,9 @@ impl<'a> Schedule<'a> {
             graph,
             names,
             reachable,
+            reachable_full,
             bound,
-            emitted: vec![false; n],
+            emitted,
             next_temp: 0,
             reciprocals,
             phi_pair,
@@ -306,9 +337,9 @@ impl<'a> Schedule<'a> {
         }
     }
 
-    /// Whether the roots need `id`.
+    /// Whether the roots need `id` (directly, or through a given value).
     pub fn is_reachable(&self, id: Id) -> bool {
-        self.reachable[id.index()]
+        self.reachable_full[id.index()]
     }
 
     /// The name `id` is bound to, if it is.
@@ -350,9 +381,10 @@ impl<'a> Emitter<'a> {
         params: &'a [Ident],
         roots: &[Id],
         named: &[(Id, Ident)],
+        (given, decide_over): (&[(Id, String)], &[Id]),
         scalar: crate::attr::Scalar,
     ) -> Self {
-        let schedule = Schedule::new(graph, roots, named);
+        let schedule = Schedule::with_given(graph, roots, named, given, decide_over);
         let f32 = scalar == crate::attr::Scalar::F32;
         Emitter {
             cost: schedule.cost,
@@ -544,6 +576,79 @@ fn ident_tokens(ident: Ident) -> TokenStream {
     quote!(#ident)
 }
 
+/// The nodes `roots` depend on, not looking into `stop`.
+fn reach(graph: &Graph, roots: &[Id], stop: &[Id]) -> Vec<bool> {
+    let mut seen = vec![false; graph.len()];
+    let mut stack: Vec<Id> = roots.to_vec();
+    while let Some(id) = stack.pop() {
+        if std::mem::replace(&mut seen[id.index()], true) || stop.contains(&id) {
+            continue;
+        }
+        stack.extend(graph.node(id).children());
+    }
+    seen
+}
+
+/// Whether a variable keeps its value for the life of a law: the gains,
+/// the bounds and what is computed from them once (κ̃₁, k), module consts,
+/// `Params` fields (replaced only by `set_params`) and Γ.
+fn is_fixed(v: Var) -> bool {
+    !matches!(v, Var::X(_) | Var::Yd(_) | Var::ThetaHat(_) | Var::KSwitch)
+}
+
+/// The law's constant part: the values that only fixed variables feed
+/// (ka + kb, κ₁·κ̃₁, a ratio of parameters, …) and that the per-call
+/// arithmetic of `roots` reads, in arena order, each with its name (an
+/// output's, else `s1`, `s2`, …). The generated `new` computes them once
+/// and `control` and `u` read them, so the per-call `COST` leaves them
+/// out. Numbers and module consts alone are left to the compiler, which
+/// folds them.
+pub fn setup_values(graph: &Graph, roots: &[Id], named: &[(Id, Ident)]) -> Vec<(Id, String)> {
+    let n = graph.len();
+    let reachable = reach(graph, roots, &[]);
+    let mut fixed = vec![false; n];
+    let mut literal = vec![false; n];
+    for i in 0..n {
+        let node = graph.node(Id::from_index(i));
+        (fixed[i], literal[i]) = match node {
+            Node::Num(_) => (true, true),
+            Node::Var(v) => (is_fixed(v), matches!(v, Var::Const(_))),
+            _ => (
+                node.children().all(|c| fixed[c.index()]),
+                node.children().all(|c| literal[c.index()]),
+            ),
+        };
+    }
+    let candidate = |id: Id| {
+        let i = id.index();
+        fixed[i] && !literal[i] && !is_atom(graph.node(id))
+    };
+    let mut setup = vec![false; n];
+    for &r in roots {
+        setup[r.index()] |= candidate(r);
+    }
+    for i in (0..n).filter(|&i| reachable[i] && !fixed[i]) {
+        for c in graph.node(Id::from_index(i)).children() {
+            setup[c.index()] |= candidate(c);
+        }
+    }
+    let mut next = 0;
+    (0..n)
+        .filter(|&i| setup[i])
+        .map(|i| {
+            let id = Id::from_index(i);
+            let name = match named.iter().find(|(n, _)| *n == id) {
+                Some((_, name)) => name.to_string(),
+                None => {
+                    next += 1;
+                    names::numbered("s", next).to_string()
+                }
+            };
+            (id, name)
+        })
+        .collect()
+}
+
 fn is_atom(node: Node) -> bool {
     matches!(node, Node::Num(_) | Node::Var(_))
 }
@@ -583,4 +688,56 @@ pub fn output_names(law: &Law, slope: &str) -> Vec<(Id, Ident)> {
         named.push((d, names::numbered("theta_hat_dot", q + 1)));
     }
     named
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const EX1: &str = "mod ex1 { pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 } pub fn g1(_x1: f64) -> f64 { 1.0 } pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 } pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) } }";
+    const PENDULUM: &str = "mod pendulum { pub struct Params { pub mgl: f64, pub j: f64, pub b: f64 } pub fn f1(_x1: f64, _p: &Params) -> f64 { 0.0 } pub fn g1(_x1: f64, _p: &Params) -> f64 { 1.0 } pub fn f2(x1: f64, x2: f64, p: &Params) -> f64 { -p.mgl / p.j * x1.sin() - p.b / p.j * x2 } pub fn g2(_x1: f64, _x2: f64, p: &Params) -> f64 { 1.0 / p.j } }";
+
+    /// The constant part of `source`'s unified law: its values as
+    /// `(name, node)`, and the costs of computing everything per call, of
+    /// the per-call part and of the constant part.
+    fn split(source: &str) -> (Vec<(String, Node)>, [Cost; 3]) {
+        let c = crate::compile(TokenStream::new(), source.parse().unwrap()).unwrap();
+        let (graph, law) = (&c.graph, c.law());
+        let named = output_names(law, "r1");
+        let roots = law_roots(law, &named, false);
+        let given = setup_values(graph, &roots, &named);
+        let ids: Vec<Id> = given.iter().map(|(id, _)| *id).collect();
+        let costs = [
+            Schedule::new(graph, &roots, &named).cost,
+            Schedule::with_given(graph, &roots, &named, &given, &roots).cost,
+            Schedule::with_given(graph, &ids, &[], &[], &roots).cost,
+        ];
+        let values = given
+            .iter()
+            .map(|(id, n)| (n.clone(), graph.node(*id)))
+            .collect();
+        (values, costs)
+    }
+
+    #[test]
+    fn the_constant_part_moves_operations_out_of_the_call() {
+        let (values, [all, per_call, setup]) = split(EX1);
+        let shown: Vec<String> = values
+            .iter()
+            .map(|(n, node)| format!("{n} = {node:?}"))
+            .collect();
+        // ka + kb and κ1·κ̃1, nothing that reads the state.
+        assert_eq!(values.len(), 2, "{shown:?}");
+        assert!(
+            matches!(values[0].1, Node::Add(..)) && matches!(values[1].1, Node::Mul(..)),
+            "{shown:?}"
+        );
+        assert_eq!(setup.total(), 2);
+        assert_eq!(per_call.total() + setup.total(), all.total());
+        // The pendulum's parameters: 1/J once, mgl/J and b/J as products by it.
+        let (values, [all, per_call, setup]) = split(PENDULUM);
+        assert!(values.iter().any(|(n, _)| n == "g2"), "{values:?}");
+        assert_eq!((setup.div, values.len()), (1, 5), "{values:?}");
+        assert_eq!(per_call.total() + setup.total(), all.total());
+    }
 }

@@ -56,6 +56,7 @@ const NUMBERED: &[&str] = &[
     "gamma",
     "tau",
     "phi",
+    "s",
 ];
 
 /// The numbered local `prefix``i` (`x1`, `alpha2`, …).

@@ -54,20 +54,29 @@ pub struct Unified {
     bounds: ::blf_runtime::Bounds<f64>,
     g_floor: f64,
     kappa_tilde: f64,
+    setup: [f64; 2],
 }
 impl Unified {
-    /// Operation counts of `Unified::control` as generated: 23 add/sub/neg, 26 mul, 4 div, 2 calls (55 in all).
+    /// Operation counts of one call of `Unified::control` as generated: 22 add/sub/neg, 25 mul, 4 div, 2 calls (53 in all). What only gains, bounds and parameters feed is computed once, when the law is built (`SETUP_COST`: 2 in all).
     pub const COST: ::blf_runtime::Cost = ::blf_runtime::Cost {
-        add: 23,
-        mul: 26,
+        add: 22,
+        mul: 25,
         div: 4,
         call: 2,
     };
-    /// Operation counts of the `u` fast path.
+    /// Operation counts of one call of the `u` fast path.
     pub const U_COST: ::blf_runtime::Cost = ::blf_runtime::Cost {
-        add: 18,
-        mul: 19,
+        add: 17,
+        mul: 18,
         div: 2,
+        call: 0,
+    };
+    /// Operation counts of the law's constant part, computed once
+    /// when the law is built (and by `set_params`), not per call.
+    pub const SETUP_COST: ::blf_runtime::Cost = ::blf_runtime::Cost {
+        add: 1,
+        mul: 1,
+        div: 0,
         call: 0,
     };
     /// The control input alone: the same value and the same checks as
@@ -100,23 +109,22 @@ impl Unified {
         let kb = self.bounds.kb();
         let g_floor = self.g_floor;
         let kappa_tilde = self.kappa_tilde;
+        let [s1, s2] = self.setup;
         let z1 = x1 - yd0;
         let t1 = ::blf_runtime::__private::math::powi(x1, 2);
         let t2 = 0.1 * t1;
         let g2 = 1.0 + t1;
         let t3 = t2 + x2;
-        let t4 = ka + kb;
-        let t5 = z1 + ka;
-        let t6 = kb - z1;
-        let t7 = t5 * t6;
-        let inv_t7 = 1.0 / t7;
-        let r1 = z1 * t4 * inv_t7;
-        let t8 = kappa1 * kappa_tilde;
-        let alpha1 = yd1 - t2 - r1 * t8;
+        let t4 = z1 + ka;
+        let t5 = kb - z1;
+        let t6 = t4 * t5;
+        let inv_t6 = 1.0 / t6;
+        let r1 = z1 * s1 * inv_t6;
+        let alpha1 = yd1 - t2 - r1 * s2;
         let z2 = x2 - alpha1;
-        let t9 = t3 - yd1;
+        let t7 = t3 - yd1;
         let alpha1_dot = yd2 - 0.2 * (x1 * t3)
-            - t8 * ((t4 * t9 - r1 * (t6 * t9 - t5 * t9)) * inv_t7);
+            - s2 * ((s1 * t7 - r1 * (t5 * t7 - t4 * t7)) * inv_t6);
         let alpha2 = (alpha1_dot - (0.1 * (x1 * x2) - 0.2 * x1) - r1 - z2 * kappa2) / g2;
         if !(::blf_runtime::__private::all_finite::<f64, _>([x2, yd1, yd2, g2, alpha2])
             & ((-ka < z1) & (z1 < kb)) & ((g2 >= g_floor) | (g2 <= -g_floor)))
@@ -185,7 +193,37 @@ impl Unified {
             bounds,
             g_floor: <f64 as ::blf_runtime::Scalar>::G_FLOOR,
             kappa_tilde: bounds.kappa_tilde_paper(),
+            setup: [0.0; 2],
         }
+            .with_setup()
+    }
+    /// The law's constant part (`SETUP_COST`), which `control`
+    /// and `u` read instead of computing it on every call.
+    #[allow(
+        unused_variables,
+        clippy::excessive_precision,
+        clippy::approx_constant,
+        clippy::neg_multiply,
+        clippy::double_parens,
+        clippy::too_many_lines,
+        clippy::unreadable_literal,
+        clippy::suboptimal_flops,
+        clippy::many_single_char_names,
+        clippy::similar_names,
+        clippy::useless_conversion
+    )]
+    fn setup_values(&self) -> [f64; 2] {
+        let [kappa1, kappa2] = *self.gains.as_array();
+        let ka = self.bounds.ka();
+        let kb = self.bounds.kb();
+        let kappa_tilde = self.kappa_tilde;
+        let s1 = ka + kb;
+        let s2 = kappa1 * kappa_tilde;
+        [s1, s2]
+    }
+    fn with_setup(mut self) -> Self {
+        self.setup = self.setup_values();
+        self
     }
     /// The same law with the floor g₀ of the paper's Assumption 2
     /// (0 < g₀ ≤ |gᵢ(x)|): `control` and `u` refuse a state where some
@@ -213,12 +251,16 @@ impl Unified {
             "kappa_tilde",
             kappa_tilde,
         )?;
-        ::core::result::Result::Ok(Unified {
-            gains,
-            bounds,
-            kappa_tilde,
-            g_floor: <f64 as ::blf_runtime::Scalar>::G_FLOOR,
-        })
+        ::core::result::Result::Ok(
+            Unified {
+                gains,
+                bounds,
+                kappa_tilde,
+                g_floor: <f64 as ::blf_runtime::Scalar>::G_FLOOR,
+                setup: [0.0; 2],
+            }
+                .with_setup(),
+        )
     }
     /// The gains κ₁..κₙ.
     pub fn gains(&self) -> &::blf_runtime::Gains<2, f64> {
@@ -264,28 +306,27 @@ impl ::blf_runtime::Controller<2, f64> for Unified {
         let kb = self.bounds.kb();
         let g_floor = self.g_floor;
         let kappa_tilde = self.kappa_tilde;
+        let [s1, s2] = self.setup;
         let z1 = x1 - yd0;
         let t1 = ::blf_runtime::__private::math::powi(x1, 2);
         let t2 = 0.1 * t1;
         let g2 = 1.0 + t1;
         let t3 = t2 + x2;
-        let t4 = ka + kb;
-        let t5 = z1 + ka;
-        let t6 = kb - z1;
-        let t7 = t5 * t6;
-        let inv_t7 = 1.0 / t7;
-        let r1 = z1 * t4 * inv_t7;
+        let t4 = z1 + ka;
+        let t5 = kb - z1;
+        let t6 = t4 * t5;
+        let inv_t6 = 1.0 / t6;
+        let r1 = z1 * s1 * inv_t6;
         let [phi1, phi2] = ::blf_runtime::__private::phi_pair([z1 / ka, -(z1 / kb)]);
-        let t8 = kappa1 * kappa_tilde;
-        let alpha1 = yd1 - t2 - r1 * t8;
+        let alpha1 = yd1 - t2 - r1 * s2;
         let z2 = x2 - alpha1;
-        let t9 = t3 - yd1;
+        let t7 = t3 - yd1;
         let alpha1_dot = yd2 - 0.2 * (x1 * t3)
-            - t8 * ((t4 * t9 - r1 * (t6 * t9 - t5 * t9)) * inv_t7);
+            - s2 * ((s1 * t7 - r1 * (t5 * t7 - t4 * t7)) * inv_t6);
         let alpha2 = (alpha1_dot - (0.1 * (x1 * x2) - 0.2 * x1) - r1 - z2 * kappa2) / g2;
-        let t10 = ::blf_runtime::__private::math::powi(z2, 2);
-        let v = ka * phi1 + kb * phi2 + 0.5 * t10;
-        let v_dot = -(t8 * ::blf_runtime::__private::math::powi(r1, 2)) - kappa2 * t10;
+        let t8 = ::blf_runtime::__private::math::powi(z2, 2);
+        let v = ka * phi1 + kb * phi2 + 0.5 * t8;
+        let v_dot = -(s2 * ::blf_runtime::__private::math::powi(r1, 2)) - kappa2 * t8;
         if !(::blf_runtime::__private::all_finite::<
             f64,
             _,

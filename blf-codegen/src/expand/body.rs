@@ -7,7 +7,7 @@ use quote::quote;
 
 use super::{Barrier, Plan, Shape};
 use crate::design::Law;
-use crate::emit::{Cost, Emitter, law_roots, output_names};
+use crate::emit::{Cost, Emitter, law_roots, output_names, setup_values};
 use crate::names;
 
 /// The body of `control` for one law, and its cost.
@@ -28,7 +28,18 @@ pub(super) fn control_body(
     let named = output_names(law, shape.slope);
     let roots = law_roots(law, &named, only_u);
     let fields = plan.param_fields();
-    let mut em = Emitter::new(plan.graph, plan.consts, fields, &roots, &named, plan.scalar);
+    // What `new` computed once; `u` reads the part it needs of `control`'s.
+    let given = setup_values(plan.graph, &law_roots(law, &named, false), &named);
+    let mut em = Emitter::new(
+        plan.graph,
+        plan.consts,
+        fields,
+        &roots,
+        &named,
+        (&given, &roots),
+        plan.scalar,
+    );
+    let setup = setup_binding(&given);
 
     let x = names::numbered_range("x", 1..=n);
     let yd_derivs = names::numbered_range("yd", 1..=n);
@@ -216,6 +227,7 @@ pub(super) fn control_body(
         let g_floor = self.g_floor;
         #adaptive
         #field
+        #setup
         #z1_bind
         #switch
         #bindings
@@ -223,6 +235,66 @@ pub(super) fn control_body(
         #result
     };
     (body, em.cost)
+}
+
+/// `let [s1, …] = self.setup;`: the law's constant part, by name.
+fn setup_binding(given: &[(crate::ir::Id, String)]) -> TokenStream {
+    if given.is_empty() {
+        return TokenStream::new();
+    }
+    let names = given.iter().map(|(_, n)| quote::format_ident!("{}", n));
+    quote! { let [#(#names),*] = self.setup; }
+}
+
+/// The law's constant part (see `emit::setup_values`): the body of the
+/// generated `setup_values`, which `new` and `set_params` call, its cost,
+/// and the number of values; `None` when the law has none.
+pub(super) fn setup_body(
+    plan: &Plan<'_>,
+    law: &Law,
+    shape: &Shape,
+) -> Option<(TokenStream, Cost, usize)> {
+    let named = output_names(law, shape.slope);
+    let control = law_roots(law, &named, false);
+    let given = setup_values(plan.graph, &control, &named);
+    if given.is_empty() {
+        return None;
+    }
+    let ids: Vec<_> = given.iter().map(|(id, _)| *id).collect();
+    let names: Vec<_> = given
+        .iter()
+        .map(|(id, n)| (*id, quote::format_ident!("{}", n)))
+        .collect();
+    let mut em = Emitter::new(
+        plan.graph,
+        plan.consts,
+        plan.param_fields(),
+        &ids,
+        &names,
+        // Reciprocals as `control` decides them, as the C does.
+        (&[], &control),
+        plan.scalar,
+    );
+    let bindings = em.bindings(&ids);
+    let values = ids.iter().map(|&id| em.value(id));
+    let kappa = names::numbered_range("kappa", 1..=plan.order);
+    let field = match &shape.field {
+        Some((name, _, _)) => quote! { let #name = self.#name; },
+        None => quote! {},
+    };
+    let gamma = names::numbered_range("gamma", 1..=law.theta_hat_dot.len());
+    let adaptive =
+        (!gamma.is_empty()).then(|| quote! { let [#(#gamma),*] = *self.adaptation.as_array(); });
+    let body = quote! {
+        let [#(#kappa),*] = *self.gains.as_array();
+        let ka = self.bounds.ka();
+        let kb = self.bounds.kb();
+        #adaptive
+        #field
+        #bindings
+        [#(#values),*]
+    };
+    Some((body, em.cost, given.len()))
 }
 
 /// `name: value`, or `name` alone when the value is the local of that

@@ -113,6 +113,8 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     let shape = shape(kind);
     let (body, cost) = body::control_body(plan, law, &shape, false);
     let (u_body, u_cost) = body::control_body(plan, law, &shape, true);
+    let setup = body::setup_body(plan, law, &shape);
+    let setup_cost = setup.as_ref().map(|s| s.1).unwrap_or_default();
     let Cost {
         add: uadd,
         mul: umul,
@@ -128,13 +130,62 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     let name = format_ident!("{}", kind.struct_name());
     let doc_attrs = docs::docs(&docs::law_doc(kind, plan.order));
     let cost_doc = format!(
-        "Operation counts of `{name}::control` as generated: {add} add/sub/neg, {mul} mul, {div} div, {call} calls ({} in all).",
-        cost.total()
+        "Operation counts of one call of `{name}::control` as generated: {add} add/sub/neg, {mul} mul, {div} div, {call} calls ({} in all). What only gains, bounds and parameters feed is computed once, when the law is built (`SETUP_COST`: {} in all).",
+        cost.total(),
+        setup_cost.total()
     );
     let cost_doc_attrs = docs::docs(&cost_doc);
     let lit = Literal::usize_unsuffixed;
     let (add, mul, div, call) = (lit(add), lit(mul), lit(div), lit(call));
     let (uadd, umul, udiv, ucall) = (lit(uadd), lit(umul), lit(udiv), lit(ucall));
+    let (sadd, smul, sdiv, scall) = (
+        lit(setup_cost.add),
+        lit(setup_cost.mul),
+        lit(setup_cost.div),
+        lit(setup_cost.call),
+    );
+    // Machine-written bodies: the style lints a user enables do not apply.
+    let lints = quote! {
+        #[allow(
+            unused_variables,
+            clippy::excessive_precision,
+            clippy::approx_constant,
+            clippy::neg_multiply,
+            clippy::double_parens,
+            clippy::too_many_lines,
+            clippy::unreadable_literal,
+            clippy::suboptimal_flops,
+            clippy::many_single_char_names,
+            clippy::similar_names,
+            clippy::useless_conversion
+        )]
+    };
+    // The law's constant part: a field, filled by `new` and `set_params`.
+    let (setup_decl, setup_init, with_setup, refresh, setup_fns) = match &setup {
+        Some((setup_body, _, k)) => {
+            let k = lit(*k);
+            (
+                quote! { setup: [#st; #k], },
+                quote! { setup: [0.0; #k], },
+                quote! { .with_setup() },
+                quote! { self.setup = self.setup_values(); },
+                quote! {
+                    /// The law's constant part (`SETUP_COST`), which `control`
+                    /// and `u` read instead of computing it on every call.
+                    #lints
+                    fn setup_values(&self) -> [#st; #k] {
+                        #setup_body
+                    }
+
+                    fn with_setup(mut self) -> Self {
+                        self.setup = self.setup_values();
+                        self
+                    }
+                },
+            )
+        }
+        None => Default::default(),
+    };
     let (field_decl, field_init, field_get) = match &shape.field {
         Some((f, value, fdoc)) => (quote! { #f: #st, }, quote! { #f: #value, }, {
             let fdoc_attrs = docs::docs(fdoc);
@@ -202,6 +253,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             /// `ControlError::NonFiniteParameter`.
             pub fn set_params(&mut self, params: #params_ty) {
                 self.params = params;
+                #refresh
             }
         }
     } else {
@@ -225,7 +277,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
                 kappa_tilde: #st,
             ) -> ::core::result::Result<Self, ::blf_runtime::ParamError> {
                 let kappa_tilde = ::blf_runtime::__private::positive("kappa_tilde", kappa_tilde)?;
-                ::core::result::Result::Ok(#name { gains, bounds, #params_init kappa_tilde, g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR })
+                ::core::result::Result::Ok(#name { gains, bounds, #params_init kappa_tilde, g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #setup_init }#with_setup)
             }
         },
         _ => quote! {},
@@ -310,22 +362,6 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             }
         }
     };
-    // Machine-written bodies: the style lints a user enables do not apply.
-    let lints = quote! {
-        #[allow(
-            unused_variables,
-            clippy::excessive_precision,
-            clippy::approx_constant,
-            clippy::neg_multiply,
-            clippy::double_parens,
-            clippy::too_many_lines,
-            clippy::unreadable_literal,
-            clippy::suboptimal_flops,
-            clippy::many_single_char_names,
-            clippy::similar_names,
-            clippy::useless_conversion
-        )]
-    };
     let controller_impl = controller_impl_of(&lints);
     let items = quote! {
         #doc_attrs
@@ -337,14 +373,19 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             #params_decl
             g_floor: #st,
             #field_decl
+            #setup_decl
         }
 
         impl #name {
             #cost_doc_attrs
             pub const COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #add, mul: #mul, div: #div, call: #call };
 
-            /// Operation counts of the `u` fast path.
+            /// Operation counts of one call of the `u` fast path.
             pub const U_COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #uadd, mul: #umul, div: #udiv, call: #ucall };
+
+            /// Operation counts of the law's constant part, computed once
+            /// when the law is built (and by `set_params`), not per call.
+            pub const SETUP_COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #sadd, mul: #smul, div: #sdiv, call: #scall };
 
             #u_doc
             #lints
@@ -360,8 +401,10 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
 
             #new_doc_attrs
             pub fn new(gains: ::blf_runtime::Gains<#n, #st>, bounds: ::blf_runtime::Bounds<#st> #new_params) -> Self {
-                #name { gains, bounds, #params_init g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #field_init }
+                #name { gains, bounds, #params_init g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #field_init #setup_init }#with_setup
             }
+
+            #setup_fns
 
             /// The same law with the floor g₀ of the paper's Assumption 2
             /// (0 < g₀ ≤ |gᵢ(x)|): `control` and `u` refuse a state where some
