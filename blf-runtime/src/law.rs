@@ -196,8 +196,8 @@ pub struct Guarantee {
 /// Operation counts of a generated `control`, as emitted (after sharing of
 /// common subexpressions): each node of the straight-line code counted once.
 /// A law's `COST` and `U_COST` count one call; its `SETUP_COST` counts the
-/// constant part (what only gains, bounds and parameters feed), which `new`
-/// computes once.
+/// constant part (what only gains, bounds and parameters feed), which the
+/// constructors and `set_params` compute, not each call.
 ///
 /// * `add`: additions, subtractions and negations;
 /// * `mul`: multiplications, including those of `powi` by repeated squaring;

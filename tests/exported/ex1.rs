@@ -57,7 +57,7 @@ pub struct Unified {
     setup: [f64; 2],
 }
 impl Unified {
-    /// Operation counts of one call of `Unified::control` as generated: 22 add/sub/neg, 25 mul, 4 div, 2 calls (53 in all). What only gains, bounds and parameters feed is computed once, when the law is built (`SETUP_COST`: 2 in all).
+    /// Operation counts of one call of `Unified::control` as generated: 22 add/sub/neg, 25 mul, 4 div, 2 calls (53 in all). What only gains and bounds feed is computed when the law is built (`SETUP_COST`: 2 in all).
     pub const COST: ::blf_runtime::Cost = ::blf_runtime::Cost {
         add: 22,
         mul: 25,
@@ -71,8 +71,8 @@ impl Unified {
         div: 2,
         call: 0,
     };
-    /// Operation counts of the law's constant part, computed once
-    /// when the law is built (and by `set_params`), not per call.
+    /// Operation counts of the law's constant part, computed when
+    /// the law is built (and by `set_params`), not per call.
     pub const SETUP_COST: ::blf_runtime::Cost = ::blf_runtime::Cost {
         add: 1,
         mul: 1,

@@ -271,7 +271,7 @@ pub(super) fn setup_body(
         plan.param_fields(),
         &ids,
         &names,
-        // Reciprocals as `control` decides them, as the C does.
+        // Reciprocals as `control` decides them, as the C's `_control` does.
         (&[], &control),
         plan.scalar,
     );

@@ -129,10 +129,18 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     } = cost;
     let name = format_ident!("{}", kind.struct_name());
     let doc_attrs = docs::docs(&docs::law_doc(kind, plan.order));
+    let setup_doc = match (setup_cost.total(), plan.params.is_some()) {
+        (0, _) => String::new(),
+        (total, false) => format!(
+            " What only gains and bounds feed is computed when the law is built (`SETUP_COST`: {total} in all)."
+        ),
+        (total, true) => format!(
+            " What only gains, bounds and parameters feed is computed when the law is built and by `set_params` (`SETUP_COST`: {total} in all)."
+        ),
+    };
     let cost_doc = format!(
-        "Operation counts of one call of `{name}::control` as generated: {add} add/sub/neg, {mul} mul, {div} div, {call} calls ({} in all). What only gains, bounds and parameters feed is computed once, when the law is built (`SETUP_COST`: {} in all).",
-        cost.total(),
-        setup_cost.total()
+        "Operation counts of one call of `{name}::control` as generated: {add} add/sub/neg, {mul} mul, {div} div, {call} calls ({} in all).{setup_doc}",
+        cost.total()
     );
     let cost_doc_attrs = docs::docs(&cost_doc);
     let lit = Literal::usize_unsuffixed;
@@ -383,8 +391,8 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
             /// Operation counts of one call of the `u` fast path.
             pub const U_COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #uadd, mul: #umul, div: #udiv, call: #ucall };
 
-            /// Operation counts of the law's constant part, computed once
-            /// when the law is built (and by `set_params`), not per call.
+            /// Operation counts of the law's constant part, computed when
+            /// the law is built (and by `set_params`), not per call.
             pub const SETUP_COST: ::blf_runtime::Cost = ::blf_runtime::Cost { add: #sadd, mul: #smul, div: #sdiv, call: #scall };
 
             #u_doc
