@@ -125,11 +125,15 @@ impl<'a> Schedule<'a> {
         graph: &'a Graph,
         roots: &[Id],
         named: &[(Id, Ident)],
-        given: &[(Id, String)],
+        given: &[SetupValue],
         decide_over: &[Id],
     ) -> Self {
         let n = graph.len();
-        let given_ids: Vec<Id> = given.iter().map(|(id, _)| *id).collect();
+        let given_ids: Vec<Id> = given
+            .iter()
+            .filter(|g| !g.reciprocal)
+            .map(|g| g.id)
+            .collect();
         let reachable_full = reach(graph, roots, &[]);
         let reachable = reach(graph, roots, &given_ids);
         let mut uses = vec![0u32; n];
@@ -165,15 +169,21 @@ impl<'a> Schedule<'a> {
         let shared = count(&reach(graph, decide_over, &[]), &[]);
         let mut reciprocals = HashMap::new();
         for (b, (k, ones)) in count(&reachable, &given_ids) {
-            if shared.get(&b).is_some_and(|&(all, _)| all >= 2) {
+            let known = given.iter().find(|g| g.reciprocal && g.id == b);
+            if let Some(g) = known {
+                // 1/b is in the constant part: products only.
+                cost.div -= k;
+                cost.mul += k - ones;
+                reciprocals.insert(b, Some(g.name.clone()));
+            } else if shared.get(&b).is_some_and(|&(all, _)| all >= 2) {
                 cost.div -= k - 1;
                 cost.mul += k - ones;
                 reciprocals.insert(b, None);
             }
         }
         let mut names = HashMap::new();
-        for (id, name) in given {
-            names.insert(*id, name.clone());
+        for g in given.iter().filter(|g| !g.reciprocal) {
+            names.insert(g.id, g.name.clone());
         }
         for (id, name) in named {
             if !is_atom(graph.node(*id)) {
@@ -381,7 +391,7 @@ impl<'a> Emitter<'a> {
         params: &'a [Ident],
         roots: &[Id],
         named: &[(Id, Ident)],
-        (given, decide_over): (&[(Id, String)], &[Id]),
+        (given, decide_over): (&[SetupValue], &[Id]),
         scalar: crate::attr::Scalar,
     ) -> Self {
         let schedule = Schedule::with_given(graph, roots, named, given, decide_over);
@@ -445,6 +455,25 @@ impl<'a> Emitter<'a> {
     /// Whether the emitted code reads `id` (a leaf the roots depend on).
     pub fn is_reachable(&self, id: Id) -> bool {
         self.schedule.is_reachable(id)
+    }
+
+    /// 1/`den`: its bound reciprocal if there is one, else the division
+    /// (one more `div` than `cost` counts).
+    pub fn reciprocal_of(&self, den: Id) -> (TokenStream, bool) {
+        match self.schedule.reciprocal(den) {
+            Some(name) => (ident_tokens(Ident::new(name, Span::call_site())), false),
+            None => {
+                let den = Rust {
+                    schedule: &self.schedule,
+                    math: &self.math,
+                    phi: &self.phi,
+                    consts: self.consts,
+                    params: self.params,
+                }
+                .operand(den, Prec::Unary);
+                (quote!(1.0 / #den), true)
+            }
+        }
     }
 }
 
@@ -596,14 +625,26 @@ fn is_fixed(v: Var) -> bool {
     !matches!(v, Var::X(_) | Var::Yd(_) | Var::ThetaHat(_) | Var::KSwitch)
 }
 
+/// One value of a law's constant part.
+#[derive(Clone, Debug)]
+pub struct SetupValue {
+    /// The node, or with `reciprocal` the denominator.
+    pub id: Id,
+    pub name: String,
+    /// The value is 1/`id`: a fixed denominator that the per-call part
+    /// divides by, and that is shared (so divided by through a reciprocal).
+    pub reciprocal: bool,
+}
+
 /// The law's constant part: the values that only fixed variables feed
 /// (ka + kb, κ₁·κ̃₁, a ratio of parameters, …) and that the per-call
 /// arithmetic of `roots` reads, in arena order, each with its name (an
-/// output's, else `s1`, `s2`, …). The generated `new` computes them once
-/// and `control` and `u` read them, so the per-call `COST` leaves them
-/// out. Numbers and module consts alone are left to the compiler, which
-/// folds them.
-pub fn setup_values(graph: &Graph, roots: &[Id], named: &[(Id, Ident)]) -> Vec<(Id, String)> {
+/// output's, else `s1`, `s2`, …), then the reciprocals of fixed shared
+/// denominators the per-call part divides by. The generated constructors
+/// compute them and `control` and `u` read them, so the per-call `COST`
+/// leaves them out. Numbers and module consts alone are left to the
+/// compiler, which folds them.
+pub fn setup_values(graph: &Graph, roots: &[Id], named: &[(Id, Ident)]) -> Vec<SetupValue> {
     let n = graph.len();
     let reachable = reach(graph, roots, &[]);
     let mut fixed = vec![false; n];
@@ -632,21 +673,51 @@ pub fn setup_values(graph: &Graph, roots: &[Id], named: &[(Id, Ident)]) -> Vec<(
             setup[c.index()] |= candidate(c);
         }
     }
+    // Fixed denominators of per-call divisions that get a reciprocal (two
+    // or more divisions by them, as `Schedule` decides over `roots`).
+    let mut divisions: HashMap<Id, (usize, bool)> = HashMap::new();
+    for i in (0..n).filter(|&i| reachable[i]) {
+        if let Node::Div(_, b) = graph.node(Id::from_index(i))
+            && fixed[b.index()]
+            && !literal[b.index()]
+        {
+            let entry = divisions.entry(b).or_default();
+            entry.0 += 1;
+            entry.1 |= !fixed[i];
+        }
+    }
+    let mut recips: Vec<Id> = divisions
+        .into_iter()
+        .filter(|&(_, (k, per_call))| k >= 2 && per_call)
+        .map(|(b, _)| b)
+        .collect();
+    recips.sort();
     let mut next = 0;
-    (0..n)
+    let mut fresh = || {
+        next += 1;
+        names::numbered("s", next).to_string()
+    };
+    let mut values: Vec<SetupValue> = (0..n)
         .filter(|&i| setup[i])
         .map(|i| {
             let id = Id::from_index(i);
             let name = match named.iter().find(|(n, _)| *n == id) {
                 Some((_, name)) => name.to_string(),
-                None => {
-                    next += 1;
-                    names::numbered("s", next).to_string()
-                }
+                None => fresh(),
             };
-            (id, name)
+            SetupValue {
+                id,
+                name,
+                reciprocal: false,
+            }
         })
-        .collect()
+        .collect();
+    values.extend(recips.into_iter().map(|id| SetupValue {
+        id,
+        name: fresh(),
+        reciprocal: true,
+    }));
+    values
 }
 
 fn is_atom(node: Node) -> bool {
@@ -696,25 +767,35 @@ mod tests {
 
     const EX1: &str = "mod ex1 { pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 } pub fn g1(_x1: f64) -> f64 { 1.0 } pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 } pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) } }";
     const PENDULUM: &str = "mod pendulum { pub struct Params { pub mgl: f64, pub j: f64, pub b: f64 } pub fn f1(_x1: f64, _p: &Params) -> f64 { 0.0 } pub fn g1(_x1: f64, _p: &Params) -> f64 { 1.0 } pub fn f2(x1: f64, x2: f64, p: &Params) -> f64 { -p.mgl / p.j * x1.sin() - p.b / p.j * x2 } pub fn g2(_x1: f64, _x2: f64, p: &Params) -> f64 { 1.0 / p.j } }";
+    /// The same pendulum with its f2 divided by J as a whole: a per-call
+    /// division by a parameter.
+    const PENDULUM_DIV: &str = "mod pendulum { pub struct Params { pub mgl: f64, pub j: f64, pub b: f64 } pub fn f1(_x1: f64, _p: &Params) -> f64 { 0.0 } pub fn g1(_x1: f64, _p: &Params) -> f64 { 1.0 } pub fn f2(x1: f64, x2: f64, p: &Params) -> f64 { (-p.mgl * x1.sin() - p.b * x2) / p.j } pub fn g2(_x1: f64, _x2: f64, p: &Params) -> f64 { 1.0 / p.j } }";
 
-    /// The constant part of `source`'s unified law: its values as
-    /// `(name, node)`, and the costs of computing everything per call, of
-    /// the per-call part and of the constant part.
-    fn split(source: &str) -> (Vec<(String, Node)>, [Cost; 3]) {
+    /// The constant part of `source`'s unified law, and the costs of
+    /// computing everything per call, of the per-call part and of the
+    /// constant part (its reciprocals included, as the generated
+    /// `setup_values` computes them).
+    fn split(source: &str) -> (Vec<(SetupValue, Node)>, [Cost; 3]) {
         let c = crate::compile(TokenStream::new(), source.parse().unwrap()).unwrap();
         let (graph, law) = (&c.graph, c.law());
         let named = output_names(law, "r1");
         let roots = law_roots(law, &named, false);
         let given = setup_values(graph, &roots, &named);
-        let ids: Vec<Id> = given.iter().map(|(id, _)| *id).collect();
+        let ids: Vec<Id> = given.iter().map(|g| g.id).collect();
+        let mut setup = Schedule::with_given(graph, &ids, &[], &[], &roots);
+        let mut setup_cost = setup.cost;
+        setup.steps(&ids, |_, _| {});
+        for g in given.iter().filter(|g| g.reciprocal) {
+            setup_cost.div += usize::from(setup.reciprocal(g.id).is_none());
+        }
         let costs = [
             Schedule::new(graph, &roots, &named).cost,
             Schedule::with_given(graph, &roots, &named, &given, &roots).cost,
-            Schedule::with_given(graph, &ids, &[], &[], &roots).cost,
+            setup_cost,
         ];
         let values = given
             .iter()
-            .map(|(id, n)| (n.clone(), graph.node(*id)))
+            .map(|g| (g.clone(), graph.node(g.id)))
             .collect();
         (values, costs)
     }
@@ -722,22 +803,24 @@ mod tests {
     #[test]
     fn the_constant_part_moves_operations_out_of_the_call() {
         let (values, [all, per_call, setup]) = split(EX1);
-        let shown: Vec<String> = values
-            .iter()
-            .map(|(n, node)| format!("{n} = {node:?}"))
-            .collect();
         // ka + kb and κ1·κ̃1, nothing that reads the state.
-        assert_eq!(values.len(), 2, "{shown:?}");
+        assert_eq!(values.len(), 2, "{values:?}");
         assert!(
             matches!(values[0].1, Node::Add(..)) && matches!(values[1].1, Node::Mul(..)),
-            "{shown:?}"
+            "{values:?}"
         );
         assert_eq!(setup.total(), 2);
         assert_eq!(per_call.total() + setup.total(), all.total());
         // The pendulum's parameters: 1/J once, mgl/J and b/J as products by it.
         let (values, [all, per_call, setup]) = split(PENDULUM);
-        assert!(values.iter().any(|(n, _)| n == "g2"), "{values:?}");
+        assert!(values.iter().any(|(g, _)| g.name == "g2"), "{values:?}");
         assert_eq!((setup.div, values.len()), (1, 5), "{values:?}");
+        assert_eq!(per_call.total() + setup.total(), all.total());
+        // Divided by J on every call: 1/J joins the constant part, and the
+        // call multiplies by it.
+        let (values, [all, per_call, setup]) = split(PENDULUM_DIV);
+        assert!(values.iter().any(|(g, _)| g.reciprocal), "{values:?}");
+        assert_eq!((setup.div, per_call.div + 1), (1, all.div), "{values:?}");
         assert_eq!(per_call.total() + setup.total(), all.total());
     }
 }

@@ -7,7 +7,7 @@ use quote::quote;
 
 use super::{Barrier, Plan, Shape};
 use crate::design::Law;
-use crate::emit::{Cost, Emitter, law_roots, output_names, setup_values};
+use crate::emit::{Cost, Emitter, SetupValue, law_roots, output_names, setup_values};
 use crate::names;
 
 /// The body of `control` for one law, and its cost.
@@ -238,11 +238,11 @@ pub(super) fn control_body(
 }
 
 /// `let [s1, …] = self.setup;`: the law's constant part, by name.
-fn setup_binding(given: &[(crate::ir::Id, String)]) -> TokenStream {
+fn setup_binding(given: &[SetupValue]) -> TokenStream {
     if given.is_empty() {
         return TokenStream::new();
     }
-    let names = given.iter().map(|(_, n)| quote::format_ident!("{}", n));
+    let names = given.iter().map(|g| quote::format_ident!("{}", g.name));
     quote! { let [#(#names),*] = self.setup; }
 }
 
@@ -260,23 +260,37 @@ pub(super) fn setup_body(
     if given.is_empty() {
         return None;
     }
-    let ids: Vec<_> = given.iter().map(|(id, _)| *id).collect();
+    // The nodes, and the denominators whose reciprocals the part holds.
+    let ids: Vec<_> = given.iter().map(|g| g.id).collect();
     let names: Vec<_> = given
         .iter()
-        .map(|(id, n)| (*id, quote::format_ident!("{}", n)))
+        .filter(|g| !g.reciprocal)
+        .map(|g| (g.id, quote::format_ident!("{}", g.name)))
         .collect();
+    // Reciprocals as `control` decides them, as the C's `_control` does.
     let mut em = Emitter::new(
         plan.graph,
         plan.consts,
         plan.param_fields(),
         &ids,
         &names,
-        // Reciprocals as `control` decides them, as the C's `_control` does.
         (&[], &control),
         plan.scalar,
     );
     let bindings = em.bindings(&ids);
-    let values = ids.iter().map(|&id| em.value(id));
+    let mut cost = em.cost;
+    let values: Vec<_> = given
+        .iter()
+        .map(|g| {
+            if g.reciprocal {
+                let (value, divides) = em.reciprocal_of(g.id);
+                cost.div += usize::from(divides);
+                value
+            } else {
+                em.value(g.id)
+            }
+        })
+        .collect();
     let kappa = names::numbered_range("kappa", 1..=plan.order);
     let field = match &shape.field {
         Some((name, _, _)) => quote! { let #name = self.#name; },
@@ -294,7 +308,7 @@ pub(super) fn setup_body(
         #bindings
         [#(#values),*]
     };
-    Some((body, em.cost, given.len()))
+    Some((body, cost, given.len()))
 }
 
 /// `name: value`, or `name` alone when the value is the local of that
