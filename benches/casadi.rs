@@ -520,9 +520,11 @@ mod side_by_side {
         alpha2_dot - z2 - z3 * kappa3
     }
 
-    /// The arithmetic of example 1's generated `u` (`tests/exported/ex1.rs`)
-    /// with κ = (1, 1) and none of its checks, in the same order, so bit for
-    /// bit its u on admissible inputs (`pair` asserts it). Not a law anyone
+    /// The arithmetic of example 1's generated `u` (`tests/exported/ex1.rs`
+    /// as it was before the law's constant part was computed once, so it
+    /// also computes ka + kb and κ₁·κ̃₁) with κ = (1, 1) and none of its
+    /// checks, in the same order, so bit for bit its u on admissible inputs
+    /// (`pair` asserts it). Not a law anyone
     /// should run: it measures what the checks cost, which an unchecked
     /// variant of the product would save (issue 15 rules that out).
     fn ex1_unchecked(x: &[f64; 2], r: &Reference<2>, b: &Bounds) -> f64 {

@@ -459,8 +459,9 @@ impl CPlan<'_> {
         }
         // Only the helpers the laws call (clang warns about unused ones).
         let uses = |f: &str| laws.contains(&format!("{name}_{f}("));
+        let phi = uses("phi") || uses("phi32") || uses("phi_pair");
         let mut s = format!("#include \"{name}.h\"\n\n#include <math.h>\n");
-        if uses("phi") || uses("phi32") || uses("phi_pair") {
+        if phi {
             // phi reads the exponent of a double (stdint.h is freestanding).
             s += "#include <stdint.h>\n";
         }
@@ -473,7 +474,7 @@ impl CPlan<'_> {
                 "static inline {t} {name}_powi({t} x, int n)\n{{\n    unsigned int e = n < 0 ? 0u - (unsigned int)n : (unsigned int)n;\n    {t} r = {one};\n    while (e) {{\n        if (e & 1u) {{\n            r *= x;\n        }}\n        e >>= 1;\n        if (e) {{\n            x *= x;\n        }}\n    }}\n    return n < 0 ? {one} / r : r;\n}}\n"
             );
         }
-        if uses("phi") || uses("phi32") || uses("phi_pair") {
+        if phi {
             s += "/* phi(x) = x - ln(1 + x), without cancellation near 0, operation for operation as\n * blf_runtime::barrier::phi: 1 + x = 2^k m, m in [0.75, 1.5), ln m = f - f^2/2 + s (f^2/2 + z Q(z)).\n * Two lanes, which a vectorizing compiler runs as one (the pair below). */\n";
             s += concat!(
                 "static inline void NAME_phi_lanes(const double x[2], const double y[2], double out[2])\n{\n",

@@ -166,7 +166,11 @@ impl<'a> Schedule<'a> {
             }
             divisions
         };
-        let shared = count(&reach(graph, decide_over, &[]), &[]);
+        let shared = if decide_over == roots {
+            count(&reachable_full, &[])
+        } else {
+            count(&reach(graph, decide_over, &[]), &[])
+        };
         let mut reciprocals = HashMap::new();
         for (b, (k, ones)) in count(&reachable, &given_ids) {
             let known = given.iter().find(|g| g.reciprocal && g.id == b);

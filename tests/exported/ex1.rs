@@ -107,8 +107,8 @@ impl Unified {
         let [kappa1, kappa2] = *self.gains.as_array();
         let ka = self.bounds.ka();
         let kb = self.bounds.kb();
-        let g_floor = self.g_floor;
         let kappa_tilde = self.kappa_tilde;
+        let g_floor = self.g_floor;
         let [s1, s2] = self.setup;
         let z1 = x1 - yd0;
         let t1 = ::blf_runtime::__private::math::powi(x1, 2);
@@ -304,8 +304,8 @@ impl ::blf_runtime::Controller<2, f64> for Unified {
         let [kappa1, kappa2] = *self.gains.as_array();
         let ka = self.bounds.ka();
         let kb = self.bounds.kb();
-        let g_floor = self.g_floor;
         let kappa_tilde = self.kappa_tilde;
+        let g_floor = self.g_floor;
         let [s1, s2] = self.setup;
         let z1 = x1 - yd0;
         let t1 = ::blf_runtime::__private::math::powi(x1, 2);

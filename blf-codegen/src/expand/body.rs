@@ -22,28 +22,28 @@ pub(super) fn control_body(
     plan: &Plan<'_>,
     law: &Law,
     shape: &Shape,
+    given: &[SetupValue],
     only_u: bool,
 ) -> (TokenStream, Cost) {
     let n = plan.order;
     let named = output_names(law, shape.slope);
     let roots = law_roots(law, &named, only_u);
     let fields = plan.param_fields();
-    // What `new` computed once; `u` reads the part it needs of `control`'s.
-    let given = setup_values(plan.graph, &law_roots(law, &named, false), &named);
+    // `given` is what the constructors computed; `u` reads the part it
+    // needs of `control`'s.
     let mut em = Emitter::new(
         plan.graph,
         plan.consts,
         fields,
         &roots,
         &named,
-        (&given, &roots),
+        (given, &roots),
         plan.scalar,
     );
-    let setup = setup_binding(&given);
+    let setup = setup_binding(given);
 
     let x = names::numbered_range("x", 1..=n);
     let yd_derivs = names::numbered_range("yd", 1..=n);
-    let kappa = names::numbered_range("kappa", 1..=n);
 
     let mut checks: Vec<Check> = Vec::new();
     // The parameters the function reads come first: a NaN mass is not a bad state.
@@ -70,7 +70,6 @@ pub(super) fn control_body(
     }
     let unknowns = law.theta_hat_dot.len();
     let theta_hat = names::numbered_range("theta_hat", 1..=unknowns);
-    let gamma = names::numbered_range("gamma", 1..=unknowns);
     for (order, yd) in std::iter::once(names::numbered("yd", 0))
         .chain(yd_derivs.iter().cloned())
         .enumerate()
@@ -121,10 +120,6 @@ pub(super) fn control_body(
         quote! { let kq = if #z1 > 0.0 { kb } else { ka }; }
     } else {
         quote! {}
-    };
-    let field = match &shape.field {
-        Some((name, _, _)) => quote! { let #name = self.#name; },
-        None => quote! {},
     };
     for (i, &g) in law.g.iter().enumerate() {
         if plan.graph.num_value(g).is_some() {
@@ -210,23 +205,16 @@ pub(super) fn control_body(
             })
         }
     };
-    let adaptive = (unknowns > 0).then(|| {
-        quote! {
-            let [#(#theta_hat),*] = *theta_hat;
-            let [#(#gamma),*] = *self.adaptation.as_array();
-        }
-    });
+    let theta_hat_bind = (unknowns > 0).then(|| quote! { let [#(#theta_hat),*] = *theta_hat; });
+    let fixed = fixed_locals(plan, law, shape);
 
     let body = quote! {
         let [#(#x),*] = *x;
         let yd0 = r.yd();
         let [#(#yd_derivs),*] = *r.derivatives();
-        let [#(#kappa),*] = *self.gains.as_array();
-        let ka = self.bounds.ka();
-        let kb = self.bounds.kb();
+        #fixed
         let g_floor = self.g_floor;
-        #adaptive
-        #field
+        #theta_hat_bind
         #setup
         #z1_bind
         #switch
@@ -235,6 +223,33 @@ pub(super) fn control_body(
         #result
     };
     (body, em.cost)
+}
+
+/// The locals of what stays fixed while the law runs (κᵢ, ka, kb, Γ, and
+/// κ̃₁ or k), which `control`, `u` and the constant part all read.
+fn fixed_locals(plan: &Plan<'_>, law: &Law, shape: &Shape) -> TokenStream {
+    let kappa = names::numbered_range("kappa", 1..=plan.order);
+    let gamma = names::numbered_range("gamma", 1..=law.theta_hat_dot.len());
+    let adaptation =
+        (!gamma.is_empty()).then(|| quote! { let [#(#gamma),*] = *self.adaptation.as_array(); });
+    let field = shape
+        .field
+        .as_ref()
+        .map(|(name, _, _)| quote! { let #name = self.#name; });
+    quote! {
+        let [#(#kappa),*] = *self.gains.as_array();
+        let ka = self.bounds.ka();
+        let kb = self.bounds.kb();
+        #adaptation
+        #field
+    }
+}
+
+/// The law's constant part (see `emit::setup_values`), over everything
+/// `control` computes, computed once per law for its three bodies.
+pub(super) fn constant_part(plan: &Plan<'_>, law: &Law, shape: &Shape) -> Vec<SetupValue> {
+    let named = output_names(law, shape.slope);
+    setup_values(plan.graph, &law_roots(law, &named, false), &named)
 }
 
 /// `let [s1, …] = self.setup;`: the law's constant part, by name.
@@ -253,10 +268,9 @@ pub(super) fn setup_body(
     plan: &Plan<'_>,
     law: &Law,
     shape: &Shape,
+    given: &[SetupValue],
 ) -> Option<(TokenStream, Cost, usize)> {
-    let named = output_names(law, shape.slope);
-    let control = law_roots(law, &named, false);
-    let given = setup_values(plan.graph, &control, &named);
+    let control = law_roots(law, &output_names(law, shape.slope), false);
     if given.is_empty() {
         return None;
     }
@@ -291,20 +305,9 @@ pub(super) fn setup_body(
             }
         })
         .collect();
-    let kappa = names::numbered_range("kappa", 1..=plan.order);
-    let field = match &shape.field {
-        Some((name, _, _)) => quote! { let #name = self.#name; },
-        None => quote! {},
-    };
-    let gamma = names::numbered_range("gamma", 1..=law.theta_hat_dot.len());
-    let adaptive =
-        (!gamma.is_empty()).then(|| quote! { let [#(#gamma),*] = *self.adaptation.as_array(); });
+    let fixed = fixed_locals(plan, law, shape);
     let body = quote! {
-        let [#(#kappa),*] = *self.gains.as_array();
-        let ka = self.bounds.ka();
-        let kb = self.bounds.kb();
-        #adaptive
-        #field
+        #fixed
         #bindings
         [#(#values),*]
     };

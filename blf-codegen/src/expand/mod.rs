@@ -111,9 +111,10 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     let n = Literal::usize_unsuffixed(plan.order);
     let st = plan.scalar.ident();
     let shape = shape(kind);
-    let (body, cost) = body::control_body(plan, law, &shape, false);
-    let (u_body, u_cost) = body::control_body(plan, law, &shape, true);
-    let setup = body::setup_body(plan, law, &shape);
+    let given = body::constant_part(plan, law, &shape);
+    let (body, cost) = body::control_body(plan, law, &shape, &given, false);
+    let (u_body, u_cost) = body::control_body(plan, law, &shape, &given, true);
+    let setup = body::setup_body(plan, law, &shape, &given);
     let setup_cost = setup.as_ref().map(|s| s.1).unwrap_or_default();
     let Cost {
         add: uadd,
