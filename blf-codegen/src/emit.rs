@@ -67,8 +67,6 @@ pub struct Schedule<'a> {
     names: HashMap<Id, String>,
     /// What the emitted code computes (given values are not looked into).
     reachable: Vec<bool>,
-    /// What the roots depend on, given values included.
-    reachable_full: Vec<bool>,
     bound: Vec<bool>,
     emitted: Vec<bool>,
     next_temp: usize,
@@ -254,7 +252,6 @@ impl<'a> Schedule<'a> {
             graph,
             names,
             reachable,
-            reachable_full,
             bound,
             emitted,
             next_temp: 0,
@@ -349,11 +346,6 @@ impl<'a> Schedule<'a> {
             emit(self, Step::Bind { name, id });
             self.emitted[i] = true;
         }
-    }
-
-    /// Whether the roots need `id` (directly, or through a given value).
-    pub fn is_reachable(&self, id: Id) -> bool {
-        self.reachable_full[id.index()]
     }
 
     /// The name `id` is bound to, if it is.
@@ -454,11 +446,6 @@ impl<'a> Emitter<'a> {
             params: self.params,
         }
         .value(id)
-    }
-
-    /// Whether the emitted code reads `id` (a leaf the roots depend on).
-    pub fn is_reachable(&self, id: Id) -> bool {
-        self.schedule.is_reachable(id)
     }
 
     /// 1/`den`: its bound reciprocal if there is one, else the division
@@ -610,7 +597,7 @@ fn ident_tokens(ident: Ident) -> TokenStream {
 }
 
 /// The nodes `roots` depend on, not looking into `stop`.
-fn reach(graph: &Graph, roots: &[Id], stop: &[Id]) -> Vec<bool> {
+pub(crate) fn reach(graph: &Graph, roots: &[Id], stop: &[Id]) -> Vec<bool> {
     let mut seen = vec![false; graph.len()];
     let mut stack: Vec<Id> = roots.to_vec();
     while let Some(id) = stack.pop() {

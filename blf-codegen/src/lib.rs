@@ -34,18 +34,18 @@
 //! ```
 
 mod attr;
-mod c;
+mod backend;
 mod check;
 mod design;
 mod diff;
 mod emit;
 mod errors;
-mod expand;
 mod export;
 mod ir;
 mod lower;
 mod names;
 mod parse;
+mod plan;
 mod portable;
 #[cfg(test)]
 mod random_plants;
@@ -53,7 +53,7 @@ mod random_plants;
 use proc_macro2::TokenStream;
 use quote::quote;
 
-pub use c::CFiles;
+pub use backend::c::CFiles;
 pub use emit::Cost;
 pub use export::{PlantModule, plant_modules};
 
@@ -140,7 +140,7 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
             d.model.params.as_ref().map(|p| p.fields.clone());
         let fn_entry =
             |f: &check::CheckedFn<'_>| (f.item.sig.ident.clone(), f.plant_params.is_some());
-        let plan = expand::Plan {
+        let rust = backend::rust::Module {
             order: d.model.order,
             scalar: d.scalar,
             graph: d.graph,
@@ -150,7 +150,7 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
             f_fns: d.model.f.iter().map(fn_entry).collect(),
             g_fns: d.model.g.iter().map(fn_entry).collect(),
         };
-        let (items, costs) = expand::generated_items(&plan);
+        let (items, costs) = backend::rust::generated_items(&rust);
         let mut module = d.module.clone();
         if let Some((_, content)) = &mut module.content {
             for item in content.iter_mut() {
@@ -159,13 +159,13 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
                         portable::rewrite(f, d.scalar);
                     }
                     syn::Item::Struct(s) if params.is_some() && s.ident == names::PARAMS => {
-                        expand::derive_for_params(s);
+                        backend::rust::derive_for_params(s);
                     }
                     _ => {}
                 }
             }
         }
-        let tokens = expand::module_with(&module, items);
+        let tokens = backend::rust::module_with(&module, items);
         let laws: Vec<(attr::LawKind, design::Law, Cost)> = d
             .laws
             .into_iter()
@@ -256,7 +256,7 @@ fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFi
                 (name, c.ident, scalar.then_some(c.expr))
             })
             .collect();
-        c::CPlan {
+        backend::c::CPlan {
             name,
             order: d.model.order,
             scalar: d.scalar,

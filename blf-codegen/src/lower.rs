@@ -10,6 +10,7 @@ use crate::attr::Scalar;
 use crate::check::{CheckedFn, Model};
 use crate::errors::Errors;
 use crate::ir::{Func, Graph, Id, Var};
+use crate::names;
 use crate::parse::ModuleConst;
 
 const SUPPORTED: &str =
@@ -56,29 +57,6 @@ fn smooth_hint(name: &str) -> &'static str {
         }
         _ => "it has no smooth approximation: model the quantity as continuous",
     }
-}
-
-/// Known constants of `f64::consts`.
-pub(crate) fn float_const(name: &str) -> Option<f64> {
-    use std::f64::consts as c;
-    Some(match name {
-        "PI" => c::PI,
-        "TAU" => c::TAU,
-        "E" => c::E,
-        "SQRT_2" => c::SQRT_2,
-        "LN_2" => c::LN_2,
-        "LN_10" => c::LN_10,
-        "FRAC_PI_2" => c::FRAC_PI_2,
-        "FRAC_PI_3" => c::FRAC_PI_3,
-        "FRAC_PI_4" => c::FRAC_PI_4,
-        "FRAC_PI_6" => c::FRAC_PI_6,
-        "FRAC_1_PI" => c::FRAC_1_PI,
-        "FRAC_2_PI" => c::FRAC_2_PI,
-        "FRAC_1_SQRT_2" => c::FRAC_1_SQRT_2,
-        "LOG2_E" => c::LOG2_E,
-        "LOG10_E" => c::LOG10_E,
-        _ => return None,
-    })
 }
 
 fn func_of(name: &str) -> Option<Func> {
@@ -310,7 +288,7 @@ impl Lowerer<'_, '_> {
             matches!(tail.as_slice(), ["std" | "core", t, "consts", _] if *t == self.scalar.name());
         if is_consts
             && path.segments.iter().all(|s| s.arguments.is_none())
-            && let Some(v) = tail.last().and_then(|n| float_const(n))
+            && let Some(v) = tail.last().and_then(|n| names::float_const(n))
         {
             return Ok(self.graph.num(v));
         }

@@ -5,208 +5,94 @@
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
-use super::{Barrier, Plan, Shape};
-use crate::design::Law;
-use crate::emit::{Cost, Emitter, SetupValue, law_roots, output_names, setup_values};
+use super::Module;
+use crate::emit::{Cost, Emitter, SetupValue, setup_values};
 use crate::names;
+use crate::plan::{self, LawPlan};
 
-/// The body of `control` for one law, and its cost.
-/// With `only_u`, the body of the `u` fast path: the same checks, but only
-/// what u needs (no Vn, V̇n) and `Ok(u)`.
+/// The body of `control` (or `u`) for one planned law function, and its
+/// cost.
 ///
 /// Everything is computed before anything is checked (the plant and barrier
 /// terms are pure float arithmetic: out-of-range inputs give NaN or ∞, never
 /// a panic), then one branch decides; the error is the same as if each
 /// check had come right after its inputs.
 pub(super) fn control_body(
-    plan: &Plan<'_>,
-    law: &Law,
-    shape: &Shape,
+    module: &Module<'_>,
+    lp: &LawPlan<'_>,
     given: &[SetupValue],
-    only_u: bool,
 ) -> (TokenStream, Cost) {
-    let n = plan.order;
-    let named = output_names(law, shape.slope);
-    let roots = law_roots(law, &named, only_u);
-    let fields = plan.param_fields();
+    let n = module.order;
+    let law = lp.law;
+    let fields = module.param_fields();
     // `given` is what the constructors computed; `u` reads the part it
     // needs of `control`'s.
     let mut em = Emitter::new(
-        plan.graph,
-        plan.consts,
+        module.graph,
+        module.consts,
         fields,
-        &roots,
-        &named,
-        (given, &roots),
-        plan.scalar,
+        &lp.roots,
+        &lp.named,
+        (given, &lp.roots),
+        module.scalar,
     );
     let setup = setup_binding(given);
 
     let x = names::numbered_range("x", 1..=n);
     let yd_derivs = names::numbered_range("yd", 1..=n);
-
-    let mut checks: Vec<Check> = Vec::new();
-    // The parameters the function reads come first: a NaN mass is not a bad state.
-    for (k, field) in fields.iter().enumerate() {
-        let read = plan
-            .graph
-            .find_var(crate::ir::Var::Param(k))
-            .is_some_and(|id| em.is_reachable(id));
-        if read {
-            let name = syn::ext::IdentExt::unraw(field).to_string();
-            let v = wide(&quote!(self.params.#field), plan.scalar);
-            checks.push(Check::finite(
-                quote!(self.params.#field),
-                quote!(::blf_runtime::ControlError::NonFiniteParameter { name: #name, value: #v }),
-            ));
-        }
-    }
-    for (i, x) in x.iter().enumerate() {
-        let index = Literal::usize_unsuffixed(i + 1);
-        checks.push(Check::finite(quote!(#x), {
-            let v = wide(&quote!(#x), plan.scalar);
-            quote!(::blf_runtime::ControlError::NonFiniteState { index: #index, value: #v })
-        }));
-    }
-    let unknowns = law.theta_hat_dot.len();
+    let unknowns = lp.unknowns();
     let theta_hat = names::numbered_range("theta_hat", 1..=unknowns);
-    for (order, yd) in std::iter::once(names::numbered("yd", 0))
-        .chain(yd_derivs.iter().cloned())
-        .enumerate()
-    {
-        let order = Literal::usize_unsuffixed(order);
-        checks.push(Check::finite(quote!(#yd), {
-            let v = wide(&quote!(#yd), plan.scalar);
-            quote!(::blf_runtime::ControlError::NonFiniteReference { order: #order, value: #v })
-        }));
-    }
-
-    for (q, th) in theta_hat.iter().enumerate() {
-        let index = Literal::usize_unsuffixed(q + 1);
-        checks.push(Check::finite(quote!(#th), {
-            let v = wide(&quote!(#th), plan.scalar);
-            quote!(::blf_runtime::ControlError::NonFiniteEstimate { index: #index, value: #v })
-        }));
-    }
 
     let z1_bind = em.bindings(&[law.z[0]]);
-    let z1 = em.value(law.z[0]);
-    let bound = |lower: TokenStream, upper: TokenStream| Check {
-        finite: Vec::new(),
-        cond: Some(quote!(((-#lower < #z1) & (#z1 < #upper)))),
-        error: {
-            let (z, a, b) = (
-                wide(&z1, plan.scalar),
-                wide(&lower, plan.scalar),
-                wide(&upper, plan.scalar),
-            );
-            let fields = [
-                init_field("z1", &z),
-                init_field("ka", &a),
-                init_field("kb", &b),
-            ];
-            quote!(::blf_runtime::ControlError::OutsideBarrier { #(#fields),* })
-        },
-    };
-    match shape.barrier {
-        Barrier::Asymmetric => checks.push(bound(quote!(ka), quote!(kb))),
-        Barrier::Symmetric => checks.push(bound(quote!(k), quote!(k))),
-        Barrier::None => checks.push(Check::finite(
-            z1.clone(),
-            quote!(::blf_runtime::ControlError::NonFiniteResult { quantity: "z1" }),
-        )),
-    }
-    let switch = if shape.switched {
+    let switch = if lp.shape.switched {
+        let z1 = em.value(law.z[0]);
         quote! { let kq = if #z1 > 0.0 { kb } else { ka }; }
     } else {
         quote! {}
     };
-    for (i, &g) in law.g.iter().enumerate() {
-        if plan.graph.num_value(g).is_some() {
-            continue;
-        }
-        let value = em.value(g);
-        let index = Literal::usize_unsuffixed(i + 1);
-        // |g| ≥ g0 without a call: two comparisons, no branch.
-        checks.push(Check {
-            finite: vec![value.clone()],
-            cond: Some(quote!(((#value >= g_floor) | (#value <= -g_floor)))),
-            error: {
-                let (v, f) = (wide(&value, plan.scalar), wide(&quote!(g_floor), plan.scalar));
-                quote!(::blf_runtime::ControlError::SingularInputGain { index: #index, value: #v, floor: #f })
-            },
-        });
-    }
-    let mut result_check = |id, name: String| {
-        let value = em.value(id);
-        checks.push(Check::finite(
-            value,
-            quote!(::blf_runtime::ControlError::NonFiniteResult { quantity: #name }),
-        ));
+    let bindings = em.bindings(&lp.roots);
+    let checks: Vec<Check> = lp.checks().map(|c| rust_check(module, &em, c)).collect();
+    // The barrier test of z1 = x1 − yd0 fails for a non-finite x1 or yd0.
+    let implied = match lp.z1_check {
+        plan::Check::Barrier { .. } => vec![quote!(x1), quote!(yd0)],
+        _ => Vec::new(),
     };
-    if only_u {
-        result_check(law.alpha[n - 1], "u".into());
-    } else {
-        for i in 0..n {
-            let name = if i + 1 == n {
-                "u".to_string()
-            } else {
-                format!("alpha{}", i + 1)
-            };
-            result_check(law.alpha[i], name);
-            if i > 0 {
-                result_check(law.z[i], format!("z{}", i + 1));
-            }
-        }
-        result_check(law.v, "v".into());
-        result_check(law.v_dot, "v_dot".into());
-        for (q, &d) in law.theta_hat_dot.iter().enumerate() {
-            result_check(d, format!("theta_hat_dot{}", q + 1));
-        }
-    }
-    let bindings = em.bindings(&roots);
-    let implied = match shape.barrier {
-        Barrier::None => Vec::new(),
-        _ => vec![quote!(x1), quote!(yd0)],
-    };
-    let checks = checked(&checks, &implied, plan.scalar);
+    let checks = checked(&checks, &implied, module.scalar);
 
-    let result = if only_u {
+    let fields: Vec<TokenStream> = lp
+        .outputs
+        .iter()
+        .map(|o| {
+            let values: Vec<TokenStream> = o.values.iter().map(|&id| em.value(id)).collect();
+            let name = proc_macro2::Ident::new(o.name, proc_macro2::Span::call_site());
+            match (o.name, o.array) {
+                // Γτ, projected onto the estimate's box when one is set.
+                ("theta_hat_dot", _) => {
+                    quote! { #name: self.adaptation.project(theta_hat, [#(#values),*]) }
+                }
+                (_, true) => quote! { #name: [#(#values),*] },
+                (_, false) => init_field(o.name, &values[0]),
+            }
+        })
+        .collect();
+    let result = if lp.only_u {
         let u = em.value(law.alpha[n - 1]);
         quote!(::core::result::Result::Ok(#u))
     } else {
-        let z: Vec<_> = law.z.iter().map(|&id| em.value(id)).collect();
-        let alpha: Vec<_> = law.alpha.iter().map(|&id| em.value(id)).collect();
-        let u = &alpha[n - 1];
-        let (u, v, v_dot) = (
-            init_field("u", u),
-            init_field("v", &em.value(law.v)),
-            init_field("v_dot", &em.value(law.v_dot)),
-        );
         // An adaptive law's output also holds θ̂′.
-        let (ty, dots) = if unknowns == 0 {
-            (quote!(Output), quote! {})
+        let ty = if unknowns == 0 {
+            quote!(Output)
         } else {
-            let dots: Vec<_> = law.theta_hat_dot.iter().map(|&d| em.value(d)).collect();
-            // Γτ, projected onto the estimate's box when one is set.
-            (
-                quote!(AdaptiveOutput),
-                quote! { theta_hat_dot: self.adaptation.project(theta_hat, [#(#dots),*]), },
-            )
+            quote!(AdaptiveOutput)
         };
         quote! {
             ::core::result::Result::Ok(::blf_runtime::#ty {
-                #u,
-                z: [#(#z),*],
-                alpha: [#(#alpha),*],
-                #v,
-                #v_dot,
-                #dots
+                #(#fields,)*
             })
         }
     };
     let theta_hat_bind = (unknowns > 0).then(|| quote! { let [#(#theta_hat),*] = *theta_hat; });
-    let fixed = fixed_locals(plan, law, shape);
+    let fixed = fixed_locals(module, lp);
 
     let body = quote! {
         let [#(#x),*] = *x;
@@ -225,17 +111,81 @@ pub(super) fn control_body(
     (body, em.cost)
 }
 
+/// A planned check as Rust: what must be finite, the condition, the error.
+fn rust_check(module: &Module<'_>, em: &Emitter<'_>, check: &plan::Check) -> Check {
+    let scalar = module.scalar;
+    let w = |v: &TokenStream| wide(v, scalar);
+    match check {
+        plan::Check::Param(k) => {
+            let field = &module.param_fields()[*k];
+            let name = syn::ext::IdentExt::unraw(field).to_string();
+            let v = w(&quote!(self.params.#field));
+            Check::finite(
+                quote!(self.params.#field),
+                quote!(::blf_runtime::ControlError::NonFiniteParameter { name: #name, value: #v }),
+            )
+        }
+        plan::Check::State(k) | plan::Check::Reference(k) | plan::Check::Estimate(k) => {
+            let local = LawPlan::input_local(check).map(|l| quote!(#l));
+            let local = local.unwrap_or_default();
+            let (variant, field) = match check {
+                plan::Check::State(_) => (quote!(NonFiniteState), quote!(index)),
+                plan::Check::Reference(_) => (quote!(NonFiniteReference), quote!(order)),
+                _ => (quote!(NonFiniteEstimate), quote!(index)),
+            };
+            let (k, v) = (Literal::usize_unsuffixed(*k), w(&local));
+            Check::finite(
+                local,
+                quote!(::blf_runtime::ControlError::#variant { #field: #k, value: #v }),
+            )
+        }
+        plan::Check::Barrier { z1, symmetric } => {
+            let z1 = em.value(*z1);
+            let (lower, upper) = if *symmetric {
+                (quote!(k), quote!(k))
+            } else {
+                (quote!(ka), quote!(kb))
+            };
+            let fields = [
+                init_field("z1", &w(&z1)),
+                init_field("ka", &w(&lower)),
+                init_field("kb", &w(&upper)),
+            ];
+            Check {
+                finite: Vec::new(),
+                cond: Some(quote!(((-#lower < #z1) & (#z1 < #upper)))),
+                error: quote!(::blf_runtime::ControlError::OutsideBarrier { #(#fields),* }),
+            }
+        }
+        plan::Check::Gain { index, id } => {
+            let value = em.value(*id);
+            let index = Literal::usize_unsuffixed(*index);
+            let (v, f) = (w(&value), w(&quote!(g_floor)));
+            // |g| ≥ g0 without a call: two comparisons, no branch.
+            Check {
+                finite: vec![value.clone()],
+                cond: Some(quote!(((#value >= g_floor) | (#value <= -g_floor)))),
+                error: quote!(::blf_runtime::ControlError::SingularInputGain { index: #index, value: #v, floor: #f }),
+            }
+        }
+        plan::Check::Finite { id, quantity } => Check::finite(
+            em.value(*id),
+            quote!(::blf_runtime::ControlError::NonFiniteResult { quantity: #quantity }),
+        ),
+    }
+}
+
 /// The locals of what stays fixed while the law runs (κᵢ, ka, kb, Γ, and
 /// κ̃₁ or k), which `control`, `u` and the constant part all read.
-fn fixed_locals(plan: &Plan<'_>, law: &Law, shape: &Shape) -> TokenStream {
-    let kappa = names::numbered_range("kappa", 1..=plan.order);
-    let gamma = names::numbered_range("gamma", 1..=law.theta_hat_dot.len());
+fn fixed_locals(module: &Module<'_>, lp: &LawPlan<'_>) -> TokenStream {
+    let kappa = names::numbered_range("kappa", 1..=module.order);
+    let gamma = names::numbered_range("gamma", 1..=lp.unknowns());
     let adaptation =
         (!gamma.is_empty()).then(|| quote! { let [#(#gamma),*] = *self.adaptation.as_array(); });
-    let field = shape
-        .field
-        .as_ref()
-        .map(|(name, _, _)| quote! { let #name = self.#name; });
+    let field = lp.shape.fixed.map(|f| {
+        let name = super::fixed_field(f).0;
+        quote! { let #name = self.#name; }
+    });
     quote! {
         let [#(#kappa),*] = *self.gains.as_array();
         let ka = self.bounds.ka();
@@ -247,9 +197,8 @@ fn fixed_locals(plan: &Plan<'_>, law: &Law, shape: &Shape) -> TokenStream {
 
 /// The law's constant part (see `emit::setup_values`), over everything
 /// `control` computes, computed once per law for its three bodies.
-pub(super) fn constant_part(plan: &Plan<'_>, law: &Law, shape: &Shape) -> Vec<SetupValue> {
-    let named = output_names(law, shape.slope);
-    setup_values(plan.graph, &law_roots(law, &named, false), &named)
+pub(super) fn constant_part(module: &Module<'_>, control: &LawPlan<'_>) -> Vec<SetupValue> {
+    setup_values(module.graph, &control.roots, &control.named)
 }
 
 /// `let [s1, …] = self.setup;`: the law's constant part, by name.
@@ -265,12 +214,10 @@ fn setup_binding(given: &[SetupValue]) -> TokenStream {
 /// generated `setup_values`, which `new` and `set_params` call, its cost,
 /// and the number of values; `None` when the law has none.
 pub(super) fn setup_body(
-    plan: &Plan<'_>,
-    law: &Law,
-    shape: &Shape,
+    module: &Module<'_>,
+    control: &LawPlan<'_>,
     given: &[SetupValue],
 ) -> Option<(TokenStream, Cost, usize)> {
-    let control = law_roots(law, &output_names(law, shape.slope), false);
     if given.is_empty() {
         return None;
     }
@@ -283,13 +230,13 @@ pub(super) fn setup_body(
         .collect();
     // Reciprocals as `control` decides them, as the C's `_control` does.
     let mut em = Emitter::new(
-        plan.graph,
-        plan.consts,
-        plan.param_fields(),
+        module.graph,
+        module.consts,
+        module.param_fields(),
         &ids,
         &names,
-        (&[], &control),
-        plan.scalar,
+        (&[], &control.roots),
+        module.scalar,
     );
     let bindings = em.bindings(&ids);
     let mut cost = em.cost;
@@ -305,7 +252,7 @@ pub(super) fn setup_body(
             }
         })
         .collect();
-    let fixed = fixed_locals(plan, law, shape);
+    let fixed = fixed_locals(module, control);
     let body = quote! {
         #fixed
         #bindings

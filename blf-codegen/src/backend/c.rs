@@ -3,14 +3,15 @@
 //! [`Schedule`]), the checks the same in the same order, so a C law returns
 //! the error the Rust law returns and computes its values to rounding.
 
-use std::collections::HashSet;
 use std::fmt::Write;
 
 use crate::attr::{KappaTilde, LawKind, Scalar};
 use crate::design::Law;
-use crate::emit::{Prec, Schedule, Step, law_roots, output_names, var_name};
-use crate::expand::{Barrier, docs::law_doc, shape};
+use crate::emit::{Prec, Schedule, Step, var_name};
 use crate::ir::{Func, Graph, Id, Node, Var};
+use crate::plan::{Barrier, Check, ErrorKind, Fixed, LawPlan};
+
+use super::docs::law_doc;
 
 /// The two files of a C export.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -140,6 +141,20 @@ const STATUS: &[(&str, &str)] = &[
     ),
 ];
 
+/// The status code of a failed check (its `STATUS` name).
+fn status(error: ErrorKind) -> &'static str {
+    match error {
+        ErrorKind::NonFiniteState => "NON_FINITE_STATE",
+        ErrorKind::NonFiniteReference => "NON_FINITE_REFERENCE",
+        ErrorKind::OutsideBarrier => "OUTSIDE_BARRIER",
+        ErrorKind::SingularInputGain => "SINGULAR_INPUT_GAIN",
+        ErrorKind::NonFiniteResult => "NON_FINITE_RESULT",
+        // Parameters are checked with the gains (see `STATUS`).
+        ErrorKind::NonFiniteParameter => "INVALID_PARAMETER",
+        ErrorKind::NonFiniteEstimate => "NON_FINITE_ESTIMATE",
+    }
+}
+
 /// `lowercase` of a law's struct name: `unified`, `tee2009`, …
 fn law_name(kind: LawKind) -> String {
     kind.struct_name().to_ascii_lowercase()
@@ -165,6 +180,10 @@ impl CPlan<'_> {
             Scalar::F64 => "double",
             Scalar::F32 => "float",
         }
+    }
+
+    fn param_count(&self) -> usize {
+        self.params.map_or(0, <[_]>::len)
     }
 
     fn upper(&self) -> String {
@@ -363,7 +382,7 @@ impl CPlan<'_> {
                 let consts_path = segments.len() >= 2
                     && segments[segments.len() - 2] == "consts"
                     && segments.iter().any(|s| s == self.scalar.name());
-                match segments.last().and_then(|n| crate::lower::float_const(n)) {
+                match segments.last().and_then(|n| crate::names::float_const(n)) {
                     Some(v) if consts_path => Ok(match self.scalar {
                         Scalar::F64 => format!("{v:?}"),
                         Scalar::F32 => format!("{:?}f", v as f32),
@@ -452,8 +471,9 @@ impl CPlan<'_> {
         let mut laws = String::new();
         for (kind, law) in self.laws {
             laws += &comment(&law_doc(*kind, self.order), "");
-            for fast in [true, false] {
-                laws += &self.function(*kind, law, fast, consts);
+            for only_u in [true, false] {
+                let lp = LawPlan::new(self.graph, self.param_count(), *kind, law, only_u);
+                laws += &self.function(&lp, consts);
                 laws += "\n";
             }
         }
@@ -554,26 +574,18 @@ impl CPlan<'_> {
         s + &laws
     }
 
-    /// One law function: parameters checked, inputs read and checked, the
-    /// bindings, the law's checks, the outputs.
-    fn function(&self, kind: LawKind, law: &Law, fast: bool, consts: &ConstValues) -> String {
+    /// One planned law function: parameters checked, inputs read and
+    /// checked, the bindings, the law's checks, the outputs.
+    fn function(&self, lp: &LawPlan<'_>, consts: &ConstValues) -> String {
         let (n, t, name, upper) = (self.order, self.t(), self.name, self.upper());
-        let shape = shape(kind);
-        let named = output_names(law, shape.slope);
-        let roots = law_roots(law, &named, fast);
-        let mut schedule = Schedule::new(self.graph, &roots, &named);
-        let used: HashSet<Var> = (0..self.graph.len())
-            .map(Id::from_index)
-            .filter(|&id| schedule.is_reachable(id))
-            .filter_map(|id| match self.graph.node(id) {
-                Node::Var(v) => Some(v),
-                _ => None,
-            })
-            .collect();
+        let (kind, law, fast) = (lp.kind, lp.law, lp.only_u);
+        let mut schedule = Schedule::new(self.graph, &lp.roots, &lp.named);
 
         let mut f = format!("{}\n{{\n", self.signature(kind, fast));
         let ret = |status: &str| format!("return {upper}_{status};");
+        let fail = |check: &Check| ret(status(check.error()));
         let q = self.unknowns;
+        // What the Rust law checks when it is built (Gains::new, Bounds::new).
         let positive: Vec<String> = (0..n)
             .map(|i| format!("{name}_positive(kappa[{i}])"))
             .chain([
@@ -588,68 +600,69 @@ impl CPlan<'_> {
             positive.join(" && "),
             ret("INVALID_PARAMETER")
         );
-        let read: Vec<String> = self
-            .params
-            .unwrap_or(&[])
+        // The parameters in one test (one status for all of them), then
+        // each input read into its local and checked.
+        let fields = self.params.unwrap_or(&[]);
+        let read: Vec<String> = lp
+            .input_checks
             .iter()
-            .enumerate()
-            .filter(|&(k, _)| used.contains(&Var::Param(k)))
-            .map(|(_, field)| format!("isfinite(params->{})", syn::ext::IdentExt::unraw(field)))
+            .filter_map(|c| match c {
+                Check::Param(k) => Some(format!(
+                    "isfinite(params->{})",
+                    syn::ext::IdentExt::unraw(&fields[*k])
+                )),
+                _ => None,
+            })
             .collect();
         if !read.is_empty() {
             let _ = writeln!(
                 f,
                 "    if (!({})) {{\n        {}\n    }}",
                 read.join(" && "),
-                ret("INVALID_PARAMETER")
+                ret(status(ErrorKind::NonFiniteParameter))
             );
         } else if self.params.is_some() {
             // Every field this function could read is an adapted one.
             f += "    (void)params;\n";
         }
-        // An input read into its local and checked, in the Rust law's order.
-        let mut input = |local: String, array: &str, k: usize, status: &str| {
+        for check in &lp.input_checks {
+            let (array, k) = match *check {
+                Check::State(i) => ("x", i - 1),
+                Check::Reference(m) => ("yd", m),
+                Check::Estimate(j) => ("theta_hat", j - 1),
+                _ => continue,
+            };
+            let local = LawPlan::input_local(check).map(|l| l.to_string());
+            let local = local.unwrap_or_default();
             let _ = writeln!(
                 f,
                 "    const {t} {local} = {array}[{k}];\n    if (!isfinite({local})) {{\n        {}\n    }}",
-                ret(status)
-            );
-        };
-        for i in 1..=n {
-            input(format!("x{i}"), "x", i - 1, "NON_FINITE_STATE");
-        }
-        for m in 0..=n {
-            input(format!("yd{m}"), "yd", m, "NON_FINITE_REFERENCE");
-        }
-        for j in 1..=q {
-            input(
-                format!("theta_hat{j}"),
-                "theta_hat",
-                j - 1,
-                "NON_FINITE_ESTIMATE",
+                fail(check)
             );
         }
         for j in 1..=q {
-            if used.contains(&Var::Gamma(j)) {
+            if lp.reads(Var::Gamma(j)) {
                 let _ = writeln!(f, "    const {t} gamma{j} = gamma[{}];", j - 1);
             }
         }
         for i in 1..=n {
-            if used.contains(&Var::Kappa(i)) {
+            if lp.reads(Var::Kappa(i)) {
                 let _ = writeln!(f, "    const {t} kappa{i} = kappa[{}];", i - 1);
             }
         }
-        if used.contains(&Var::KappaTilde) {
-            let value = match kind {
-                LawKind::Unified(KappaTilde::Tight) => format!("(ka + kb) / {}", self.lit(4.0)),
-                _ => "ka < kb ? kb * kb / ka : ka * ka / kb".to_string(),
+        if let Some(Fixed::KappaTilde(kt)) = lp.shape.fixed
+            && lp.reads(Var::KappaTilde)
+        {
+            let value = match kt {
+                KappaTilde::Tight => format!("(ka + kb) / {}", self.lit(4.0)),
+                KappaTilde::Paper => "ka < kb ? kb * kb / ka : ka * ka / kb".to_string(),
             };
             let _ = writeln!(f, "    const {t} kappa_tilde = {value};");
         }
-        if used.contains(&Var::KMin) || matches!(shape.barrier, Barrier::Symmetric) {
+        if lp.reads(Var::KMin) || lp.shape.barrier == Barrier::Symmetric {
             let _ = writeln!(f, "    const {t} k = ka < kb ? ka : kb;");
         }
-        for (c, value) in self.needed_consts(&used, consts) {
+        for (c, value) in self.needed_consts(lp, consts) {
             let _ = writeln!(f, "    const {t} {c} = {value};");
         }
 
@@ -690,94 +703,62 @@ impl CPlan<'_> {
                 };
             });
             };
+        // A computed value's check, where its inputs exist.
+        let value_check = |c: &CRender<'_>, check: &Check| -> String {
+            let failed = match check {
+                Check::Barrier { z1, symmetric } => {
+                    let z1 = c.value(*z1);
+                    let (a, b) = if *symmetric { ("k", "k") } else { ("ka", "kb") };
+                    format!("!(-{a} < {z1} && {z1} < {b})")
+                }
+                Check::Gain { id, .. } => {
+                    let v = c.value(*id);
+                    format!("!(isfinite({v}) && ({v} >= g_floor || {v} <= -g_floor))")
+                }
+                Check::Finite { id, .. } => format!("!isfinite({})", c.value(*id)),
+                // Read and checked with the inputs, above.
+                Check::Param(_) | Check::State(_) | Check::Reference(_) | Check::Estimate(_) => {
+                    return String::new();
+                }
+            };
+            format!("    if ({failed}) {{\n        {}\n    }}\n", fail(check))
+        };
         bind(&mut schedule, &[law.z[0]], &mut body);
-        let z1 = CRender {
-            plan: self,
-            sched: Some(&schedule),
-        }
-        .value(law.z[0]);
-        match shape.barrier {
-            Barrier::Asymmetric => {
-                let _ = writeln!(
-                    body,
-                    "    if (!(-ka < {z1} && {z1} < kb)) {{\n        {}\n    }}",
-                    ret("OUTSIDE_BARRIER")
-                );
-            }
-            Barrier::Symmetric => {
-                let _ = writeln!(
-                    body,
-                    "    if (!(-k < {z1} && {z1} < k)) {{\n        {}\n    }}",
-                    ret("OUTSIDE_BARRIER")
-                );
-            }
-            Barrier::None => {
-                let _ = writeln!(
-                    body,
-                    "    if (!isfinite({z1})) {{\n        {}\n    }}",
-                    ret("NON_FINITE_RESULT")
-                );
-            }
-        }
-        if shape.switched && used.contains(&Var::KSwitch) {
-            let _ = writeln!(body, "    const {t} kq = {z1} > 0 ? kb : ka;");
-        }
-        bind(&mut schedule, &roots, &mut body);
         let c = CRender {
             plan: self,
             sched: Some(&schedule),
         };
-        let gains: Vec<Id> = law
-            .g
+        body += &value_check(&c, &lp.z1_check);
+        if lp.shape.switched && lp.reads(Var::KSwitch) {
+            let _ = writeln!(
+                body,
+                "    const {t} kq = {} > 0 ? kb : ka;",
+                c.value(law.z[0])
+            );
+        }
+        bind(&mut schedule, &lp.roots, &mut body);
+        let c = CRender {
+            plan: self,
+            sched: Some(&schedule),
+        };
+        if lp
+            .value_checks
             .iter()
-            .copied()
-            .filter(|&g| self.graph.num_value(g).is_none())
-            .collect();
-        if !gains.is_empty() {
+            .any(|c| matches!(c, Check::Gain { .. }))
+        {
             let _ = writeln!(body, "    const {t} g_floor = {};", self.lit(1e-6));
         }
-        for g in gains {
-            let v = c.value(g);
-            let _ = writeln!(
-                body,
-                "    if (!(isfinite({v}) && ({v} >= g_floor || {v} <= -g_floor))) {{\n        {}\n    }}",
-                ret("SINGULAR_INPUT_GAIN")
-            );
+        for check in &lp.value_checks {
+            body += &value_check(&c, check);
         }
-        let mut results = vec![law.alpha[n - 1]];
-        if !fast {
-            results.clear();
-            for i in 0..n {
-                results.push(law.alpha[i]);
-                if i > 0 {
-                    results.push(law.z[i]);
-                }
-            }
-            results.extend([law.v, law.v_dot]);
-            results.extend(law.theta_hat_dot.iter().copied());
-        }
-        for id in results {
-            let _ = writeln!(
-                body,
-                "    if (!isfinite({})) {{\n        {}\n    }}",
-                c.value(id),
-                ret("NON_FINITE_RESULT")
-            );
-        }
-        if fast {
-            let _ = writeln!(body, "    *u = {};", c.value(law.alpha[n - 1]));
-        } else {
-            let _ = writeln!(body, "    out->u = {};", c.value(law.alpha[n - 1]));
-            for i in 0..n {
-                let _ = writeln!(body, "    out->z[{i}] = {};", c.value(law.z[i]));
-            }
-            for i in 0..n {
-                let _ = writeln!(body, "    out->alpha[{i}] = {};", c.value(law.alpha[i]));
-            }
-            let _ = writeln!(body, "    out->v = {};", c.value(law.v));
-            let _ = writeln!(body, "    out->v_dot = {};", c.value(law.v_dot));
-            for (j, &d) in law.theta_hat_dot.iter().enumerate() {
-                let _ = writeln!(body, "    out->theta_hat_dot[{j}] = {};", c.value(d));
+        for output in &lp.outputs {
+            for (i, &id) in output.values.iter().enumerate() {
+                let value = c.value(id);
+                let _ = match (fast, output.array) {
+                    (true, _) => writeln!(body, "    *{} = {value};", output.name),
+                    (false, false) => writeln!(body, "    out->{} = {value};", output.name),
+                    (false, true) => writeln!(body, "    out->{}[{i}] = {value};", output.name),
+                };
             }
         }
         f += &body;
@@ -787,7 +768,7 @@ impl CPlan<'_> {
 
     /// The consts a function reads, each after the consts its value reads,
     /// with their values in C.
-    fn needed_consts(&self, used: &HashSet<Var>, consts: &ConstValues) -> Vec<(String, String)> {
+    fn needed_consts(&self, lp: &LawPlan<'_>, consts: &ConstValues) -> Vec<(String, String)> {
         fn visit(consts: &ConstValues, i: usize, seen: &mut [bool], order: &mut Vec<usize>) {
             if std::mem::replace(&mut seen[i], true) {
                 return;
@@ -802,7 +783,7 @@ impl CPlan<'_> {
         let mut order = Vec::new();
         let mut seen = vec![false; self.consts.len()];
         for i in 0..self.consts.len() {
-            if used.contains(&Var::Const(i)) {
+            if lp.reads(Var::Const(i)) {
                 visit(consts, i, &mut seen, &mut order);
             }
         }

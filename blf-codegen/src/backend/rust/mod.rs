@@ -1,22 +1,23 @@
-//! Expand: assemble the generated items inside the user's module. The
-//! items are built here; the body of each `control` (straight-line values,
-//! then one checked branch with its cold replay) in `body`, the per-law
-//! documentation in `docs`.
+//! The Rust back end: the generated items inside the user's module. The
+//! items are built here; the body of each planned `control` and `u`
+//! (straight-line values, then one checked branch with its cold replay) in
+//! `body`.
 
 mod body;
-pub(crate) mod docs;
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
+use super::docs;
 use crate::attr::{KappaTilde, LawKind};
 use crate::design::Law;
 use crate::emit::Cost;
 use crate::ir::Graph;
 use crate::names;
+use crate::plan::{Fixed, LawPlan};
 
 /// Everything the generated items need.
-pub struct Plan<'a> {
+pub struct Module<'a> {
     pub order: usize,
     /// The scalar type of the plant and the law.
     pub scalar: crate::attr::Scalar,
@@ -31,90 +32,43 @@ pub struct Plan<'a> {
     pub g_fns: Vec<(Ident, bool)>,
 }
 
-impl Plan<'_> {
+impl Module<'_> {
     /// The fields of `Params` (none without one).
     pub fn param_fields(&self) -> &[Ident] {
         self.params.unwrap_or(&[])
     }
 }
 
-/// The law-specific parts of a generated struct.
-pub(crate) struct Shape {
-    /// The extra field computed in `new` (κ̃1 or k), with its doc.
-    pub field: Option<(Ident, TokenStream, &'static str)>,
-    /// Whether z1 is checked against (−ka, kb), (−k, k) or not at all.
-    pub barrier: Barrier,
-    /// Whether the law switches on the sign of z1.
-    pub switched: bool,
-    /// The name of ∂V1/∂z1 in the generated code.
-    pub slope: &'static str,
-}
-
-pub(crate) enum Barrier {
-    Asymmetric,
-    Symmetric,
-    None,
-}
-
-pub(crate) fn shape(kind: LawKind) -> Shape {
-    match kind {
-        LawKind::Unified(kt) => {
+/// The law struct's field of a fixed value: its name, its value in `new`
+/// (from `bounds`), its doc.
+fn fixed_field(fixed: Fixed) -> (Ident, TokenStream, &'static str) {
+    match fixed {
+        Fixed::KappaTilde(kt) => {
             let value = match kt {
                 KappaTilde::Paper => quote!(bounds.kappa_tilde_paper()),
                 KappaTilde::Tight => quote!((bounds.ka() + bounds.kb()) / 4.0),
             };
-            Shape {
-                field: Some((names::local("kappa_tilde"), value, "κ̃₁ of step 1.")),
-                barrier: Barrier::Asymmetric,
-                switched: false,
-                slope: "r1",
-            }
+            (names::local("kappa_tilde"), value, "κ̃₁ of step 1.")
         }
-        LawKind::Tee2009 { .. } => Shape {
-            field: None,
-            barrier: Barrier::Asymmetric,
-            switched: true,
-            slope: "dv1",
-        },
-        LawKind::Sblf => Shape {
-            field: Some((
-                names::local("k"),
-                quote!(bounds.k_min()),
-                "k = min(ka, kb).",
-            )),
-            barrier: Barrier::Symmetric,
-            switched: false,
-            slope: "dv1",
-        },
-        LawKind::Quadratic => Shape {
-            field: None,
-            barrier: Barrier::None,
-            switched: false,
-            slope: "dv1",
-        },
-        LawKind::Tan => Shape {
-            field: None,
-            barrier: Barrier::Asymmetric,
-            switched: true,
-            slope: "dv1",
-        },
-        LawKind::Universal => Shape {
-            field: None,
-            barrier: Barrier::Asymmetric,
-            switched: false,
-            slope: "dv1",
-        },
+        Fixed::KMin => (
+            names::local("k"),
+            quote!(bounds.k_min()),
+            "k = min(ka, kb).",
+        ),
     }
 }
 
-fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
+fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
     let n = Literal::usize_unsuffixed(plan.order);
     let st = plan.scalar.ident();
-    let shape = shape(kind);
-    let given = body::constant_part(plan, law, &shape);
-    let (body, cost) = body::control_body(plan, law, &shape, &given, false);
-    let (u_body, u_cost) = body::control_body(plan, law, &shape, &given, true);
-    let setup = body::setup_body(plan, law, &shape, &given);
+    let params = plan.param_fields().len();
+    let control = LawPlan::new(plan.graph, params, kind, law, false);
+    let only_u = LawPlan::new(plan.graph, params, kind, law, true);
+    let shape = &control.shape;
+    let given = body::constant_part(plan, &control);
+    let (body, cost) = body::control_body(plan, &control, &given);
+    let (u_body, u_cost) = body::control_body(plan, &only_u, &given);
+    let setup = body::setup_body(plan, &control, &given);
     let setup_cost = setup.as_ref().map(|s| s.1).unwrap_or_default();
     let Cost {
         add: uadd,
@@ -195,7 +149,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
         }
         None => Default::default(),
     };
-    let (field_decl, field_init, field_get) = match &shape.field {
+    let (field_decl, field_init, field_get) = match shape.fixed.map(fixed_field) {
         Some((f, value, fdoc)) => (quote! { #f: #st, }, quote! { #f: #value, }, {
             let fdoc_attrs = docs::docs(fdoc);
             quote! {
@@ -455,7 +409,7 @@ fn law_items(plan: &Plan<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost) {
 }
 
 /// The items appended to the module, and the cost of each law's `control`.
-pub fn generated_items(plan: &Plan<'_>) -> (TokenStream, Vec<Cost>) {
+pub fn generated_items(plan: &Module<'_>) -> (TokenStream, Vec<Cost>) {
     let n = Literal::usize_unsuffixed(plan.order);
     let st = plan.scalar.ident();
     let order = plan.order;

@@ -1,6 +1,6 @@
-//! The generated items' documentation: each law's formulas (V₁, ∂V₁/∂z₁,
-//! the damping d₁, the cross term, V̇ₙ), as `cargo doc` and `cargo expand`
-//! show them.
+//! The generated laws' documentation, for every back end: each law's
+//! formulas (V₁, ∂V₁/∂z₁, the damping d₁, the cross term, V̇ₙ), as
+//! `cargo doc` and `cargo expand` show them and the C's comments.
 
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
@@ -9,7 +9,7 @@ use crate::attr::{KappaTilde, LawKind};
 
 /// `#[doc]` attributes, one per line of `text`, as raw strings (so that
 /// `cargo expand` shows κ̃ and not an escape sequence).
-pub(super) fn docs(text: &str) -> TokenStream {
+pub(crate) fn docs(text: &str) -> TokenStream {
     text.lines()
         .map(|line| {
             let hashes = if line.contains("\"#") { "##" } else { "#" };

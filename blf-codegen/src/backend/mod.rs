@@ -1,0 +1,7 @@
+//! The back ends: each renders the laws as planned (`crate::plan`) in one
+//! language. `rust` is what `#[blf_controller]` emits; `c` is `blf export
+//! --lang c`.
+
+pub(crate) mod c;
+pub(crate) mod docs;
+pub(crate) mod rust;
