@@ -4,8 +4,8 @@
 
 Kept out of CI because it needs Python with SymPy and SciPy. It does not use
 blf's compiler or the example's CSV: the law is derived here with SymPy from
-DESIGN.md ("Tee–Ge–Tay 2009 asymmetric BLF" and the backstepping steps above
-it) and the closed loop is integrated with SciPy's DOP853.
+docs/method.md ("The Tee–Ge–Tay 2009 asymmetric BLF" and the backstepping
+steps above it) and the closed loop is integrated with SciPy's DOP853.
 
 The switch q(z1) = 1 if z1 > 0 else 0 has derivative 0, so on each side of
 z1 = 0 the law is smooth: it is Tee's law with the single bound K = kb

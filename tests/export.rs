@@ -8,9 +8,8 @@ mod common;
 use blf_runtime::prelude::*;
 
 // As `blf export` wrote it (formatted by prettyplease, not rustfmt); a
-// private module here, so items this test does not call are dead code.
+// private module here, whose uncalled items the file allows as dead code.
 #[rustfmt::skip]
-#[allow(dead_code)]
 #[path = "exported/ex1.rs"]
 mod exported;
 

@@ -1,5 +1,5 @@
 //! The generated unified laws against the reference vectors (computed
-//! independently with a CAS at 60 digits; copied from shared/vectors).
+//! independently with a CAS at 60 digits; stored in tests/data/).
 
 mod common;
 

@@ -208,6 +208,22 @@ fn expand(path: &Path, module: Option<&str>) -> Result<String, Vec<Diagnostic>> 
     }))
 }
 
+/// The source path for an exported file's header: relative to the working
+/// directory when it is inside it, else the file's name alone, so that a
+/// file committed elsewhere does not carry one machine's directories.
+fn shown_path(path: &Path) -> PathBuf {
+    if path.is_relative() {
+        return path.to_path_buf();
+    }
+    let canonical = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+    std::env::current_dir()
+        .and_then(|cwd| cwd.canonicalize())
+        .ok()
+        .and_then(|cwd| canonical.strip_prefix(cwd).ok().map(Path::to_path_buf))
+        .or_else(|| path.file_name().map(PathBuf::from))
+        .unwrap_or_else(|| path.to_path_buf())
+}
+
 /// Writes `out/NAME.rs`, or `out/NAME.h` and `out/NAME.c`; returns the
 /// lines to print (the files written).
 fn export(lang: Lang, path: &Path, module: &str, out: &Path) -> Result<String, Vec<Diagnostic>> {
@@ -215,7 +231,7 @@ fn export(lang: Lang, path: &Path, module: &str, out: &Path) -> Result<String, V
     let version = env!("CARGO_PKG_VERSION");
     let origin = format!(
         "from {} (module `{module}`) with blf {version}",
-        path.display()
+        shown_path(path).display()
     );
     let files: Vec<(String, String)> = match lang {
         Lang::Rust => {

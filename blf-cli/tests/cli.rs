@@ -122,6 +122,39 @@ fn export_rust_is_the_committed_file() {
 }
 
 #[test]
+fn the_export_header_names_no_absolute_path() {
+    let header = |file: &Path, dir: &str| {
+        let dir = std::env::temp_dir().join(format!("blf-cli-{}-{dir}", std::process::id()));
+        let out = blf(&[
+            "export",
+            "--lang",
+            "rust",
+            "--module",
+            "ex1",
+            "--out",
+            dir.to_str().expect("path"),
+            file.to_str().expect("path"),
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let text = std::fs::read_to_string(dir.join("ex1.rs")).expect("ex1.rs");
+        text.lines().next().unwrap_or_default().to_string()
+    };
+    // Inside the working directory: relative to it.
+    let inside = workspace().join("examples/quickstart.rs");
+    assert!(inside.is_absolute());
+    assert!(
+        header(&inside, "inside").contains("from examples/quickstart.rs (module `ex1`)"),
+        "{}",
+        header(&inside, "inside")
+    );
+    // Elsewhere: the file's name.
+    let source = std::fs::read_to_string(&inside).expect("quickstart");
+    let outside = temp_file("elsewhere.rs", &source);
+    let line = header(&outside, "outside");
+    assert!(line.contains("from elsewhere.rs (module `ex1`)"), "{line}");
+}
+
+#[test]
 fn export_c_writes_the_header_and_the_source() {
     let (dir, out) = export_quickstart("c");
     let (h, c) = (dir.join("ex1.h"), dir.join("ex1.c"));

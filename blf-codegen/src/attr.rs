@@ -12,7 +12,7 @@ use crate::errors::Errors;
 pub enum KappaTilde {
     /// The paper's max(ka, kb)²/min(ka, kb).
     Paper,
-    /// (ka + kb)/4, which keeps the same guarantee (DESIGN.md).
+    /// (ka + kb)/4, which keeps the same guarantee (docs/method.md).
     Tight,
 }
 

@@ -108,6 +108,10 @@ impl PlantModule {
                 a
             })
             .collect();
+        let mut attrs: Vec<syn::Attribute> = attrs;
+        // Its crate calls part of a law's API (`u` but not `control`, one
+        // law of several): the rest is not dead code to fix.
+        attrs.push(syn::parse_quote!(#![allow(dead_code)]));
         let items = module.content.map(|(_, items)| items).unwrap_or_default();
         Ok(syn::File {
             shebang: None,
@@ -227,7 +231,10 @@ mod tests {
                 a.path().segments.last().unwrap().ident.to_string()
             })
             .collect();
-        assert_eq!(inner, ["doc", "allow"]);
+        // The module's own, then the exported file's `allow(dead_code)`.
+        assert_eq!(inner, ["doc", "allow", "allow"]);
+        let last = arm.attrs.last().map(|a| quote::quote!(#a).to_string());
+        assert_eq!(last.as_deref(), Some("# ! [allow (dead_code)]"));
         assert!(arm.items.len() > 4);
     }
 }

@@ -22,8 +22,13 @@
 //! # Ok::<(), blf_runtime::Error>(())
 //! ```
 //!
+//! Features: `std`, `sim`, `plot` and `macros` (the `#[blf_controller]`
+//! attribute) are on by default. Without `std` the crate is `no_std`;
+//! without `macros` it builds no proc macro (for laws exported with `blf
+//! export --lang rust`).
+//!
 //! Simulate the closed loop, check what the theory promises, and plot it
-//! (features `sim` and `plot`, on by default):
+//! (features `sim` and `plot`):
 //!
 //! ```
 //! use blf_runtime::prelude::*;
@@ -82,6 +87,7 @@ pub mod sim;
 #[cfg(feature = "sim")]
 mod trajectory;
 
+#[cfg(feature = "macros")]
 #[doc = include_str!("blf_controller.md")]
 pub use blf_macros::blf_controller;
 pub use error::{ControlError, Error, ParamError};
@@ -103,8 +109,10 @@ pub mod __private;
 
 /// Everything a user of a generated law needs, in one import.
 pub mod prelude {
+    #[cfg(feature = "macros")]
+    pub use crate::blf_controller;
     pub use crate::{
         Adaptation, AdaptiveController, AdaptiveOutput, Bounds, ControlError, Controller, Cost,
-        Error, Gains, Output, ParamError, Reference, Scalar, StrictFeedback, blf_controller,
+        Error, Gains, Output, ParamError, Reference, Scalar, StrictFeedback,
     };
 }

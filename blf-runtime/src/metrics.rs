@@ -606,7 +606,7 @@ mod tests {
         }));
         let v0 = crate::barrier::unified_v1(-0.30, 0.46, 0.06);
         let c = Certificate::new(&law, v0).unwrap();
-        // DESIGN.md: the corrected form gives Ka = 0.3075 (the printed one 0.261 < 0.30).
+        // docs/method.md: the corrected form gives Ka = 0.3075 (the printed one 0.261 < 0.30).
         assert!((c.lower - 0.3075).abs() < 5e-4, "{}", c.lower);
         assert!(c.lower < 0.46 && c.upper < 0.06 && c.upper > 0.0);
         assert_eq!(c.k_tilde, 1.0);

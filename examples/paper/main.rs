@@ -627,7 +627,7 @@ fn tight_table(s: &mut String, o1: &[Outcome<2>], o2: &[Outcome<3>]) -> std::fmt
     writeln!(s, "## The tighter κ̃1 = (ka + kb)/4\n")?;
     writeln!(
         s,
-        "Same guarantee V̇n ≤ −k̃·Vn (DESIGN.md); `decay` is the largest relative growth of Vn(t)·e^(k̃t) from one sample to the next while Vn ≥ 1e-12·Vn(0) (≤ 0: never grew; values near 1e-10 are the solver's tolerance).\n"
+        "Same guarantee V̇n ≤ −k̃·Vn (docs/method.md); `decay` is the largest relative growth of Vn(t)·e^(k̃t) from one sample to the next while Vn ≥ 1e-12·Vn(0) (≤ 0: never grew; values near 1e-10 are the solver's tolerance).\n"
     )?;
     writeln!(
         s,

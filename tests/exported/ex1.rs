@@ -3,6 +3,7 @@
 // `__private` helpers, which only blf-runtime 0.1.0 is guaranteed to have.
 
 //! Example 1 of the paper.
+#![allow(dead_code)]
 pub fn f1(x1: f64) -> f64 {
     0.1 * x1 * x1
 }

@@ -31,7 +31,7 @@ pub(crate) fn law_doc(kind: LawKind, order: usize) -> String {
             let text = match kt {
                 KappaTilde::Paper => "κ̃₁ = max(ka, kb)²/min(ka, kb) (the paper's)",
                 KappaTilde::Tight => {
-                    "κ̃₁ = (ka + kb)/4 (`kappa_tilde = tight`: the same guarantee V̇ₙ ≤ −k̃·Vₙ with far less effort, see DESIGN.md)"
+                    "κ̃₁ = (ka + kb)/4 (`kappa_tilde = tight`: the same guarantee V̇ₙ ≤ −k̃·Vₙ with far less effort, since V₁ ≤ (ka + kb)/4·r²)"
                 }
             };
             format!(
