@@ -275,3 +275,46 @@ fn guarantee_checks_refuse_laws_without_that_guarantee() {
         assert_eq!(refused, Some(GuaranteeError::NotOffered));
     }
 }
+
+#[blf_controller]
+mod integrator {
+    pub fn f1(_x1: f64) -> f64 {
+        0.0
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+}
+
+/// A κ̃1 below (ka + kb)/4 (`with_kappa_tilde`) slows step 1 to
+/// κ1·4κ̃1/(ka + kb); the guarantee says so, and the decay check along a
+/// run holds at that rate, while at the gains' rate κ1 (what it claimed
+/// before) Vn·e^(k̃t) grows: with ẋ1 = u, near z1 = 0 the loop decays at
+/// 2κ1κ̃1(ka + kb)/(ka·kb) = 0.1, not 1.
+#[test]
+fn a_small_kappa_tilde_lowers_the_guaranteed_rate() {
+    use blf_runtime::metrics::decay_check;
+    let (g, b) = (Gains::new([1.0]).unwrap(), Bounds::new(0.1, 0.1).unwrap());
+    let paper = integrator::Unified::new(g, b).guarantee().unwrap();
+    let tight = integrator::Unified::with_kappa_tilde(g, b, 0.05).unwrap();
+    assert_eq!(
+        (paper.k_tilde, tight.guarantee().unwrap().k_tilde),
+        (1.0, 1.0)
+    );
+    let law = integrator::Unified::with_kappa_tilde(g, b, 0.0025).unwrap();
+    let rate = law.guarantee().unwrap().k_tilde;
+    assert!((rate - 0.05).abs() < 1e-15, "{rate}");
+    let run = simulate(
+        &integrator::Plant,
+        &law,
+        &constant(0.0),
+        [0.01],
+        &Settings::new(20.0, 0.01).unwrap(),
+    )
+    .unwrap();
+    let check = decay_check(&law, &run).unwrap();
+    assert!(check.holds(1e-6), "{check:?}");
+    let v0 = run.out()[0].v;
+    let (t, v) = (run.t().last().unwrap(), run.out().last().unwrap().v);
+    assert!(v * t.exp() > 100.0 * v0, "Vn(20) = {v}");
+}

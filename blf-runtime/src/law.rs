@@ -1,6 +1,7 @@
 //! The traits a generated module implements, and the output of a law.
 
 use crate::error::ControlError;
+use crate::params::{Bounds, Gains};
 use crate::reference::Reference;
 use crate::scalar::Scalar;
 
@@ -183,9 +184,30 @@ pub trait Controller<const N: usize, S: Scalar = f64> {
 /// assert!(ex1::Tee2009::new(g, b).guarantee().is_none());
 /// # Ok::<(), blf_runtime::ParamError>(())
 /// ```
+///
+/// The rate holds for κ̃1 ≥ (ka + kb)/4 (both built-in forms). A smaller κ̃1
+/// of `with_kappa_tilde` keeps the bounds but slows step 1: V1 ≤ (ka +
+/// kb)/4·r(z1)², so its rate is κ1·4κ̃1/(ka + kb).
+///
+/// ```
+/// # use blf_runtime::prelude::*;
+/// # #[blf_controller]
+/// # pub mod ex1 {
+/// #     pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+/// #     pub fn g1(_x1: f64) -> f64 { 1.0 }
+/// #     pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
+/// #     pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
+/// # }
+/// let (g, b) = (Gains::new([1.0, 1.0])?, Bounds::new(0.46, 0.06)?);
+/// // (ka + kb)/4 = 0.13: half of it halves step 1's rate.
+/// let slow = ex1::Unified::with_kappa_tilde(g, b, 0.065)?.guarantee().unwrap();
+/// assert_eq!(slow.k_tilde, 0.5);
+/// # Ok::<(), blf_runtime::ParamError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Guarantee {
-    /// k̃ = min(κ1, 2κ2, …, 2κn): the guaranteed decay rate of Vn.
+    /// k̃ = min(κ1, 2κ2, …, 2κn) (κ1 scaled down for a κ̃1 below
+    /// (ka + kb)/4): the guaranteed decay rate of Vn.
     pub k_tilde: f64,
     /// Lower barrier distance.
     pub ka: f64,
@@ -227,5 +249,30 @@ impl Cost {
     /// ```
     pub const fn total(&self) -> usize {
         self.add + self.mul + self.div + self.call
+    }
+}
+
+impl Guarantee {
+    /// The unified law's guarantee for gains, bounds and its κ̃1.
+    #[doc(hidden)]
+    pub fn unified<const N: usize, S: Scalar>(
+        gains: &Gains<N, S>,
+        bounds: &Bounds<S>,
+        kappa_tilde: S,
+    ) -> Guarantee {
+        let (ka, kb) = (bounds.ka(), bounds.kb());
+        let four = S::from_f64(4.0);
+        let mut k_tilde = gains.k_tilde().to_f64();
+        // In the law's scalar, where the tight form's (ka + kb)/4 · 4 is
+        // exactly ka + kb.
+        if four * kappa_tilde < ka + kb {
+            let scale = (four * kappa_tilde).to_f64() / (ka + kb).to_f64();
+            k_tilde = k_tilde.min(gains.as_array()[0].to_f64() * scale);
+        }
+        Guarantee {
+            k_tilde,
+            ka: ka.to_f64(),
+            kb: kb.to_f64(),
+        }
     }
 }

@@ -248,11 +248,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
     let guarantee = match kind {
         LawKind::Unified(_) if !adaptive => quote! {
             fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
-                ::core::option::Option::Some(::blf_runtime::Guarantee {
-                    k_tilde: ::blf_runtime::Scalar::to_f64(self.gains.k_tilde()),
-                    ka: ::blf_runtime::Scalar::to_f64(self.bounds.ka()),
-                    kb: ::blf_runtime::Scalar::to_f64(self.bounds.kb()),
-                })
+                ::core::option::Option::Some(::blf_runtime::Guarantee::unified(&self.gains, &self.bounds, self.kappa_tilde))
             }
         },
         _ => quote! {},
