@@ -318,3 +318,18 @@ fn a_small_kappa_tilde_lowers_the_guaranteed_rate() {
     let (t, v) = (run.t().last().unwrap(), run.out().last().unwrap().v);
     assert!(v * t.exp() > 100.0 * v0, "Vn(20) = {v}");
 }
+
+/// The line the README says `cargo run --example quickstart` prints.
+#[test]
+fn the_readme_quotes_what_the_quickstart_prints() {
+    let law = ex1::Unified::new(
+        Gains::new([1.0, 1.0]).unwrap(),
+        Bounds::new(0.46, 0.06).unwrap(),
+    );
+    let out = law
+        .control(&[-0.14, 1.5], &Reference::new(0.2, [0.3, 0.0]))
+        .unwrap();
+    let line = format!("u = {}, z = {:?}, V = {}", out.u, out.z, out.v);
+    let readme = include_str!("../README.md");
+    assert!(readme.contains(&format!("`{line}`")), "{line}");
+}
