@@ -116,30 +116,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
 
     // The DC-motor arm: unknown viscous friction and load torque.
-    let truth = arm::Params {
-        j: 0.05,
-        mgl: 1.2,
-        b: 0.4,
-        load: 0.8,
-    };
-    let model = arm::Params {
-        b: 0.0,
-        load: 0.0,
-        ..truth
-    };
+    let (truth, model) = (arm::TRUTH, arm::MODEL);
     let yd = constant(0.2) + sine(0.25, 0.8, 0.0);
     let ky = 0.6;
     let bounds = yd.bounds_for(ky)?;
     let gains = Gains::new([2.0, 5.0])?;
-    let as_fixed = |p: arm::Params| arm_fixed::Params {
-        j: p.j,
-        mgl: p.mgl,
-        b: p.b,
-        load: p.load,
-    };
-    let fixed = arm_fixed::Unified::new(gains, bounds, as_fixed(model));
+    let fixed = arm_fixed::Unified::new(gains, bounds, arm_fixed::MODEL);
     let fixed_run = simulate(
-        &arm_fixed::Plant::new(as_fixed(truth)),
+        &arm_fixed::Plant::new(arm_fixed::TRUTH),
         &fixed,
         &yd,
         [0.0, 0.0],

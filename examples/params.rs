@@ -16,16 +16,7 @@ use blf_runtime::sim::{Settings, simulate};
 blf_test_support::pendulum!(pub mod pendulum: f64);
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let nominal = pendulum::Params {
-        mgl: 2.0,
-        j: 0.5,
-        b: 0.1,
-    };
-    let actual = pendulum::Params {
-        mgl: 2.2,
-        j: 0.65,
-        b: 0.3,
-    };
+    let (nominal, actual) = (pendulum::NOMINAL, pendulum::MISMATCHED);
     let ky = 0.6;
     let yd = constant(0.3) + sine(0.2, 1.0, 0.0);
     let bounds = yd.bounds_for(ky)?;

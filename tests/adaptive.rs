@@ -388,30 +388,14 @@ fn assert_v_decreases<const N: usize, const Q: usize>(
 /// the reference excites b·x2 + load only weakly.
 #[test]
 fn unknown_friction_and_load_of_a_dc_arm_are_learned() {
-    let truth = arm::Params {
-        j: 0.05,
-        mgl: 1.2,
-        b: 0.4,
-        load: 0.8,
-    };
-    let model = arm::Params {
-        b: 0.0,
-        load: 0.0,
-        ..truth
-    };
+    let (truth, model) = (arm::TRUTH, arm::MODEL);
     let yd = constant(0.2) + sine(0.25, 0.8, 0.0);
     let ky = 0.6;
     let bounds = yd.bounds_for(ky).unwrap();
     let gains = Gains::new([2.0, 5.0]).unwrap();
-    let to_fixed = |p: arm::Params| arm_fixed::Params {
-        j: p.j,
-        mgl: p.mgl,
-        b: p.b,
-        load: p.load,
-    };
-    let fixed = arm_fixed::Unified::new(gains, bounds, to_fixed(model));
+    let fixed = arm_fixed::Unified::new(gains, bounds, arm_fixed::MODEL);
     let run = simulate(
-        &arm_fixed::Plant::new(to_fixed(truth)),
+        &arm_fixed::Plant::new(arm_fixed::TRUTH),
         &fixed,
         &yd,
         [0.0, 0.0],

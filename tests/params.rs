@@ -113,11 +113,7 @@ fn u_is_control_u_with_parameters() {
     let law = pendulum::Unified::new(
         Gains::new([2.0, 3.0]).unwrap(),
         Bounds::new(0.5, 0.4).unwrap(),
-        pendulum::Params {
-            mgl: 2.0,
-            j: 0.5,
-            b: 0.1,
-        },
+        pendulum::NOMINAL,
     );
     let mut rng = Rng(3);
     for _ in 0..1000 {
@@ -228,11 +224,7 @@ fn a_non_finite_parameter_is_a_typed_error() {
 
 #[test]
 fn the_plant_carries_its_own_parameters() {
-    let p = pendulum::Params {
-        mgl: 2.0,
-        j: 0.5,
-        b: 0.1,
-    };
+    let p = pendulum::NOMINAL;
     let mut plant = pendulum::Plant::new(p);
     let x = [0.3, -1.0];
     assert_eq!(
@@ -250,16 +242,7 @@ fn the_plant_carries_its_own_parameters() {
 /// tracking error is larger than with the true values but stays small.
 #[test]
 fn a_law_simulates_against_a_mismatched_plant() {
-    let nominal = pendulum::Params {
-        mgl: 2.0,
-        j: 0.5,
-        b: 0.1,
-    };
-    let actual = pendulum::Params {
-        mgl: 2.2,
-        j: 0.65,
-        b: 0.3,
-    };
+    let (nominal, actual) = (pendulum::NOMINAL, pendulum::MISMATCHED);
     let yd = constant(0.3) + sine(0.2, 1.0, 0.0);
     let bounds = yd.bounds_for(0.6).unwrap();
     let law = pendulum::Unified::new(Gains::new([2.0, 4.0]).unwrap(), bounds, nominal);
@@ -292,11 +275,7 @@ fn set_params_recomputes_the_constant_part() {
         Bounds::new(0.5, 0.4).unwrap(),
     );
     let (p1, p2) = (
-        pendulum::Params {
-            mgl: 2.0,
-            j: 0.5,
-            b: 0.1,
-        },
+        pendulum::NOMINAL,
         pendulum::Params {
             mgl: 3.0,
             j: 0.8,

@@ -395,9 +395,11 @@ impl Signal for Constant {
     }
 }
 
-/// y_d(t) = A·sin(ωt + φ).
+/// y_d(t) = A·sin(ωt + φ + Q·π/2): [`Sine`] (Q = 0) and [`Cosine`] (Q = 1)
+/// are this one type, the quarter turns taken exactly (by the derivative
+/// order, never by adding π/2 to the phase).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sine {
+pub struct Sinusoid<const QUARTER_TURNS: usize> {
     /// A.
     pub amplitude: f64,
     /// ω, in rad per unit time.
@@ -406,25 +408,21 @@ pub struct Sine {
     pub phase: f64,
 }
 
-impl Sine {
-    /// A·sin(ωt + φ), every parameter checked finite.
-    pub fn new(amplitude: f64, omega: f64, phase: f64) -> Result<Self, ParamError> {
-        Ok(sine(
-            finite("amplitude", amplitude)?,
-            finite("omega", omega)?,
-            finite("phase", phase)?,
-        ))
-    }
-}
+/// y_d(t) = A·sin(ωt + φ).
+pub type Sine = Sinusoid<0>;
 
-impl Cosine {
-    /// A·cos(ωt + φ), every parameter checked finite.
+/// y_d(t) = A·cos(ωt + φ).
+pub type Cosine = Sinusoid<1>;
+
+impl<const Q: usize> Sinusoid<Q> {
+    /// A·sin(ωt + φ) (`Sine::new`) or A·cos(ωt + φ) (`Cosine::new`), every
+    /// parameter checked finite.
     pub fn new(amplitude: f64, omega: f64, phase: f64) -> Result<Self, ParamError> {
-        Ok(cosine(
-            finite("amplitude", amplitude)?,
-            finite("omega", omega)?,
-            finite("phase", phase)?,
-        ))
+        Ok(Sinusoid {
+            amplitude: finite("amplitude", amplitude)?,
+            omega: finite("omega", omega)?,
+            phase: finite("phase", phase)?,
+        })
     }
 }
 
@@ -438,35 +436,11 @@ impl Cosine {
 /// assert_eq!(s.range(), Some((-0.3, 0.3)));
 /// ```
 pub const fn sine(amplitude: f64, omega: f64, phase: f64) -> Sine {
-    Sine {
+    Sinusoid {
         amplitude,
         omega,
         phase,
     }
-}
-
-impl Signal for Sine {
-    /// A·ωᵏ·sin(ωt + φ + kπ/2), the quarter turns taken by k mod 4.
-    fn derivative(&self, t: f64, k: usize) -> f64 {
-        let (s, c) = (self.omega * t + self.phase).sin_cos();
-        self.amplitude * pow_usize(self.omega, k) * sin_k(s, c, k)
-    }
-    /// A sin(ωt + φ) = A cos φ · sin ωt + A sin φ · cos ωt.
-    fn harmonics(&self) -> Option<Harmonics> {
-        let (s, c) = self.phase.sin_cos();
-        Harmonics::constant(0.0).with_term(self.omega, self.amplitude * c, self.amplitude * s)
-    }
-}
-
-/// y_d(t) = A·cos(ωt + φ).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cosine {
-    /// A.
-    pub amplitude: f64,
-    /// ω, in rad per unit time.
-    pub omega: f64,
-    /// φ, in rad.
-    pub phase: f64,
 }
 
 /// y_d(t) = amplitude·cos(omega·t + phase).
@@ -479,23 +453,24 @@ pub struct Cosine {
 /// assert_eq!(c.range(), Some((-0.5, 0.5)));
 /// ```
 pub const fn cosine(amplitude: f64, omega: f64, phase: f64) -> Cosine {
-    Cosine {
+    Sinusoid {
         amplitude,
         omega,
         phase,
     }
 }
 
-impl Signal for Cosine {
-    /// A·ωᵏ·cos(ωt + φ + kπ/2), the quarter turns taken by k mod 4.
+impl<const Q: usize> Signal for Sinusoid<Q> {
+    /// A·ωᵏ·sin(ωt + φ + (k + Q)π/2), the quarter turns taken by (k + Q) mod 4.
     fn derivative(&self, t: f64, k: usize) -> f64 {
         let (s, c) = (self.omega * t + self.phase).sin_cos();
-        self.amplitude * pow_usize(self.omega, k) * cos_k(s, c, k)
+        self.amplitude * pow_usize(self.omega, k) * sin_k(s, c, k % 4 + Q % 4)
     }
-    /// A cos(ωt + φ) = −A sin φ · sin ωt + A cos φ · cos ωt.
+    /// A sin(ωt + φ + Qπ/2) = A cos(φ + Qπ/2) · sin ωt + A sin(φ + Qπ/2) · cos ωt.
     fn harmonics(&self) -> Option<Harmonics> {
         let (s, c) = self.phase.sin_cos();
-        Harmonics::constant(0.0).with_term(self.omega, -self.amplitude * s, self.amplitude * c)
+        let (a, b) = (cos_k(s, c, Q), sin_k(s, c, Q));
+        Harmonics::constant(0.0).with_term(self.omega, self.amplitude * a, self.amplitude * b)
     }
 }
 

@@ -164,6 +164,19 @@ macro_rules! __pendulum {
                 pub j: $t,
                 pub b: $t,
             }
+            /// The values the examples and tests design with.
+            pub const NOMINAL: Params = Params {
+                mgl: 2.0,
+                j: 0.5,
+                b: 0.1,
+            };
+            /// A heavier, stiffer, more damped plant than `NOMINAL`
+            /// (+10 % mgl, +30 % j, 3× b): the model mismatch they simulate.
+            pub const MISMATCHED: Params = Params {
+                mgl: 2.2,
+                j: 0.65,
+                b: 0.3,
+            };
             pub fn f1(_x1: $t, _p: &Params) -> $t {
                 0.0
             }
@@ -344,6 +357,19 @@ macro_rules! __dc_arm {
                 pub b: $t,
                 pub load: $t,
             }
+            /// The arm the examples and tests simulate.
+            pub const TRUTH: Params = Params {
+                j: 0.05,
+                mgl: 1.2,
+                b: 0.4,
+                load: 0.8,
+            };
+            /// What a design knows of it: no friction, no load.
+            pub const MODEL: Params = Params {
+                b: 0.0,
+                load: 0.0,
+                ..TRUTH
+            };
             pub fn f1(_x1: $t, _p: &Params) -> $t {
                 0.0
             }

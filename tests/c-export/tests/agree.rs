@@ -137,72 +137,54 @@ struct CAdaptive3Params {
     b: f64,
 }
 
-/// The `NAME_LAW_u` and `NAME_LAW_control` of one exported module (with
-/// `params P`: of a module with `Params`, passed as `const P *`).
-macro_rules! c_module {
-    ($t:ty, $n:literal, params $p:ty, adaptive $q:literal: $($u:ident $control:ident),*) => {
-        unsafe extern "C" {
-            $(
-                fn $u(
-                    kappa: *const $t, ka: $t, kb: $t, params: *const $p, gamma: *const $t,
-                    x: *const $t, theta_hat: *const $t, yd: *const $t, u: *mut $t,
-                ) -> i32;
-                fn $control(
-                    kappa: *const $t, ka: $t, kb: $t, params: *const $p, gamma: *const $t,
-                    x: *const $t, theta_hat: *const $t, yd: *const $t, out: *mut COutput<$t, $n, $q>,
-                ) -> i32;
-            )*
+/// The `NAME_LAW_u` and `NAME_LAW_control` of the six laws of one exported
+/// module `NAME` (with `params P`: of a module with `Params`, passed as
+/// `const P *`; with `adaptive Q`: Q unknowns), as `c_NAME::LAW_u` and
+/// `c_NAME::LAW_control`.
+macro_rules! c_laws {
+    ($c:ident = $name:literal: $t:ty, $n:literal $(, params $p:ty)? $(, adaptive $q:literal)?) => {
+        mod $c {
+            use super::*;
+            c_laws!(@law $name, $t, $n, [$($p)?], [$($q)?], unified_u, unified_control);
+            c_laws!(@law $name, $t, $n, [$($p)?], [$($q)?], tee2009_u, tee2009_control);
+            c_laws!(@law $name, $t, $n, [$($p)?], [$($q)?], sblf_u, sblf_control);
+            c_laws!(@law $name, $t, $n, [$($p)?], [$($q)?], quadratic_u, quadratic_control);
+            c_laws!(@law $name, $t, $n, [$($p)?], [$($q)?], tan_u, tan_control);
+            c_laws!(@law $name, $t, $n, [$($p)?], [$($q)?], universal_u, universal_control);
         }
     };
-    ($t:ty, $n:literal, params $p:ty: $($u:ident $control:ident),*) => {
+    (@law $name:literal, $t:ty, $n:literal, [$($p:ty)?], [$($q:literal)?], $u:ident, $control:ident) => {
         unsafe extern "C" {
-            $(
-                fn $u(kappa: *const $t, ka: $t, kb: $t, params: *const $p, x: *const $t, yd: *const $t, u: *mut $t) -> i32;
-                fn $control(
-                    kappa: *const $t,
-                    ka: $t,
-                    kb: $t,
-                    params: *const $p,
-                    x: *const $t,
-                    yd: *const $t,
-                    out: *mut COutput<$t, $n, 0>,
-                ) -> i32;
-            )*
-        }
-    };
-    ($t:ty, $n:literal: $($u:ident $control:ident),*) => {
-        unsafe extern "C" {
-            $(
-                fn $u(kappa: *const $t, ka: $t, kb: $t, x: *const $t, yd: *const $t, u: *mut $t) -> i32;
-                fn $control(
-                    kappa: *const $t,
-                    ka: $t,
-                    kb: $t,
-                    x: *const $t,
-                    yd: *const $t,
-                    out: *mut COutput<$t, $n, 0>,
-                ) -> i32;
-            )*
+            #[link_name = concat!($name, "_", stringify!($u))]
+            pub fn $u(
+                kappa: *const $t, ka: $t, kb: $t, $(params: *const $p,)? $(gamma: *const [$t; $q],)?
+                x: *const $t, $(theta_hat: *const [$t; $q],)? yd: *const $t, u: *mut $t,
+            ) -> i32;
+            #[link_name = concat!($name, "_", stringify!($control))]
+            pub fn $control(
+                kappa: *const $t, ka: $t, kb: $t, $(params: *const $p,)? $(gamma: *const [$t; $q],)?
+                x: *const $t, $(theta_hat: *const [$t; $q],)? yd: *const $t,
+                out: *mut COutput<$t, $n, { 0 $(+ $q)? }>,
+            ) -> i32;
         }
     };
 }
 
-c_module!(f64, 2: ex1_unified_u ex1_unified_control, ex1_tee2009_u ex1_tee2009_control, ex1_sblf_u ex1_sblf_control, ex1_quadratic_u ex1_quadratic_control, ex1_tan_u ex1_tan_control, ex1_universal_u ex1_universal_control);
-c_module!(f64, 3: ex2_unified_u ex2_unified_control, ex2_tee2009_u ex2_tee2009_control, ex2_sblf_u ex2_sblf_control, ex2_quadratic_u ex2_quadratic_control, ex2_tan_u ex2_tan_control, ex2_universal_u ex2_universal_control);
-c_module!(f64, 8: family8_unified_u family8_unified_control, family8_tee2009_u family8_tee2009_control, family8_sblf_u family8_sblf_control, family8_quadratic_u family8_quadratic_control, family8_tan_u family8_tan_control, family8_universal_u family8_universal_control);
-c_module!(f64, 2: arm_unified_u arm_unified_control, arm_tee2009_u arm_tee2009_control, arm_sblf_u arm_sblf_control, arm_quadratic_u arm_quadratic_control, arm_tan_u arm_tan_control, arm_universal_u arm_universal_control);
-c_module!(f32, 2: ex1_f32_unified_u ex1_f32_unified_control, ex1_f32_tee2009_u ex1_f32_tee2009_control, ex1_f32_sblf_u ex1_f32_sblf_control, ex1_f32_quadratic_u ex1_f32_quadratic_control, ex1_f32_tan_u ex1_f32_tan_control, ex1_f32_universal_u ex1_f32_universal_control);
-c_module!(f32, 3: ex2_f32_unified_u ex2_f32_unified_control, ex2_f32_tee2009_u ex2_f32_tee2009_control, ex2_f32_sblf_u ex2_f32_sblf_control, ex2_f32_quadratic_u ex2_f32_quadratic_control, ex2_f32_tan_u ex2_f32_tan_control, ex2_f32_universal_u ex2_f32_universal_control);
-c_module!(f32, 2: arm_f32_unified_u arm_f32_unified_control, arm_f32_tee2009_u arm_f32_tee2009_control, arm_f32_sblf_u arm_f32_sblf_control, arm_f32_quadratic_u arm_f32_quadratic_control, arm_f32_tan_u arm_f32_tan_control, arm_f32_universal_u arm_f32_universal_control);
-
-c_module!(f64, 2, params CArmParams<f64>: arm_params_unified_u arm_params_unified_control, arm_params_tee2009_u arm_params_tee2009_control, arm_params_sblf_u arm_params_sblf_control, arm_params_quadratic_u arm_params_quadratic_control, arm_params_tan_u arm_params_tan_control, arm_params_universal_u arm_params_universal_control);
-c_module!(f32, 2, params CArmParams<f32>: arm_params_f32_unified_u arm_params_f32_unified_control, arm_params_f32_tee2009_u arm_params_f32_tee2009_control, arm_params_f32_sblf_u arm_params_f32_sblf_control, arm_params_f32_quadratic_u arm_params_f32_quadratic_control, arm_params_f32_tan_u arm_params_f32_tan_control, arm_params_f32_universal_u arm_params_f32_universal_control);
-c_module!(f64, 2, params CLoadParams<f64>, adaptive 1: ex1_load_unified_u ex1_load_unified_control, ex1_load_tee2009_u ex1_load_tee2009_control, ex1_load_sblf_u ex1_load_sblf_control, ex1_load_quadratic_u ex1_load_quadratic_control, ex1_load_tan_u ex1_load_tan_control, ex1_load_universal_u ex1_load_universal_control);
-c_module!(f32, 2, params CLoadParams<f32>, adaptive 1: ex1_load_f32_unified_u ex1_load_f32_unified_control, ex1_load_f32_tee2009_u ex1_load_f32_tee2009_control, ex1_load_f32_sblf_u ex1_load_f32_sblf_control, ex1_load_f32_quadratic_u ex1_load_f32_quadratic_control, ex1_load_f32_tan_u ex1_load_f32_tan_control, ex1_load_f32_universal_u ex1_load_f32_universal_control);
-c_module!(f64, 2, params CDcArmParams, adaptive 2: dc_arm_unified_u dc_arm_unified_control, dc_arm_tee2009_u dc_arm_tee2009_control, dc_arm_sblf_u dc_arm_sblf_control, dc_arm_quadratic_u dc_arm_quadratic_control, dc_arm_tan_u dc_arm_tan_control, dc_arm_universal_u dc_arm_universal_control);
-c_module!(f64, 3, params CAdaptive3Params, adaptive 2: adaptive3_unified_u adaptive3_unified_control, adaptive3_tee2009_u adaptive3_tee2009_control, adaptive3_sblf_u adaptive3_sblf_control, adaptive3_quadratic_u adaptive3_quadratic_control, adaptive3_tan_u adaptive3_tan_control, adaptive3_universal_u adaptive3_universal_control);
-c_module!(f64, 2: zoo_unified_u zoo_unified_control, zoo_tee2009_u zoo_tee2009_control, zoo_sblf_u zoo_sblf_control, zoo_quadratic_u zoo_quadratic_control, zoo_tan_u zoo_tan_control, zoo_universal_u zoo_universal_control);
-c_module!(f32, 2: zoo_f32_unified_u zoo_f32_unified_control, zoo_f32_tee2009_u zoo_f32_tee2009_control, zoo_f32_sblf_u zoo_f32_sblf_control, zoo_f32_quadratic_u zoo_f32_quadratic_control, zoo_f32_tan_u zoo_f32_tan_control, zoo_f32_universal_u zoo_f32_universal_control);
+c_laws!(c_ex1 = "ex1": f64, 2);
+c_laws!(c_ex2 = "ex2": f64, 3);
+c_laws!(c_family8 = "family8": f64, 8);
+c_laws!(c_arm = "arm": f64, 2);
+c_laws!(c_ex1_f32 = "ex1_f32": f32, 2);
+c_laws!(c_ex2_f32 = "ex2_f32": f32, 3);
+c_laws!(c_arm_f32 = "arm_f32": f32, 2);
+c_laws!(c_arm_params = "arm_params": f64, 2, params CArmParams<f64>);
+c_laws!(c_arm_params_f32 = "arm_params_f32": f32, 2, params CArmParams<f32>);
+c_laws!(c_ex1_load = "ex1_load": f64, 2, params CLoadParams<f64>, adaptive 1);
+c_laws!(c_ex1_load_f32 = "ex1_load_f32": f32, 2, params CLoadParams<f32>, adaptive 1);
+c_laws!(c_dc_arm = "dc_arm": f64, 2, params CDcArmParams, adaptive 2);
+c_laws!(c_adaptive3 = "adaptive3": f64, 3, params CAdaptive3Params, adaptive 2);
+c_laws!(c_zoo = "zoo": f64, 2);
+c_laws!(c_zoo_f32 = "zoo_f32": f32, 2);
 
 /// The C status of a Rust error (the header's `enum NAME_status`).
 fn status(e: &ControlError) -> i32 {
@@ -269,11 +251,11 @@ fn pick(rng: &mut Rng, lo: f64, hi: f64, hostile: bool) -> f64 {
 /// `adaptive = Q` as well, its laws are adaptive in Q unknowns: γ and θ̂
 /// are drawn like the gains and the states.
 macro_rules! agree {
-    // The options as one group (from `agree_all!`).
-    ($law:path, $c_u:ident, $c_control:ident, $t:ty, $n:literal, $rng:expr, $tol:expr, [$($opt:tt)*]) => {
+    // The options as one group (from `every_law!`).
+    ($law:path, $c_u:path, $c_control:path, $t:ty, $n:literal, $rng:expr, $tol:expr, [$($opt:tt)*]) => {
         agree!($law, $c_u, $c_control, $t, $n, $rng, $tol $($opt)*)
     };
-    ($law:path, $c_u:ident, $c_control:ident, $t:ty, $n:literal, $rng:expr, $tol:expr $(, params = $gen:expr)? $(, adaptive = $q:literal)?) => {{
+    ($law:path, $c_u:path, $c_control:path, $t:ty, $n:literal, $rng:expr, $tol:expr $(, params = $gen:expr)? $(, adaptive = $q:literal)?) => {{
         const Q: usize = 0 $(+ $q)?;
         let rng: &mut Rng = $rng;
         let mut stats: Stats = [0; 8];
@@ -312,12 +294,12 @@ macro_rules! agree {
             let (su, sc) = unsafe {
                 (
                     $c_u(
-                        kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? $({ stringify!($q); gamma.as_ptr() },)?
-                        x.as_ptr(), $({ stringify!($q); theta_hat.as_ptr() },)? yd.as_ptr(), &mut c_u,
+                        kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? $({ stringify!($q); &gamma },)?
+                        x.as_ptr(), $({ stringify!($q); &theta_hat },)? yd.as_ptr(), &mut c_u,
                     ),
                     $c_control(
-                        kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? $({ stringify!($q); gamma.as_ptr() },)?
-                        x.as_ptr(), $({ stringify!($q); theta_hat.as_ptr() },)? yd.as_ptr(), &mut c_out,
+                        kappa.as_ptr(), ka, kb, $({ stringify!($gen); &c_params },)? $({ stringify!($q); &gamma },)?
+                        x.as_ptr(), $({ stringify!($q); &theta_hat },)? yd.as_ptr(), &mut c_out,
                     ),
                 )
             };
@@ -400,11 +382,19 @@ macro_rules! agree {
     }};
 }
 
-/// [`agree!`] for several laws of one module, with the same scalar, order,
-/// tolerance and options (`, params = gen`, `, adaptive = Q`).
-macro_rules! agree_all {
-    ($rng:expr, $t:ty, $n:literal, $tol:expr, $opts:tt; $($law:path, $u:ident, $c:ident);* $(;)?) => {
-        [$( agree!($law, $u, $c, $t, $n, $rng, $tol, $opts) ),*]
+/// [`agree!`] for the six laws of a module `NAME` and their C (`c_NAME`,
+/// see [`c_laws!`]), with the same scalar, order, tolerance and options
+/// (`, params = gen`, `, adaptive = Q`), in one stream of points.
+macro_rules! every_law {
+    ($rng:expr, $t:ty, $n:literal, $tol:expr, $opts:tt; $rust:ident, $c:ident) => {
+        every_law!(@each $rng, $t, $n, $tol, $opts; $rust, $c;
+            Unified unified_u unified_control, Tee2009 tee2009_u tee2009_control,
+            Sblf sblf_u sblf_control, Quadratic quadratic_u quadratic_control,
+            Tan tan_u tan_control, Universal universal_u universal_control)
+    };
+    (@each $rng:expr, $t:ty, $n:literal, $tol:expr, $opts:tt; $rust:ident, $c:ident;
+        $($law:ident $u:ident $control:ident),*) => {
+        [$(agree!($rust::$law, $c::$u, $c::$control, $t, $n, $rng, $tol, $opts)),*]
     };
 }
 
@@ -448,558 +438,63 @@ fn report(module: &str, stats: &[Stats], also: &[usize]) {
 #[test]
 fn ex1_every_law_agrees() {
     let mut rng = Rng(0xE1);
-    let stats = [
-        agree!(
-            ex1::Unified,
-            ex1_unified_u,
-            ex1_unified_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex1::Tee2009,
-            ex1_tee2009_u,
-            ex1_tee2009_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex1::Sblf,
-            ex1_sblf_u,
-            ex1_sblf_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex1::Quadratic,
-            ex1_quadratic_u,
-            ex1_quadratic_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex1::Tan,
-            ex1_tan_u,
-            ex1_tan_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex1::Universal,
-            ex1_universal_u,
-            ex1_universal_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-    ];
+    let stats = every_law!(&mut rng, f64, 2, TOL_F64, []; ex1, c_ex1);
     report("ex1", &stats, &[4, 5]);
 }
 
 #[test]
 fn ex2_every_law_agrees() {
     let mut rng = Rng(0xE2);
-    let stats = [
-        agree!(
-            ex2::Unified,
-            ex2_unified_u,
-            ex2_unified_control,
-            f64,
-            3,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex2::Tee2009,
-            ex2_tee2009_u,
-            ex2_tee2009_control,
-            f64,
-            3,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex2::Sblf,
-            ex2_sblf_u,
-            ex2_sblf_control,
-            f64,
-            3,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex2::Quadratic,
-            ex2_quadratic_u,
-            ex2_quadratic_control,
-            f64,
-            3,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex2::Tan,
-            ex2_tan_u,
-            ex2_tan_control,
-            f64,
-            3,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            ex2::Universal,
-            ex2_universal_u,
-            ex2_universal_control,
-            f64,
-            3,
-            &mut rng,
-            TOL_F64
-        ),
-    ];
+    let stats = every_law!(&mut rng, f64, 3, TOL_F64, []; ex2, c_ex2);
     report("ex2", &stats, &[5]);
 }
 
 #[test]
 fn family8_every_law_agrees() {
     let mut rng = Rng(0xF8);
-    let stats = [
-        agree!(
-            family8::Unified,
-            family8_unified_u,
-            family8_unified_control,
-            f64,
-            8,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            family8::Tee2009,
-            family8_tee2009_u,
-            family8_tee2009_control,
-            f64,
-            8,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            family8::Sblf,
-            family8_sblf_u,
-            family8_sblf_control,
-            f64,
-            8,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            family8::Quadratic,
-            family8_quadratic_u,
-            family8_quadratic_control,
-            f64,
-            8,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            family8::Tan,
-            family8_tan_u,
-            family8_tan_control,
-            f64,
-            8,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            family8::Universal,
-            family8_universal_u,
-            family8_universal_control,
-            f64,
-            8,
-            &mut rng,
-            TOL_F64
-        ),
-    ];
+    let stats = every_law!(&mut rng, f64, 8, TOL_F64, []; family8, c_family8);
     report("family8", &stats, &[4, 5]);
 }
 
 #[test]
 fn arm_every_law_agrees() {
     let mut rng = Rng(0xA4);
-    let stats = [
-        agree!(
-            arm::Unified,
-            arm_unified_u,
-            arm_unified_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            arm::Tee2009,
-            arm_tee2009_u,
-            arm_tee2009_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            arm::Sblf,
-            arm_sblf_u,
-            arm_sblf_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            arm::Quadratic,
-            arm_quadratic_u,
-            arm_quadratic_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            arm::Tan,
-            arm_tan_u,
-            arm_tan_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            arm::Universal,
-            arm_universal_u,
-            arm_universal_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-    ];
+    let stats = every_law!(&mut rng, f64, 2, TOL_F64, []; arm, c_arm);
     report("arm", &stats, &[4, 5]);
 }
 
 #[test]
 fn ex1_f32_every_law_agrees() {
     let mut rng = Rng(0x1F32);
-    let stats = [
-        agree!(
-            ex1_f32::Unified,
-            ex1_f32_unified_u,
-            ex1_f32_unified_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex1_f32::Tee2009,
-            ex1_f32_tee2009_u,
-            ex1_f32_tee2009_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex1_f32::Sblf,
-            ex1_f32_sblf_u,
-            ex1_f32_sblf_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex1_f32::Quadratic,
-            ex1_f32_quadratic_u,
-            ex1_f32_quadratic_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex1_f32::Tan,
-            ex1_f32_tan_u,
-            ex1_f32_tan_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex1_f32::Universal,
-            ex1_f32_universal_u,
-            ex1_f32_universal_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-    ];
+    let stats = every_law!(&mut rng, f32, 2, TOL_F32, []; ex1_f32, c_ex1_f32);
     report("ex1_f32", &stats, &[]);
 }
 
 #[test]
 fn ex2_f32_every_law_agrees() {
     let mut rng = Rng(0x2F32);
-    let stats = [
-        agree!(
-            ex2_f32::Unified,
-            ex2_f32_unified_u,
-            ex2_f32_unified_control,
-            f32,
-            3,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex2_f32::Tee2009,
-            ex2_f32_tee2009_u,
-            ex2_f32_tee2009_control,
-            f32,
-            3,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex2_f32::Sblf,
-            ex2_f32_sblf_u,
-            ex2_f32_sblf_control,
-            f32,
-            3,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex2_f32::Quadratic,
-            ex2_f32_quadratic_u,
-            ex2_f32_quadratic_control,
-            f32,
-            3,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex2_f32::Tan,
-            ex2_f32_tan_u,
-            ex2_f32_tan_control,
-            f32,
-            3,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            ex2_f32::Universal,
-            ex2_f32_universal_u,
-            ex2_f32_universal_control,
-            f32,
-            3,
-            &mut rng,
-            TOL_F32
-        ),
-    ];
+    let stats = every_law!(&mut rng, f32, 3, TOL_F32, []; ex2_f32, c_ex2_f32);
     report("ex2_f32", &stats, &[]);
 }
 
 #[test]
 fn arm_f32_every_law_agrees() {
     let mut rng = Rng(0xAF32);
-    let stats = [
-        agree!(
-            arm_f32::Unified,
-            arm_f32_unified_u,
-            arm_f32_unified_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            arm_f32::Tee2009,
-            arm_f32_tee2009_u,
-            arm_f32_tee2009_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            arm_f32::Sblf,
-            arm_f32_sblf_u,
-            arm_f32_sblf_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            arm_f32::Quadratic,
-            arm_f32_quadratic_u,
-            arm_f32_quadratic_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            arm_f32::Tan,
-            arm_f32_tan_u,
-            arm_f32_tan_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            arm_f32::Universal,
-            arm_f32_universal_u,
-            arm_f32_universal_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-    ];
+    let stats = every_law!(&mut rng, f32, 2, TOL_F32, []; arm_f32, c_arm_f32);
     report("arm_f32", &stats, &[4]);
 }
 
 #[test]
 fn zoo_every_law_agrees() {
     let mut rng = Rng(0x200);
-    let stats = [
-        agree!(
-            zoo::Unified,
-            zoo_unified_u,
-            zoo_unified_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            zoo::Tee2009,
-            zoo_tee2009_u,
-            zoo_tee2009_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            zoo::Sblf,
-            zoo_sblf_u,
-            zoo_sblf_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            zoo::Quadratic,
-            zoo_quadratic_u,
-            zoo_quadratic_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            zoo::Tan,
-            zoo_tan_u,
-            zoo_tan_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-        agree!(
-            zoo::Universal,
-            zoo_universal_u,
-            zoo_universal_control,
-            f64,
-            2,
-            &mut rng,
-            TOL_F64
-        ),
-    ];
+    let stats = every_law!(&mut rng, f64, 2, TOL_F64, []; zoo, c_zoo);
     report("zoo", &stats, &[5]);
 }
 
 #[test]
 fn zoo_f32_every_law_agrees() {
     let mut rng = Rng(0x2F3);
-    let stats = [
-        agree!(
-            zoo_f32::Unified,
-            zoo_f32_unified_u,
-            zoo_f32_unified_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            zoo_f32::Tee2009,
-            zoo_f32_tee2009_u,
-            zoo_f32_tee2009_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            zoo_f32::Sblf,
-            zoo_f32_sblf_u,
-            zoo_f32_sblf_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            zoo_f32::Quadratic,
-            zoo_f32_quadratic_u,
-            zoo_f32_quadratic_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            zoo_f32::Tan,
-            zoo_f32_tan_u,
-            zoo_f32_tan_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-        agree!(
-            zoo_f32::Universal,
-            zoo_f32_universal_u,
-            zoo_f32_universal_control,
-            f32,
-            2,
-            &mut rng,
-            TOL_F32
-        ),
-    ];
+    let stats = every_law!(&mut rng, f32, 2, TOL_F32, []; zoo_f32, c_zoo_f32);
     report("zoo_f32", &stats, &[]);
 }
 
@@ -1031,28 +526,15 @@ fn arm_params_f32_of(rng: &mut Rng, hostile: bool) -> (arm_params_f32::Params, C
 #[test]
 fn arm_params_every_law_agrees() {
     let mut rng = Rng(0xA5);
-    let stats = agree_all!(&mut rng, f64, 2, TOL_F64, [, params = arm_params_of];
-        arm_params::Unified, arm_params_unified_u, arm_params_unified_control;
-        arm_params::Tee2009, arm_params_tee2009_u, arm_params_tee2009_control;
-        arm_params::Sblf, arm_params_sblf_u, arm_params_sblf_control;
-        arm_params::Quadratic, arm_params_quadratic_u, arm_params_quadratic_control;
-        arm_params::Tan, arm_params_tan_u, arm_params_tan_control;
-        arm_params::Universal, arm_params_universal_u, arm_params_universal_control;
-    );
+    let stats =
+        every_law!(&mut rng, f64, 2, TOL_F64, [, params = arm_params_of]; arm_params, c_arm_params);
     report("arm_params", &stats, &[4, 5]);
 }
 
 #[test]
 fn arm_params_f32_every_law_agrees() {
     let mut rng = Rng(0xA6);
-    let stats = agree_all!(&mut rng, f32, 2, TOL_F32, [, params = arm_params_f32_of];
-        arm_params_f32::Unified, arm_params_f32_unified_u, arm_params_f32_unified_control;
-        arm_params_f32::Tee2009, arm_params_f32_tee2009_u, arm_params_f32_tee2009_control;
-        arm_params_f32::Sblf, arm_params_f32_sblf_u, arm_params_f32_sblf_control;
-        arm_params_f32::Quadratic, arm_params_f32_quadratic_u, arm_params_f32_quadratic_control;
-        arm_params_f32::Tan, arm_params_f32_tan_u, arm_params_f32_tan_control;
-        arm_params_f32::Universal, arm_params_f32_universal_u, arm_params_f32_universal_control;
-    );
+    let stats = every_law!(&mut rng, f32, 2, TOL_F32, [, params = arm_params_f32_of]; arm_params_f32, c_arm_params_f32);
     report("arm_params_f32", &stats, &[4]);
 }
 
@@ -1086,42 +568,21 @@ fn dc_arm_of(rng: &mut Rng, hostile: bool) -> (dc_arm::Params, CDcArmParams) {
 #[test]
 fn ex1_load_every_law_agrees() {
     let mut rng = Rng(0xAD1);
-    let stats = agree_all!(&mut rng, f64, 2, TOL_F64, [, params = load_of, adaptive = 1];
-        ex1_load::Unified, ex1_load_unified_u, ex1_load_unified_control;
-        ex1_load::Tee2009, ex1_load_tee2009_u, ex1_load_tee2009_control;
-        ex1_load::Sblf, ex1_load_sblf_u, ex1_load_sblf_control;
-        ex1_load::Quadratic, ex1_load_quadratic_u, ex1_load_quadratic_control;
-        ex1_load::Tan, ex1_load_tan_u, ex1_load_tan_control;
-        ex1_load::Universal, ex1_load_universal_u, ex1_load_universal_control;
-    );
+    let stats = every_law!(&mut rng, f64, 2, TOL_F64, [, params = load_of, adaptive = 1]; ex1_load, c_ex1_load);
     report("ex1_load", &stats, &[4, 5, 7]);
 }
 
 #[test]
 fn ex1_load_f32_every_law_agrees() {
     let mut rng = Rng(0xAD2);
-    let stats = agree_all!(&mut rng, f32, 2, TOL_F32, [, params = load_f32_of, adaptive = 1];
-        ex1_load_f32::Unified, ex1_load_f32_unified_u, ex1_load_f32_unified_control;
-        ex1_load_f32::Tee2009, ex1_load_f32_tee2009_u, ex1_load_f32_tee2009_control;
-        ex1_load_f32::Sblf, ex1_load_f32_sblf_u, ex1_load_f32_sblf_control;
-        ex1_load_f32::Quadratic, ex1_load_f32_quadratic_u, ex1_load_f32_quadratic_control;
-        ex1_load_f32::Tan, ex1_load_f32_tan_u, ex1_load_f32_tan_control;
-        ex1_load_f32::Universal, ex1_load_f32_universal_u, ex1_load_f32_universal_control;
-    );
+    let stats = every_law!(&mut rng, f32, 2, TOL_F32, [, params = load_f32_of, adaptive = 1]; ex1_load_f32, c_ex1_load_f32);
     report("ex1_load_f32", &stats, &[7]);
 }
 
 #[test]
 fn dc_arm_every_law_agrees() {
     let mut rng = Rng(0xAD3);
-    let stats = agree_all!(&mut rng, f64, 2, TOL_F64, [, params = dc_arm_of, adaptive = 2];
-        dc_arm::Unified, dc_arm_unified_u, dc_arm_unified_control;
-        dc_arm::Tee2009, dc_arm_tee2009_u, dc_arm_tee2009_control;
-        dc_arm::Sblf, dc_arm_sblf_u, dc_arm_sblf_control;
-        dc_arm::Quadratic, dc_arm_quadratic_u, dc_arm_quadratic_control;
-        dc_arm::Tan, dc_arm_tan_u, dc_arm_tan_control;
-        dc_arm::Universal, dc_arm_universal_u, dc_arm_universal_control;
-    );
+    let stats = every_law!(&mut rng, f64, 2, TOL_F64, [, params = dc_arm_of, adaptive = 2]; dc_arm, c_dc_arm);
     report("dc_arm", &stats, &[5, 7]);
 }
 
@@ -1141,13 +602,6 @@ fn adaptive3_of(rng: &mut Rng, hostile: bool) -> (adaptive3::Params, CAdaptive3P
 #[test]
 fn adaptive3_every_law_agrees() {
     let mut rng = Rng(0xAD4);
-    let stats = agree_all!(&mut rng, f64, 3, TOL_F64, [, params = adaptive3_of, adaptive = 2];
-        adaptive3::Unified, adaptive3_unified_u, adaptive3_unified_control;
-        adaptive3::Tee2009, adaptive3_tee2009_u, adaptive3_tee2009_control;
-        adaptive3::Sblf, adaptive3_sblf_u, adaptive3_sblf_control;
-        adaptive3::Quadratic, adaptive3_quadratic_u, adaptive3_quadratic_control;
-        adaptive3::Tan, adaptive3_tan_u, adaptive3_tan_control;
-        adaptive3::Universal, adaptive3_universal_u, adaptive3_universal_control;
-    );
+    let stats = every_law!(&mut rng, f64, 3, TOL_F64, [, params = adaptive3_of, adaptive = 2]; adaptive3, c_adaptive3);
     report("adaptive3", &stats, &[7]);
 }
