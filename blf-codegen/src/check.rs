@@ -349,8 +349,7 @@ fn check_names(items: &[syn::Item], errors: &mut Errors) {
 }
 
 /// Checks the attribute's laws against the plant: Tee 2009 needs p ≥ n.
-pub fn check_laws(laws: &[crate::attr::LawKind], order: usize) -> syn::Result<()> {
-    let mut errors = Errors::default();
+fn check_laws(laws: &[crate::attr::LawKind], order: usize, errors: &mut Errors) {
     for law in laws {
         if let crate::attr::LawKind::Tee2009 { p, span } = law
             && (*p as usize) < order
@@ -363,7 +362,6 @@ pub fn check_laws(laws: &[crate::attr::LawKind], order: usize) -> syn::Result<()
             ));
         }
     }
-    errors.finish(())
 }
 
 /// Marks the fields `adapt(...)` names as unknown.
@@ -405,11 +403,8 @@ fn check_adapt(
 }
 
 /// Infers the order and checks every plant function.
-pub fn check<'a>(
-    ast: &'a PlantAst,
-    scalar: Scalar,
-    adapt: Option<&(proc_macro2::Span, Vec<Ident>)>,
-) -> syn::Result<Model<'a>> {
+pub fn check<'a>(ast: &'a PlantAst, args: &crate::attr::Args) -> syn::Result<Model<'a>> {
+    let (scalar, adapt) = (args.scalar, args.adapt.as_ref());
     let t = scalar.name();
     let mut errors = Errors::default();
     let module = &ast.module;
@@ -530,6 +525,7 @@ pub fn check<'a>(
             }
         }
     }
+    check_laws(&args.laws, order, &mut errors);
     let f: Vec<_> = f.into_iter().flatten().collect();
     let g: Vec<_> = g.into_iter().flatten().collect();
     errors.finish(Model {
@@ -538,60 +534,4 @@ pub fn check<'a>(
         g,
         params,
     })
-}
-
-/// The rule of adaptive laws (linear in the unknown parameters, known
-/// input gains), on the lowered plant: each ∂f_i/∂θ_q is free of θ, and no
-/// g_i reads θ.
-pub fn check_adaptive(
-    model: &Model<'_>,
-    graph: &mut crate::ir::Graph,
-    f: &[crate::ir::Id],
-    g: &[crate::ir::Id],
-) -> syn::Result<()> {
-    use crate::ir::Var;
-    let mut errors = Errors::default();
-    let Some(params) = &model.params else {
-        return Ok(());
-    };
-    let unknowns = params.unknowns();
-    let is_theta = |v: Var| matches!(v, Var::ThetaHat(_));
-    // The unknowns an expression reads, by name.
-    let read_by = |graph: &crate::ir::Graph, id: crate::ir::Id| -> Vec<String> {
-        (1..=unknowns.len())
-            .filter(|&q| graph.mentions(id, |v| v == Var::ThetaHat(q)))
-            .map(|q| format!("`{}`", unknowns[q - 1]))
-            .collect()
-    };
-    for (i, &gi) in g.iter().enumerate() {
-        if graph.mentions(gi, is_theta) {
-            let names = read_by(graph, gi);
-            errors.push_spanned(
-                &model.g[i].item.sig.ident,
-                format!(
-                    "`g{}` depends on {}, which `adapt(...)` marks unknown: an adaptive law divides by the g_i, so they must be known; only the f_i may contain unknown parameters",
-                    i + 1,
-                    names.join(", ")
-                ),
-            );
-        }
-    }
-    for (i, &fi) in f.iter().enumerate() {
-        for (q, name) in unknowns.iter().enumerate() {
-            let phi = crate::diff::partial_in(Var::ThetaHat(q + 1)).apply(graph, fi);
-            if graph.mentions(phi, is_theta) {
-                let read = read_by(graph, phi);
-                errors.push_spanned(
-                    &model.f[i].item.sig.ident,
-                    format!(
-                        "`f{}` is not linear in the unknown parameters: ∂f{}/∂{name} still reads {} (as in `{name} * {name}`, `{name}.sin()` or a product of two unknowns); an adaptive law needs f_i = f_i⁰ + Σ φ_i·θ with each φ_i free of θ",
-                        i + 1,
-                        i + 1,
-                        read.join(", ")
-                    ),
-                );
-            }
-        }
-    }
-    errors.finish(())
 }

@@ -9,12 +9,16 @@
 //! [`PlantModule::expand`], [`PlantModule::standalone`] and
 //! [`PlantModule::export_c`] (what `blf expand` and `blf export` print; a
 //! build script can call them too).
-//! Inside, one private module a stage: `attr` and `parse` (syn → items),
-//! `check` (strict-feedback form, signatures, every rule with its span),
-//! `lower` (bodies → `ir`, a hash-consed expression graph), `diff` (∂/∂v and
-//! the Lie derivative), `design` (backstepping), `emit` and `expand`
-//! (straight-line Rust). Each phase collects all its errors before the next
-//! one runs.
+//! Inside, one private module a stage, each handing its result forward:
+//! `attr` and `parse` (syn → classified items), `check` (strict-feedback
+//! form, signatures, the attribute against the module, every rule with its
+//! span), `lower` (bodies → `ir`, a hash-consed expression graph), `valid`
+//! (the rules on the lowered plant: adaptive laws' linearity), `diff`
+//! (∂/∂v and the Lie derivative), `design` (backstepping), `plan` (each law
+//! function's roots, checks and outputs, decided once) and the `backend`s
+//! that render it: `backend::rust` (what the attribute emits, through
+//! `emit`'s schedule) and `backend::c`. Each phase collects all its errors
+//! before the next one runs; ARCHITECTURE.md has the map.
 //!
 //! ```
 //! let plant = quote::quote! {
@@ -49,6 +53,7 @@ mod plan;
 mod portable;
 #[cfg(test)]
 mod random_plants;
+mod valid;
 
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -151,18 +156,17 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
             g_fns: d.model.g.iter().map(fn_entry).collect(),
         };
         let (items, costs) = backend::rust::generated_items(&rust);
-        let mut module = d.module.clone();
+        let mut module = d.ast.module.clone();
         if let Some((_, content)) = &mut module.content {
-            for item in content.iter_mut() {
-                match item {
-                    syn::Item::Fn(f) if parse::plant_fn_name(&f.sig.ident).is_some() => {
-                        portable::rewrite(f, d.scalar);
-                    }
-                    syn::Item::Struct(s) if params.is_some() && s.ident == names::PARAMS => {
-                        backend::rust::derive_for_params(s);
-                    }
-                    _ => {}
+            for k in d.ast.plant_fn_items() {
+                if let syn::Item::Fn(f) = &mut content[k] {
+                    portable::rewrite(f, d.scalar);
                 }
+            }
+            if let Some(syn::Item::Struct(s)) = d.ast.params_index().map(|k| &mut content[k])
+                && params.is_some()
+            {
+                backend::rust::derive_for_params(s);
             }
         }
         let tokens = backend::rust::module_with(&module, items);
@@ -191,24 +195,29 @@ pub fn compile(attr: TokenStream, item: TokenStream) -> syn::Result<Compiled> {
 /// its laws designed on one graph.
 struct Design<'a> {
     scalar: attr::Scalar,
-    module: &'a syn::ItemMod,
+    ast: &'a parse::PlantAst,
     model: &'a check::Model<'a>,
     consts: &'a [parse::ModuleConst<'a>],
     graph: &'a mut ir::Graph,
     laws: Vec<(attr::LawKind, design::Law)>,
 }
 
-/// Runs parse, check, lower and design, then `then` (the Rust expansion
-/// or the C export).
+/// The front end and the design, then `then` (the Rust expansion or the C
+/// export). Each phase reports every error it finds; a phase runs only on
+/// what the one before accepted:
+///
+/// 1. `attr` and `parse`: the attribute and the module (independent, so
+///    both are reported);
+/// 2. `check`: the syntax rules, and the attribute against the module;
+/// 3. `lower`: the bodies as IR;
+/// 4. `valid`: the rules on the lowered plant;
+/// 5. `design`: every law, on one graph.
 fn designed<R>(
     attr: TokenStream,
     item: TokenStream,
     then: impl FnOnce(Design<'_>) -> syn::Result<R>,
 ) -> syn::Result<R> {
-    // Attribute and module errors are independent: report both.
-    let args = attr::parse(attr);
-    let ast = parse::parse(item);
-    let (args, ast) = match (args, ast) {
+    let (args, ast) = match (attr::parse(attr), parse::parse(item)) {
         (Ok(a), Ok(m)) => (a, m),
         (Err(mut e), Err(e2)) => {
             e.combine(e2);
@@ -216,13 +225,11 @@ fn designed<R>(
         }
         (Err(e), _) | (_, Err(e)) => return Err(e),
     };
-    let scalar = args.scalar;
-    let model = check::check(&ast, scalar, args.adapt.as_ref())?;
-    check::check_laws(&args.laws, model.order)?;
+    let model = check::check(&ast, &args)?;
     let consts = ast.consts();
-    let mut graph = ir::Graph::new();
-    let (f, g) = lower::lower(&model, &consts, scalar, &mut graph)?;
-    check::check_adaptive(&model, &mut graph, &f, &g)?;
+    let mut plant = lower::lower(&model, &consts, args.scalar)?;
+    valid::validate(&model, &mut plant)?;
+    let lower::LoweredPlant { mut graph, f, g } = plant;
     let unknowns = model.params.as_ref().map_or(0, |p| p.unknowns().len());
     let mut lie = design::Lie::new(&mut graph, &f, &g);
     let laws: Vec<(attr::LawKind, design::Law)> = args
@@ -233,9 +240,10 @@ fn designed<R>(
             (kind, law)
         })
         .collect();
+    let scalar = args.scalar;
     then(Design {
         scalar,
-        module: &ast.module,
+        ast: &ast,
         model: &model,
         consts: &consts,
         graph: &mut graph,
@@ -266,7 +274,7 @@ fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFi
             params: d.model.params.as_ref().map(|p| p.fields.as_slice()),
             unknowns: d.model.params.as_ref().map_or(0, |p| p.unknowns().len()),
         }
-        .files(d.module)
+        .files(&d.ast.module)
     })
 }
 

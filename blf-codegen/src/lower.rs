@@ -540,8 +540,26 @@ impl Lowerer<'_, '_> {
     }
 }
 
-/// Lowers every f_i and g_i; returns their IR nodes (index i−1).
+/// The plant as IR: f_i and g_i (index i−1) on the graph every later
+/// stage builds on.
+pub struct LoweredPlant {
+    pub graph: Graph,
+    pub f: Vec<Id>,
+    pub g: Vec<Id>,
+}
+
+/// Lowers every f_i and g_i onto a new graph.
 pub fn lower(
+    model: &Model<'_>,
+    consts: &[ModuleConst<'_>],
+    scalar: Scalar,
+) -> syn::Result<LoweredPlant> {
+    let mut graph = Graph::new();
+    let (f, g) = lower_into(model, consts, scalar, &mut graph)?;
+    Ok(LoweredPlant { graph, f, g })
+}
+
+fn lower_into(
     model: &Model<'_>,
     consts: &[ModuleConst<'_>],
     scalar: Scalar,

@@ -43,9 +43,16 @@ pub struct ParamsItem<'a> {
     pub ident: &'a Ident,
 }
 
-/// The annotated module, as parsed.
+/// The annotated module, as parsed, with its items classified once (by
+/// index into the module's items) so that later stages look nothing up.
 pub struct PlantAst {
     pub module: ItemMod,
+    /// `f<i>` / `g<i>` functions: (kind, i, item index).
+    fns: Vec<(Kind, usize, usize)>,
+    /// The first item named `Params`.
+    params: Option<usize>,
+    /// The `const` items.
+    consts: Vec<usize>,
 }
 
 /// Parses the item under the attribute; it must be an inline module.
@@ -56,7 +63,40 @@ pub fn parse(item: TokenStream) -> syn::Result<PlantAst> {
             "#[blf_controller] goes on a module, `mod plant { fn f1(x1: f64) -> f64 { .. } fn g1(x1: f64) -> f64 { .. } }`",
         )
     })?;
-    Ok(PlantAst { module })
+    let (mut fns, mut params, mut consts) = (Vec::new(), None, Vec::new());
+    let items = module.content.as_ref().map_or(&[][..], |(_, items)| items);
+    for (k, item) in items.iter().enumerate() {
+        match item {
+            Item::Fn(f) => {
+                if let Some((kind, index)) = plant_fn_name(&f.sig.ident) {
+                    fns.push((kind, index, k));
+                }
+            }
+            Item::Const(_) => consts.push(k),
+            _ => {}
+        }
+        if params.is_none() && type_name(item).is_some_and(|i| i == crate::names::PARAMS) {
+            params = Some(k);
+        }
+    }
+    Ok(PlantAst {
+        module,
+        fns,
+        params,
+        consts,
+    })
+}
+
+/// The name of a type-like item (struct, enum, type alias, union, trait).
+fn type_name(item: &Item) -> Option<&Ident> {
+    match item {
+        Item::Struct(s) => Some(&s.ident),
+        Item::Enum(e) => Some(&e.ident),
+        Item::Type(t) => Some(&t.ident),
+        Item::Union(u) => Some(&u.ident),
+        Item::Trait(t) => Some(&t.ident),
+        _ => None,
+    }
 }
 
 impl PlantAst {
@@ -70,56 +110,54 @@ impl PlantAst {
 
     /// Every `f<i>` / `g<i>` function (i ≥ 1, no leading zero).
     pub fn plant_fns(&self) -> Vec<PlantFn<'_>> {
-        let mut out = Vec::new();
-        for item in self.items().unwrap_or(&[]) {
-            if let Item::Fn(f) = item
-                && let Some((kind, index)) = plant_fn_name(&f.sig.ident)
-            {
-                out.push(PlantFn {
-                    kind,
-                    index,
-                    item: f,
-                });
-            }
-        }
-        out
+        let items = self.items().unwrap_or(&[]);
+        self.fns
+            .iter()
+            .filter_map(|&(kind, index, k)| match &items[k] {
+                Item::Fn(item) => Some(PlantFn { kind, index, item }),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The indices among the module's items of its plant functions.
+    pub fn plant_fn_items(&self) -> impl Iterator<Item = usize> + '_ {
+        self.fns.iter().map(|&(_, _, k)| k)
+    }
+
+    /// The index among the module's items of the first named `Params`.
+    pub fn params_index(&self) -> Option<usize> {
+        self.params
     }
 
     /// The item named `Params`, if the module has one (the first).
     pub fn params_item(&self) -> Option<ParamsItem<'_>> {
-        self.items().unwrap_or(&[]).iter().find_map(|item| {
-            let ident = match item {
-                Item::Struct(s) => &s.ident,
-                Item::Enum(e) => &e.ident,
-                Item::Type(t) => &t.ident,
-                Item::Union(u) => &u.ident,
-                Item::Use(_) | Item::Const(_) | Item::Fn(_) | Item::Static(_) => return None,
-                Item::Trait(t) => &t.ident,
-                _ => return None,
-            };
-            (ident == crate::names::PARAMS).then_some(ParamsItem { item, ident })
+        let item = &self.items()?[self.params?];
+        Some(ParamsItem {
+            item,
+            ident: type_name(item)?,
         })
     }
 
     /// The module's `const` items.
     pub fn consts(&self) -> Vec<ModuleConst<'_>> {
-        let mut out = Vec::new();
-        for item in self.items().unwrap_or(&[]) {
-            if let Item::Const(c) = item {
-                let ty = match &*c.ty {
-                    syn::Type::Path(p) if p.qself.is_none() => {
-                        p.path.get_ident().map(|i| i.to_string())
-                    }
-                    _ => None,
-                };
-                out.push(ModuleConst {
+        let items = self.items().unwrap_or(&[]);
+        self.consts
+            .iter()
+            .filter_map(|&k| match &items[k] {
+                Item::Const(c) => Some(ModuleConst {
                     ident: &c.ident,
-                    ty,
+                    ty: match &*c.ty {
+                        syn::Type::Path(p) if p.qself.is_none() => {
+                            p.path.get_ident().map(|i| i.to_string())
+                        }
+                        _ => None,
+                    },
                     expr: &c.expr,
-                });
-            }
-        }
-        out
+                }),
+                _ => None,
+            })
+            .collect()
     }
 }
 
