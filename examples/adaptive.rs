@@ -118,9 +118,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The DC-motor arm: unknown viscous friction and load torque.
     let (truth, model) = (arm::TRUTH, arm::MODEL);
     let yd = constant(0.2) + sine(0.25, 0.8, 0.0);
-    let ky = 0.6;
+    let (ky, gains) = (arm::KY, Gains::new(arm::KAPPA)?);
     let bounds = yd.bounds_for(ky)?;
-    let gains = Gains::new([2.0, 5.0])?;
     let fixed = arm_fixed::Unified::new(gains, bounds, arm_fixed::MODEL);
     let fixed_run = simulate(
         &arm_fixed::Plant::new(arm_fixed::TRUTH),

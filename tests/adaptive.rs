@@ -390,9 +390,8 @@ fn assert_v_decreases<const N: usize, const Q: usize>(
 fn unknown_friction_and_load_of_a_dc_arm_are_learned() {
     let (truth, model) = (arm::TRUTH, arm::MODEL);
     let yd = constant(0.2) + sine(0.25, 0.8, 0.0);
-    let ky = 0.6;
+    let (ky, gains) = (arm::KY, Gains::new(arm::KAPPA).unwrap());
     let bounds = yd.bounds_for(ky).unwrap();
-    let gains = Gains::new([2.0, 5.0]).unwrap();
     let fixed = arm_fixed::Unified::new(gains, bounds, arm_fixed::MODEL);
     let run = simulate(
         &arm_fixed::Plant::new(arm_fixed::TRUTH),

@@ -103,29 +103,24 @@ pub trait Signal {
     }
 }
 
-impl<S: Signal + ?Sized> Signal for &S {
-    fn derivative(&self, t: f64, k: usize) -> f64 {
-        (**self).derivative(t, k)
-    }
-    fn harmonics(&self) -> Option<Harmonics> {
-        (**self).harmonics()
-    }
-    fn range(&self) -> Option<(f64, f64)> {
-        (**self).range()
-    }
+/// A reference to a signal, or a box of one, is that signal.
+macro_rules! forward_signal {
+    ($($ptr:ty),*) => {$(
+        impl<S: Signal + ?Sized> Signal for $ptr {
+            fn derivative(&self, t: f64, k: usize) -> f64 {
+                (**self).derivative(t, k)
+            }
+            fn harmonics(&self) -> Option<Harmonics> {
+                (**self).harmonics()
+            }
+            fn range(&self) -> Option<(f64, f64)> {
+                (**self).range()
+            }
+        }
+    )*};
 }
 
-impl<S: Signal + ?Sized> Signal for Box<S> {
-    fn derivative(&self, t: f64, k: usize) -> f64 {
-        (**self).derivative(t, k)
-    }
-    fn harmonics(&self) -> Option<Harmonics> {
-        (**self).harmonics()
-    }
-    fn range(&self) -> Option<(f64, f64)> {
-        (**self).range()
-    }
-}
+forward_signal!(&S, Box<S>);
 
 /// ω^k, exact for ω = ±1 and 0 and correctly signed.
 fn pow_usize(x: f64, k: usize) -> f64 {

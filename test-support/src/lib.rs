@@ -370,6 +370,10 @@ macro_rules! __dc_arm {
                 load: 0.0,
                 ..TRUTH
             };
+            /// The output constraint |θ| < KY and the gains the examples
+            /// and tests design with.
+            pub const KY: $t = 0.6;
+            pub const KAPPA: [$t; 2] = [2.0, 5.0];
             pub fn f1(_x1: $t, _p: &Params) -> $t {
                 0.0
             }
