@@ -308,7 +308,7 @@ fn section3(out: &Path, report: &mut String) -> Res<()> {
             .dashed(),
             Curve::new(format!("(a+b)/4·r² = {tight}·r²"), x.clone(), clip(tighter)),
         ],
-        &PlotOptions::new("V1 ≤ β̃ = κ̃1·r(x)² (Lemma 5) and the tighter (a+b)/4·r² (clipped at 20)"),
+        &PlotOptions::new("V1 ≤ β̃ = κ̃1·r(x)² (Lemma 6) and the tighter (a+b)/4·r² (clipped at 20)"),
         "x",
         "V",
     )?;
