@@ -71,40 +71,22 @@ mod side_by_side {
         casadi_unmatched4_full, casadi_unmatched4_full_work;
     }
 
-    /// `NAME_output` of the exported C; an adaptive law's (Q unknowns) ends
-    /// with θ̂′, which for Q = 0 takes no space, as in the C.
-    #[repr(C)]
-    #[derive(Clone)]
-    pub struct COutput<const N: usize, const Q: usize = 0> {
-        u: f64,
-        z: [f64; N],
-        alpha: [f64; N],
-        v: f64,
-        v_dot: f64,
-        theta_hat_dot: [f64; Q],
-    }
-
-    impl<const N: usize, const Q: usize> COutput<N, Q> {
-        fn zeroed() -> Self {
-            COutput {
-                u: 0.0,
-                z: [0.0; N],
-                alpha: [0.0; N],
-                v: 0.0,
-                v_dot: 0.0,
-                theta_hat_dot: [0.0; Q],
-            }
-        }
-    }
+    use blf_test_support::COutput;
 
     type CU = unsafe extern "C" fn(*const f64, f64, f64, *const f64, *const f64, *mut f64) -> i32;
-    type CControl<const N: usize> =
-        unsafe extern "C" fn(*const f64, f64, f64, *const f64, *const f64, *mut COutput<N>) -> i32;
+    type CControl<const N: usize> = unsafe extern "C" fn(
+        *const f64,
+        f64,
+        f64,
+        *const f64,
+        *const f64,
+        *mut COutput<f64, N>,
+    ) -> i32;
 
     macro_rules! exported {
         ($($u:ident, $control:ident, $n:literal;)*) => {
             #[link(name = "blf_exported", kind = "static")]
-            unsafe extern "C" { $( fn $u(kappa: *const f64, ka: f64, kb: f64, x: *const f64, yd: *const f64, u: *mut f64) -> i32; fn $control(kappa: *const f64, ka: f64, kb: f64, x: *const f64, yd: *const f64, out: *mut COutput<$n>) -> i32; )* }
+            unsafe extern "C" { $( fn $u(kappa: *const f64, ka: f64, kb: f64, x: *const f64, yd: *const f64, u: *mut f64) -> i32; fn $control(kappa: *const f64, ka: f64, kb: f64, x: *const f64, yd: *const f64, out: *mut COutput<f64, $n>) -> i32; )* }
         };
     }
     exported! {
@@ -121,7 +103,7 @@ mod side_by_side {
     struct Exported<const N: usize> {
         u: CU,
         control: CControl<N>,
-        out: COutput<N>,
+        out: COutput<f64, N>,
     }
 
     impl<const N: usize> Exported<N> {
@@ -129,7 +111,7 @@ mod side_by_side {
             Exported {
                 u,
                 control,
-                out: COutput::zeroed(),
+                out: COutput::filled(0.0),
             }
         }
 
@@ -195,13 +177,13 @@ mod side_by_side {
         *const f64,
         *const f64,
         *const f64,
-        *mut COutput<N, 2>,
+        *mut COutput<f64, N, 2>,
     ) -> i32;
 
     macro_rules! exported_adaptive {
         ($($u:ident, $control:ident, $n:literal;)*) => {
             #[link(name = "blf_exported", kind = "static")]
-            unsafe extern "C" { $( fn $u(kappa: *const f64, ka: f64, kb: f64, params: *const CParams, gamma: *const f64, x: *const f64, theta_hat: *const f64, yd: *const f64, u: *mut f64) -> i32; fn $control(kappa: *const f64, ka: f64, kb: f64, params: *const CParams, gamma: *const f64, x: *const f64, theta_hat: *const f64, yd: *const f64, out: *mut COutput<$n, 2>) -> i32; )* }
+            unsafe extern "C" { $( fn $u(kappa: *const f64, ka: f64, kb: f64, params: *const CParams, gamma: *const f64, x: *const f64, theta_hat: *const f64, yd: *const f64, u: *mut f64) -> i32; fn $control(kappa: *const f64, ka: f64, kb: f64, params: *const CParams, gamma: *const f64, x: *const f64, theta_hat: *const f64, yd: *const f64, out: *mut COutput<f64, $n, 2>) -> i32; )* }
         };
     }
     exported_adaptive! {
@@ -218,7 +200,7 @@ mod side_by_side {
     struct ExportedAdaptive<const N: usize> {
         u: CAdaptiveU,
         control: CAdaptiveControl<N>,
-        out: COutput<N, 2>,
+        out: COutput<f64, N, 2>,
     }
 
     impl<const N: usize> ExportedAdaptive<N> {
@@ -229,7 +211,7 @@ mod side_by_side {
             ExportedAdaptive {
                 u,
                 control,
-                out: COutput::zeroed(),
+                out: COutput::filled(0.0),
             }
         }
 
@@ -268,7 +250,7 @@ mod side_by_side {
             x: &[f64; N],
             th: &[f64; 2],
             yd: &[f64],
-        ) -> &COutput<N, 2> {
+        ) -> &COutput<f64, N, 2> {
             // SAFETY: as in `call_u`; `out` is a `NAME_output` of order N.
             unsafe {
                 (self.control)(

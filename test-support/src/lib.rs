@@ -788,6 +788,34 @@ impl Rng {
     }
 }
 
+/// `NAME_output` of a law exported with `blf export --lang c`: u, the zᵢ,
+/// the αᵢ, Vₙ, V̇ₙ and, for an adaptive law of Q unknowns, θ̂′ (Q = 0 adds
+/// no bytes at the end of a `repr(C)` struct, as in the C).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct COutput<T, const N: usize, const Q: usize = 0> {
+    pub u: T,
+    pub z: [T; N],
+    pub alpha: [T; N],
+    pub v: T,
+    pub v_dot: T,
+    pub theta_hat_dot: [T; Q],
+}
+
+impl<T: Copy, const N: usize, const Q: usize> COutput<T, N, Q> {
+    /// Every field `value` (a sentinel that shows what the C wrote).
+    pub fn filled(value: T) -> Self {
+        COutput {
+            u: value,
+            z: [value; N],
+            alpha: [value; N],
+            v: value,
+            v_dot: value,
+            theta_hat_dot: [value; Q],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

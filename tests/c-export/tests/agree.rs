@@ -15,7 +15,7 @@
 extern crate blf_c_export_tests;
 
 use blf_runtime::prelude::*;
-use blf_test_support::Rng;
+use blf_test_support::{COutput, Rng};
 
 blf_test_support::ex1!(
     mod ex1: f64,
@@ -88,19 +88,6 @@ blf_test_support::ex2!(
     laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal),
     scalar = f32
 );
-
-/// `NAME_output`; `theta_hat_dot` only in adaptive modules (Q = 0 adds no
-/// bytes at the end of a `repr(C)` struct).
-#[repr(C)]
-#[derive(Clone, Copy, Debug)]
-struct COutput<T, const N: usize, const Q: usize> {
-    u: T,
-    z: [T; N],
-    alpha: [T; N],
-    v: T,
-    v_dot: T,
-    theta_hat_dot: [T; Q],
-}
 
 /// `NAME_params` of the arm with parameters (`arm_params!`'s `Params`).
 #[repr(C)]
@@ -280,14 +267,7 @@ macro_rules! agree {
             let gamma: [$t; Q] = std::array::from_fn(|_| pick(rng, 0.5, 5.0, hostile) as $t);
             let theta_hat: [$t; Q] = std::array::from_fn(|_| pick(rng, -2.0, 2.0, hostile) as $t);
             let mut c_u: $t = -7.0;
-            let mut c_out = COutput::<$t, $n, Q> {
-                u: -7.0,
-                z: [-7.0; $n],
-                alpha: [-7.0; $n],
-                v: -7.0,
-                v_dot: -7.0,
-                theta_hat_dot: [-7.0; Q],
-            };
+            let mut c_out = COutput::<$t, $n, Q>::filled(-7.0);
             $( let (params, c_params) = ($gen)(&mut *rng, hostile); )?
             // SAFETY: the pointers are to arrays of the sizes the header
             // declares, and to a `NAME_params` of its layout.
