@@ -1,6 +1,6 @@
 //! The traits a generated module implements, and the output of a law.
 
-use crate::error::ControlError;
+use crate::error_kinds::ControlError;
 use crate::reference::Reference;
 use crate::scalar::Scalar;
 

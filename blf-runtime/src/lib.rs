@@ -67,6 +67,7 @@ pub mod barrier;
 #[cfg(feature = "sim")]
 pub mod csv;
 mod error;
+mod error_kinds;
 mod law;
 #[cfg(feature = "sim")]
 pub mod metrics;
@@ -84,7 +85,8 @@ mod trajectory;
 
 #[doc = include_str!("blf_controller.md")]
 pub use blf_macros::blf_controller;
-pub use error::{ControlError, Error, ParamError};
+pub use error::Error;
+pub use error_kinds::{ControlError, ParamError};
 pub use law::{
     AdaptiveController, AdaptiveOutput, AugmentedState, Controller, Cost, Guarantee, Output,
     StrictFeedback,

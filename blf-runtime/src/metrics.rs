@@ -589,8 +589,8 @@ mod tests {
             &self,
             _x: &[f64; 2],
             _r: &Reference<2>,
-        ) -> Result<Output<2>, crate::error::ControlError> {
-            Err(crate::error::ControlError::NonFiniteResult { quantity: "u" })
+        ) -> Result<Output<2>, crate::error_kinds::ControlError> {
+            Err(crate::error_kinds::ControlError::NonFiniteResult { quantity: "u" })
         }
         fn guarantee(&self) -> Option<Guarantee> {
             self.0

@@ -1,7 +1,7 @@
 //! Validated controller parameters: gains κ_i, barrier bounds ka, kb and
 //! adaptation gains γ_q.
 
-use crate::error::ParamError;
+use crate::error_kinds::ParamError;
 use crate::scalar::Scalar;
 
 /// The backstepping gains κ1..κN, each finite and > 0 (in `f64`, or `f32`

@@ -26,7 +26,7 @@
 use core::fmt;
 use core::ops::{Add, Mul, Neg, Sub};
 
-use crate::error::ParamError;
+use crate::error_kinds::ParamError;
 use crate::params::Bounds;
 use crate::reference::Reference;
 

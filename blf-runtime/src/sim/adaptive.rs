@@ -6,7 +6,7 @@ use core::fmt;
 
 use super::step_control::Stage;
 use super::{Loop, Method, Recorder, Settings, SimError, V, dopri5, rk4};
-use crate::error::ControlError;
+use crate::error_kinds::ControlError;
 use crate::law::{AdaptiveController, AdaptiveOutput, AugmentedState, Output, StrictFeedback};
 use crate::reference::Reference;
 use crate::signal::Signal;

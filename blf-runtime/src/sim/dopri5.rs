@@ -4,7 +4,7 @@
 use super::step_control::{Stage, StepLog, collapse};
 use super::switching::{crosses, switch_over};
 use super::{Loop, Recorder, Settings, SimError, V};
-use crate::error::ControlError;
+use crate::error_kinds::ControlError;
 
 /// An explicit Runge–Kutta pair with dense output, as data: stage i (0 is
 /// the FSAL stage k1 at t) sits at t + c[i]·h and x + h·Σ_j a[i][j]·k_j;

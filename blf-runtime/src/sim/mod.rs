@@ -44,7 +44,7 @@ use core::marker::PhantomData;
 
 use nalgebra::SVector;
 
-use crate::error::ControlError;
+use crate::error_kinds::ControlError;
 use crate::law::{Controller, Output, StrictFeedback};
 use crate::reference::Reference;
 use crate::scalar::Scalar;

@@ -14,7 +14,7 @@ use super::dopri5::dp_step;
 use super::rk4::rk4_field;
 use super::step_control::{Stage, StepLog, at_instant, collapse};
 use super::{ClosedLoop, Method, Recorder, Settings, SimError, V};
-use crate::error::ControlError;
+use crate::error_kinds::ControlError;
 use crate::law::{Controller, StrictFeedback};
 use crate::signal::Signal;
 use crate::trajectory::Trajectory;

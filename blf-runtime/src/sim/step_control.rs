@@ -2,7 +2,7 @@
 //! how a failure of the law becomes the run's error.
 
 use super::{Settings, SimError};
-use crate::error::ControlError;
+use crate::error_kinds::ControlError;
 
 /// Why a stage of a step could not be evaluated. Internal: it becomes a
 /// [`SimError`] through [`collapse`] or [`at_instant`], never reaches users

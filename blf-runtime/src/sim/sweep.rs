@@ -44,7 +44,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use super::{Rig, Settings, SimError, simulate_on};
-use crate::error::ControlError;
+use crate::error_kinds::ControlError;
 use crate::law::{Controller, StrictFeedback};
 use crate::metrics::Metrics;
 use crate::params::{Bounds, Gains};

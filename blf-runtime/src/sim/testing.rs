@@ -1,6 +1,6 @@
 //! Plants, laws and references shared by the simulator's tests.
 
-use crate::error::ControlError;
+use crate::error_kinds::ControlError;
 use crate::law::{Controller, Output, StrictFeedback};
 use crate::reference::Reference;
 use crate::signal::Signal;
