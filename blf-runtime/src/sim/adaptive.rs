@@ -5,7 +5,7 @@
 use core::fmt;
 
 use super::step_control::Stage;
-use super::{Loop, Method, Recorder, Settings, SimError, V, dopri5, rk4};
+use super::{Loop, Recorder, Settings, SimError, V, integrator};
 use crate::error_kinds::ControlError;
 use crate::law::{AdaptiveController, AdaptiveOutput, AugmentedState, Output, StrictFeedback};
 use crate::reference::Reference;
@@ -180,7 +180,6 @@ where
         &self,
         t: f64,
         y: &V<M>,
-        _u_held: Option<f64>,
         record: &mut AdaptiveTrajectory<N, Q>,
     ) -> Result<(), ControlError> {
         let (r, out) = self.output(t, y)?;
@@ -252,22 +251,15 @@ where
         return fail(SimError::InitialState(e), traj);
     }
     let y0 = V::<M>::from_fn(|i, _| if i < N { x0[i] } else { theta_hat0[i - N] });
-    if let Err(e) = Loop::<M>::write(&sys, 0.0, &y0, None, &mut traj) {
+    if let Err(e) = Loop::<M>::write(&sys, 0.0, &y0, &mut traj) {
         return fail(SimError::InitialState(e), traj);
     }
     let mut rec = Recorder {
         times: settings.sample_times().skip(1).collect(),
         next: 0,
         traj: &mut traj,
-        u_held: None,
     };
-    let result = match settings.method {
-        Method::Rk4 { step } => rk4::rk4(&sys, y0, step, settings, &mut rec),
-        Method::DormandPrince { rtol, atol, h_max } => {
-            dopri5::dopri(&sys, y0, rtol, atol, h_max, settings, &mut rec)
-        }
-    };
-    match result {
+    match integrator::continuous(&sys, y0, settings, &mut rec) {
         Ok(()) => Ok(traj),
         Err(error) => fail(error, traj),
     }

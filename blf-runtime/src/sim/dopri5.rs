@@ -1,7 +1,8 @@
 //! Dormand–Prince 5(4): one step with its error estimate and Hairer's
-//! dense output, and the adaptive driver (PI step control, FSAL).
+//! dense output, and the adaptive integrator over a span (PI step control,
+//! FSAL).
 
-use super::step_control::{Stage, StepLog, collapse};
+use super::step_control::{PiControl, Stage, StepLog, at_instant, collapse, first_step};
 use super::switching::{crosses, switch_over};
 use super::{Loop, Recorder, Settings, SimError, V};
 use crate::error_kinds::ControlError;
@@ -168,45 +169,36 @@ pub(super) fn dp_step<const N: usize>(
     })
 }
 
-pub(super) fn dopri<const N: usize, L: Loop<N>>(
+/// Advances ẋ = `sys`.rhs over [t0, t1] from `y` with adaptive steps, the
+/// last one landing on t1; writes the samples it passes (those on t1's
+/// instant are left to the caller) and returns the state at t1. FSAL starts
+/// afresh at t0 (the field may have changed there: a new held u); the step
+/// size comes from `pi`, which carries it to the next span. A switch of the
+/// law inside a step is located on the dense output and crossed.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn advance<const N: usize, L: Loop<N>>(
     sys: &L,
+    (t0, t1): (f64, f64),
     mut y: V<N>,
-    rtol: f64,
-    atol: f64,
-    h_max: f64,
+    (rtol, atol, h_max): (f64, f64, f64),
+    pi: &mut PiControl,
     settings: &Settings,
     rec: &mut Recorder<'_, L::Record>,
-) -> Result<(), SimError> {
-    const SAFE: f64 = 0.9;
-    const BETA: f64 = 0.04;
-    const EXPO1: f64 = 0.2 - BETA * 0.75;
-    let t_end = settings.t_end;
-    let mut t = 0.0;
-    let mut k1 = sys.rhs(t, &y).map_err(|e| match e {
-        Stage::Law(e) => SimError::InitialState(e),
-        e => collapse(t, 0.0, e),
-    })?;
-    // Initial step: Hairer's heuristic, h ~ 0.01·|y|/|y'|.
-    let scale = |v: &V<N>, y: &V<N>| {
-        let mut s = 0.0;
-        for i in 0..N {
-            s += (v[i] / (atol + rtol * y[i].abs())).powi(2);
-        }
-        (s / N as f64).sqrt()
+    log: &mut StepLog,
+) -> Result<V<N>, SimError> {
+    let mut t = t0;
+    let mut k1 = sys.rhs(t, &y).map_err(|e| at_instant(t, e))?;
+    let first = || {
+        first_step(&y, &k1, rtol, atol)
+            .min(h_max)
+            .min(t1 - t0)
+            .max(settings.h_min)
     };
-    let (d0, d1) = (scale(&y, &y), scale(&k1, &y));
-    let mut h = if d0 < 1e-5 || d1 < 1e-5 {
-        1e-6
-    } else {
-        0.01 * d0 / d1
-    };
-    h = h.min(h_max).min(t_end).max(settings.h_min);
-    let mut facold = 1e-4f64;
-    let mut log = StepLog::new(settings);
+    let mut h = pi.start(first);
     let mut last_error: Option<Stage> = None;
     // After a surface was grazed (not crossed), the next step is taken as is.
     let mut graze = false;
-    while t < t_end {
+    while t < t1 {
         log.attempt(t, h)?;
         if h < settings.h_min {
             return Err(match last_error {
@@ -220,26 +212,25 @@ pub(super) fn dopri<const N: usize, L: Loop<N>>(
                 },
             });
         }
-        let h_try = if t + 1.01 * h >= t_end { t_end - t } else { h };
+        let h_try = if t + 1.01 * h >= t1 { t1 - t } else { h };
         let step = match dp_step(&|t, x| sys.rhs(t, x), t, &y, &k1, h_try, (rtol, atol)) {
             Ok(s) if s.err.is_finite() => s,
             Ok(_) => {
                 log.reject(None);
-                h = h_try / 4.0;
+                h = pi.fail(h_try);
                 continue;
             }
             Err(e) => {
                 // The law failed at a stage: retry smaller.
                 log.reject(Some(e));
                 last_error = Some(e);
-                h = h_try / 4.0;
+                h = pi.fail(h_try);
                 continue;
             }
         };
-        let fac11 = step.err.powf(EXPO1);
         if step.err > 1.0 {
             log.reject(None);
-            h = h_try / (1.0 / 0.2f64).min(fac11 / SAFE);
+            h = pi.reject(h_try, step.err);
             continue;
         }
         log.accept();
@@ -288,7 +279,7 @@ pub(super) fn dopri<const N: usize, L: Loop<N>>(
                 None => {
                     // The switch is right at the start: approach and cross it from here.
                     (t, y, graze) =
-                        switch_over(sys, t, y, negative, h_try, t_end, settings, rec, &mut log)?;
+                        switch_over(sys, t, y, negative, h_try, t1, settings, rec, log)?;
                     k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
                     continue;
                 }
@@ -296,12 +287,12 @@ pub(super) fn dopri<const N: usize, L: Loop<N>>(
         } else {
             step
         };
-        let t_new = if step.dense.h == t_end - t {
-            t_end
+        let t_new = if step.dense.h == t1 - t {
+            t1
         } else {
             t + step.dense.h
         };
-        rec.record_through(sys, t_new, |ts| {
+        rec.record_step(sys, t_new, t1, |ts| {
             Ok(if ts == t_new {
                 step.y
             } else {
@@ -313,20 +304,18 @@ pub(super) fn dopri<const N: usize, L: Loop<N>>(
         k1 = step.k7;
         t = t_new;
         if let Some(negative) = switch
-            && t < t_end
+            && t < t1
         {
             let room = (h_try - step.dense.h).max(settings.h_min);
-            (t, y, graze) = switch_over(sys, t, y, negative, room, t_end, settings, rec, &mut log)?;
+            (t, y, graze) = switch_over(sys, t, y, negative, room, t1, settings, rec, log)?;
             // FSAL's k7 is on the old branch: start the new segment afresh.
             k1 = sys.rhs(t, &y).map_err(|e| collapse(t, h, e))?;
         }
-        let fac = (fac11 / facold.powf(BETA)).clamp(1.0 / 10.0, 1.0 / 0.2) / SAFE;
-        facold = step.err.max(1e-4);
-        h = (step.dense.h / fac).min(h_max);
+        // A step cut short to land on t1 says nothing of the next span:
+        // its proposal stays.
+        if !(t_new == t1 && h_try < h) {
+            h = pi.accept(step.dense.h, step.err, h_max);
+        }
     }
-    // Any sample left (rounding at t_end) is taken at the final state.
-    while let Some(ts) = rec.peek() {
-        rec.record(sys, ts, &y)?;
-    }
-    Ok(())
+    Ok(y)
 }

@@ -2,6 +2,9 @@
 //! [`Controller`] tracking a [`Signal`], integrated with fixed-step RK4 or
 //! adaptive Dormand–Prince 5(4) (FSAL, PI step control, dense output).
 //!
+//! * Both integrate over a span [t0, t1] and never step across its end:
+//!   the whole horizon in continuous control, each interval of constant u
+//!   under a zero-order hold.
 //! * A step whose evaluation of the law fails (a stage outside the barrier,
 //!   a singular g_i, an overflow) is rejected and retried smaller; when the
 //!   step size collapses the run stops with a typed [`SimError`] and the
@@ -53,6 +56,7 @@ use crate::trajectory::Trajectory;
 
 mod adaptive;
 mod dopri5;
+mod integrator;
 mod rig;
 mod rk4;
 mod step_control;
@@ -70,13 +74,14 @@ pub use sweep::{Case, Sweep, grid, sweep};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Method {
     /// Classical 4th-order Runge–Kutta with a fixed step (shortened so that
-    /// it divides the sample interval, or under a hold the hold interval;
-    /// in continuous control halved locally where the law fails).
+    /// it divides the way to each sample and, under a hold, to each hold
+    /// instant; halved locally where the law or the plant fails).
     Rk4 {
         /// The step size.
         step: f64,
     },
-    /// Dormand–Prince 5(4) with PI step-size control and dense output.
+    /// Dormand–Prince 5(4) with PI step-size control and dense output
+    /// (under a hold restarted at each hold instant, the step size carried).
     DormandPrince {
         /// Relative tolerance.
         rtol: f64,
@@ -379,6 +384,12 @@ impl<const N: usize> std::error::Error for SimFailure<N> {
 
 type V<const N: usize> = SVector<f64, N>;
 
+/// Instants closer than this to `t` are one (k·ts against a sample time or
+/// t_end, a delay against 0 or ts): 0.15 and 3·0.05 = 0.15000000000000002.
+fn instant(t: f64) -> f64 {
+    1e-12 * t.abs().max(1.0)
+}
+
 /// A law in f64 or f32 seen from the f64 simulator: an f32 law gets the
 /// state and reference rounded to f32, as on an f32 controller board, and
 /// its outputs widened (for f64 both are the identity).
@@ -406,12 +417,16 @@ impl<const N: usize, C: Controller<N, L>, L: Scalar> Controller<N> for InF64<'_,
     }
 }
 
-/// The closed loop ẋ = F(x, u(x, y_d(t))).
+/// The closed loop ẋ = F(x, u(x, y_d(t))), or between two hold instants
+/// ẋ = F(x, u) with the held u.
 struct ClosedLoop<'a, P, C, S, const N: usize> {
     plant: &'a P,
     law: &'a C,
     reference: &'a S,
     rig: &'a Rig<N>,
+    /// Under a hold: the u acting on the plant (the law is not evaluated
+    /// between instants, so nothing switches there).
+    held: Option<f64>,
 }
 
 impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
@@ -423,6 +438,14 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
         let r = self.reference.at::<N>(t);
         let x: [f64; N] = (*x).into();
         self.law.control(&x, &r).map(|out| (r, out))
+    }
+
+    /// The loop between two hold instants, with `u` held.
+    fn holding(&self, u: f64) -> Self {
+        ClosedLoop {
+            held: Some(u),
+            ..*self
+        }
     }
 
     /// ẋ = F(x, u) + d(t, x) for a given u.
@@ -457,15 +480,8 @@ trait Loop<const M: usize> {
     /// The law's switching function at (t, x), if it switches.
     fn switching(&self, t: f64, x: &V<M>) -> Option<f64>;
 
-    /// Writes the sample at `t`; `u_held` is the u acting on the plant
-    /// under a hold (else the law's, saturated).
-    fn write(
-        &self,
-        t: f64,
-        x: &V<M>,
-        u_held: Option<f64>,
-        record: &mut Self::Record,
-    ) -> Result<(), ControlError>;
+    /// Writes the sample at `t`.
+    fn write(&self, t: f64, x: &V<M>, record: &mut Self::Record) -> Result<(), ControlError>;
 
     /// The right-hand side, refused (`Stage::OffSide`) where the switching
     /// function is not on `side` (true: negative): keeps every stage of a
@@ -490,28 +506,26 @@ where
     type Record = Trajectory<N>;
 
     fn rhs(&self, t: f64, x: &V<N>) -> Result<V<N>, Stage> {
-        let (_, out) = self.output(t, x)?;
-        self.field(t, x, self.rig.saturate(out.u))
+        let u = match self.held {
+            Some(u) => u,
+            None => self.rig.saturate(self.output(t, x)?.1.u),
+        };
+        self.field(t, x, u)
     }
 
     fn switching(&self, t: f64, x: &V<N>) -> Option<f64> {
+        if self.held.is_some() {
+            return None;
+        }
         let r = self.reference.at::<N>(t);
         let x: [f64; N] = (*x).into();
         self.law.switching_function(&x, &r)
     }
 
-    fn write(
-        &self,
-        t: f64,
-        x: &V<N>,
-        u_held: Option<f64>,
-        record: &mut Trajectory<N>,
-    ) -> Result<(), ControlError> {
+    /// The law's outputs at the true state, with the u acting on the plant.
+    fn write(&self, t: f64, x: &V<N>, record: &mut Trajectory<N>) -> Result<(), ControlError> {
         let (r, mut out) = self.output(t, x)?;
-        out.u = match u_held {
-            Some(u) => u,
-            None => self.rig.saturate(out.u),
-        };
+        out.u = self.held.unwrap_or_else(|| self.rig.saturate(out.u));
         record.push(t, (*x).into(), r, out);
         Ok(())
     }
@@ -594,6 +608,7 @@ where
         law: &law,
         reference,
         rig,
+        held: None,
     };
     let mut traj = Trajectory::with_capacity(settings.sample_times().count());
     let fail = |error, trajectory| Err(Box::new(SimFailure { error, trajectory }));
@@ -625,14 +640,10 @@ where
         times: settings.sample_times().skip(traj.len()).collect(),
         next: 0,
         traj: &mut traj,
-        u_held: None,
     };
-    let result = match (rig.hold, settings.method) {
-        (Some(hold), _) => rig::run(&sys, x0v, hold, settings, &mut rec),
-        (None, Method::Rk4 { step }) => rk4::rk4(&sys, x0v, step, settings, &mut rec),
-        (None, Method::DormandPrince { rtol, atol, h_max }) => {
-            dopri5::dopri(&sys, x0v, rtol, atol, h_max, settings, &mut rec)
-        }
+    let result = match rig.hold {
+        Some(hold) => rig::run(&sys, x0v, hold, settings, &mut rec),
+        None => integrator::continuous(&sys, x0v, settings, &mut rec),
     };
     match result {
         Ok(()) => Ok(traj),
@@ -645,8 +656,6 @@ struct Recorder<'a, R> {
     times: Vec<f64>,
     next: usize,
     traj: &'a mut R,
-    /// Under a hold: the u acting on the plant (else the law's, saturated).
-    u_held: Option<f64>,
 }
 
 impl<R> Recorder<'_, R> {
@@ -666,10 +675,38 @@ impl<R> Recorder<'_, R> {
         if !x.iter().all(|v| v.is_finite()) {
             return Err(SimError::NonFiniteState { t });
         }
-        sys.write(t, x, self.u_held, self.traj)
-            .map_err(|e| at_instant(t, e))?;
+        sys.write(t, x, self.traj).map_err(|e| at_instant(t, e))?;
         self.next += 1;
         Ok(())
+    }
+
+    /// The next sample time, if it lies before the instant of `t1` (inside
+    /// a span that ends there).
+    fn next_before(&self, t1: f64) -> Option<f64> {
+        self.peek().filter(|&ts| ts < t1 - instant(t1))
+    }
+
+    /// Writes the samples a step to `t` passes inside a span that ends at
+    /// `t1`: those up to `t`, none on t1's instant (the next span's, or the
+    /// run's end).
+    fn record_step<const M: usize, L: Loop<M, Record = R>>(
+        &mut self,
+        sys: &L,
+        t: f64,
+        t1: f64,
+        state: impl FnMut(f64) -> Result<V<M>, SimError>,
+    ) -> Result<(), SimError> {
+        let end = t1 - instant(t1);
+        self.record_until(sys, t.min(end), t < end, state)
+    }
+
+    /// Writes every sample left, at the run's final state `x`.
+    fn finish<const M: usize, L: Loop<M, Record = R>>(
+        &mut self,
+        sys: &L,
+        x: &V<M>,
+    ) -> Result<(), SimError> {
+        self.record_until(sys, f64::INFINITY, true, |_| Ok(*x))
     }
 
     /// Writes every pending sample up to `t_end` (inclusive), each with the

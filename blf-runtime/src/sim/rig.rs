@@ -10,10 +10,9 @@
 
 use core::fmt;
 
-use super::dopri5::dp_step;
-use super::rk4::rk4_field;
-use super::step_control::{Stage, StepLog, at_instant, collapse};
-use super::{ClosedLoop, Method, Recorder, Settings, SimError, V};
+use super::integrator::Integrator;
+use super::step_control::at_instant;
+use super::{ClosedLoop, Recorder, Settings, SimError, V, instant};
 use crate::error_kinds::ControlError;
 use crate::law::{Controller, StrictFeedback};
 use crate::signal::Signal;
@@ -232,7 +231,8 @@ impl Gaussian {
 
 /// The sampled loop: at each t_k = k·ts the law sees the (noisy) state,
 /// its (rate-limited, saturated) output is held from t_k + delay on; the
-/// plant is integrated over each interval of constant u on its own.
+/// plant is integrated over each interval of constant u on its own, the
+/// integrator restarted at each instant (never stepping across one).
 pub(super) fn run<const N: usize, P, C, S>(
     sys: &ClosedLoop<'_, P, C, S, N>,
     mut x: V<N>,
@@ -248,14 +248,7 @@ where
     let rig = sys.rig;
     let t_end = settings.t_end;
     let mut noise = rig.noise.map(|n| (n.sigma, Gaussian { state: n.seed }));
-    let mut log = StepLog::new(settings);
-    let mut h_next = match settings.method {
-        Method::Rk4 { step } => step,
-        Method::DormandPrince { h_max, .. } => hold.ts.min(h_max),
-    };
-    // Instants closer than this are one (k·ts against a sample time or
-    // t_end, τ against 0 or ts).
-    let tol = |t: f64| 1e-12 * t.abs().max(1.0);
+    let mut integrator = Integrator::new(settings);
     // The law's output at t_k for the state x there, rate-limited from
     // `previous` and saturated.
     let mut output = |tk: f64, x: &V<N>, previous: f64| -> Result<f64, SimError> {
@@ -265,27 +258,20 @@ where
                 *m += s * rng.sample();
             }
         }
-        let failed = |e| {
-            if tk == 0.0 {
-                SimError::InitialState(e)
-            } else {
-                at_instant(tk, e)
-            }
-        };
         let command = sys
             .law
             .control(&measured, &sys.reference.at::<N>(tk))
-            .map_err(failed)?
-            .u;
-        if !command.is_finite() {
-            return Err(failed(ControlError::NonFiniteResult { quantity: "u" }));
-        }
+            .and_then(|out| match out.u {
+                u if u.is_finite() => Ok(u),
+                _ => Err(ControlError::NonFiniteResult { quantity: "u" }),
+            })
+            .map_err(|e| at_instant(tk, e))?;
         Ok(rig.actuate(command, previous, hold.ts))
     };
     let ratio = t_end / hold.ts;
-    let on_hold = (ratio.round() * hold.ts - t_end).abs() <= tol(t_end);
+    let on_hold = (ratio.round() * hold.ts - t_end).abs() <= instant(t_end);
     let holds = if on_hold { ratio.round() } else { ratio.ceil() }.max(1.0) as usize;
-    let no_delay = hold.delay <= tol(hold.ts);
+    let no_delay = hold.delay <= instant(hold.ts);
     let mut u_prev = 0.0;
     let mut acting = 0.0;
     for k in 0..holds {
@@ -299,144 +285,26 @@ where
         let mut arrival = (tk + hold.delay).min(tk1);
         if no_delay {
             arrival = tk;
-        } else if tk1 - arrival <= tol(tk1) {
+        } else if tk1 - arrival <= instant(tk1) {
             // delay = ts, up to rounding.
             arrival = tk1;
         }
-        for (span, v) in [((tk, arrival), u_prev), ((arrival, tk1), u)] {
+        for (span, held) in [((tk, arrival), u_prev), ((arrival, tk1), u)] {
             if span.1 > span.0 {
-                x = segment(sys, span, x, v, settings, &mut log, &mut h_next, rec)?;
-                acting = v;
+                x = integrator.advance(&sys.holding(held), span, x, rec)?;
+                acting = held;
             }
         }
         u_prev = u;
     }
     // The last sample: on a hold instant it shows what acts right after it,
     // as every other sample on one does.
-    rec.u_held = Some(match (on_hold, no_delay) {
+    let u = match (on_hold, no_delay) {
         (true, true) => output(t_end, &x, u_prev)?,
         (true, false) => u_prev,
         (false, _) => acting,
-    });
-    rec.record_until(sys, t_end, true, |_| Ok(x))
-}
-
-/// Integrates ẋ = F(x, u) + d(t, x) with u fixed over [ta, tb], writing the
-/// samples in [ta, tb) with u as the applied control. `h_next` carries the
-/// step size from one interval to the next.
-#[allow(clippy::too_many_arguments)]
-fn segment<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
-    (ta, tb): (f64, f64),
-    mut x: V<N>,
-    u: f64,
-    settings: &Settings,
-    log: &mut StepLog,
-    h_next: &mut f64,
-    rec: &mut Recorder<'_, Trajectory<N>>,
-) -> Result<V<N>, SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    let field = |t: f64, x: &V<N>| sys.field(t, x, u);
-    rec.u_held = Some(u);
-    // A sample that is nominally at tb (0.15 against 3·0.05 =
-    // 0.15000000000000002) belongs to the next interval.
-    let stop = tb - 1e-12 * tb.abs().max(1.0);
-    let mut t = ta;
-    match settings.method {
-        Method::Rk4 { step } => {
-            let n = ((tb - ta) / step).ceil().max(1.0);
-            let h = (tb - ta) / n;
-            for j in 0..n as usize {
-                log.attempt(t, h)?;
-                log.accept();
-                let t1 = if j + 1 == n as usize {
-                    tb
-                } else {
-                    ta + (j + 1) as f64 * h
-                };
-                let x1 = rk4_field(&field, t, &x, t1 - t).map_err(|e| at_instant(t, e))?;
-                let (t0, x0) = (t, x);
-                rec.record_until(sys, t1.min(stop), false, |ts| {
-                    rk4_field(&field, t0, &x0, ts - t0).map_err(|e| at_instant(t0, e))
-                })?;
-                (t, x) = (t1, x1);
-            }
-        }
-        Method::DormandPrince { rtol, atol, h_max } => {
-            let mut k1 = field(t, &x).map_err(|e| at_instant(t, e))?;
-            let mut h = h_next.clamp(settings.h_min, h_max);
-            let mut last_error = None;
-            while t < tb {
-                log.attempt(t, h)?;
-                // Below h_min, or a rejected step over a remainder that is
-                // already below it: nothing smaller is worth trying.
-                let tail = tb - t <= settings.h_min;
-                if h < settings.h_min && (!tail || last_error.is_some() || h == 0.0) {
-                    let cause = last_error.unwrap_or(Stage::Law(ControlError::NonFiniteResult {
-                        quantity: "local error",
-                    }));
-                    return Err(collapse(t, h, cause));
-                }
-                let h_try = if tail || t + 1.01 * h >= tb {
-                    tb - t
-                } else {
-                    h
-                };
-                let step = match dp_step(&field, t, &x, &k1, h_try, (rtol, atol)) {
-                    Ok(s) if s.err <= 1.0 => s,
-                    Ok(s) => {
-                        log.reject(None);
-                        if tail {
-                            return Err(collapse(
-                                t,
-                                h_try,
-                                ControlError::NonFiniteResult {
-                                    quantity: "local error",
-                                },
-                            ));
-                        }
-                        let shrink = if s.err.is_finite() {
-                            (0.9 * s.err.powf(-0.2)).max(0.2)
-                        } else {
-                            0.25
-                        };
-                        h = h_try * shrink;
-                        continue;
-                    }
-                    Err(e) => {
-                        log.reject(Some(e));
-                        if tail {
-                            return Err(collapse(t, h_try, e));
-                        }
-                        last_error = Some(e);
-                        h = h_try / 4.0;
-                        continue;
-                    }
-                };
-                log.accept();
-                let cut = h_try < h;
-                let t1 = if h_try == tb - t { tb } else { t + h_try };
-                rec.record_until(sys, t1.min(stop), false, |ts| Ok(step.dense.at(ts)))?;
-                let grow = if step.err > 0.0 {
-                    (0.9 * step.err.powf(-0.2)).min(5.0)
-                } else {
-                    5.0
-                };
-                h = (h_try * grow).min(h_max);
-                // A step cut short to land on tb says nothing of the next
-                // interval: carry the uncut proposal.
-                if !cut {
-                    *h_next = h;
-                }
-                (t, x, k1) = (t1, step.y, step.k7);
-            }
-        }
-    }
-    Ok(x)
+    };
+    rec.finish(&sys.holding(u), &x)
 }
 
 #[cfg(test)]
@@ -498,34 +366,36 @@ mod tests {
     #[test]
     fn samples_between_holds_follow_the_plant() {
         // Samples every 10 ms, holds every 50 ms: in between, x follows the
-        // flow with u held.
+        // flow with u held (RK4 steps onto the samples inside a hold).
         let (a, k, ts) = (-1.0, 2.0, 0.05);
-        let s = Settings::new(1.0, 0.01)
-            .unwrap()
-            .dormand_prince(1e-12, 1e-14)
+        let s = Settings::new(1.0, 0.01).unwrap();
+        for s in [
+            s.dormand_prince(1e-12, 1e-14).unwrap(),
+            s.rk4(0.004).unwrap(),
+        ] {
+            let rig = Rig::new().zoh(ts, 0.0).unwrap();
+            let run = simulate_on(
+                &Scalar1 { a },
+                &Proportional { k, limit: 10.0 },
+                &Zero,
+                [1.0],
+                &s,
+                &rig,
+            )
             .unwrap();
-        let rig = Rig::new().zoh(ts, 0.0).unwrap();
-        let run = simulate_on(
-            &Scalar1 { a },
-            &Proportional { k, limit: 10.0 },
-            &Zero,
-            [1.0],
-            &s,
-            &rig,
-        )
-        .unwrap();
-        assert_eq!(run.len(), 101);
-        let mut x_hold = 1.0;
-        for j in 0..run.len() {
-            let t = run.t()[j];
-            let kh = ((t + 1e-12) / ts).floor();
-            if j > 0 && (t - kh * ts).abs() < 1e-12 {
-                x_hold = run.x()[j][0];
+            assert_eq!(run.len(), 101);
+            let mut x_hold = 1.0;
+            for j in 0..run.len() {
+                let t = run.t()[j];
+                let kh = ((t + 1e-12) / ts).floor();
+                if j > 0 && (t - kh * ts).abs() < 1e-12 {
+                    x_hold = run.x()[j][0];
+                }
+                let u = -k * x_hold;
+                let exact = flow(a, t - kh * ts, x_hold, u);
+                assert!((run.x()[j][0] - exact).abs() < 1e-11, "t = {t}");
+                assert!((run.out()[j].u - u).abs() < 1e-10, "t = {t}");
             }
-            let u = -k * x_hold;
-            let exact = flow(a, t - kh * ts, x_hold, u);
-            assert!((run.x()[j][0] - exact).abs() < 1e-11, "t = {t}");
-            assert!((run.out()[j].u - u).abs() < 1e-10, "t = {t}");
         }
     }
 

@@ -1,6 +1,6 @@
-//! Classical fourth-order Runge–Kutta: one step of any vector field, the
-//! steps that keep a switched law's stages on one branch, and the
-//! fixed-step driver.
+//! Classical fourth-order Runge–Kutta: one step, the steps that keep a
+//! switched law's stages on one branch, and the fixed-step integrator over
+//! a span.
 
 use super::step_control::{Stage, StepLog, collapse};
 use super::switching::{crosses, switch_over};
@@ -30,7 +30,7 @@ pub(super) fn rk4_step_on<const N: usize, L: Loop<N>>(
 }
 
 /// One classical RK4 step of ẋ = `field`(t, x).
-pub(super) fn rk4_field<const N: usize>(
+fn rk4_field<const N: usize>(
     field: &impl Fn(f64, &V<N>) -> Result<V<N>, Stage>,
     t: f64,
     x: &V<N>,
@@ -48,22 +48,31 @@ pub(super) fn rk4_field<const N: usize>(
     }
 }
 
-pub(super) fn rk4<const N: usize, L: Loop<N>>(
+/// Advances ẋ = `sys`.rhs over [t0, t1] from `x` with steps of at most
+/// `step`, shortened so that they divide the way to each sample inside the
+/// span and to t1 (samples fall on steps) and halved locally where the law
+/// or the plant fails; writes the samples it passes (those on t1's instant are left to
+/// the caller) and returns the state at t1. A switch of the law inside a
+/// step is approached and crossed.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn advance<const N: usize, L: Loop<N>>(
     sys: &L,
+    (t0, t1): (f64, f64),
     mut x: V<N>,
     step: f64,
     settings: &Settings,
     rec: &mut Recorder<'_, L::Record>,
-) -> Result<(), SimError> {
-    let mut t = 0.0;
-    let mut log = StepLog::new(settings);
+    log: &mut StepLog,
+) -> Result<V<N>, SimError> {
+    let mut t = t0;
     let mut graze = false;
-    while let Some(t_sample) = rec.peek() {
+    loop {
+        let stop = rec.next_before(t1).unwrap_or(t1);
         // Steps that divide the interval exactly, so samples fall on steps.
-        let n_sub = ((t_sample - t) / step).ceil().max(1.0);
-        let h_nominal = (t_sample - t) / n_sub;
-        while t < t_sample {
-            let mut h = h_nominal.min(t_sample - t);
+        let n_sub = ((stop - t) / step).ceil().max(1.0);
+        let h_nominal = (stop - t) / n_sub;
+        while t < stop {
+            let mut h = h_nominal.min(stop - t);
             let target = t + h;
             // Shrink locally while the law fails inside the step.
             let next = loop {
@@ -83,19 +92,20 @@ pub(super) fn rk4<const N: usize, L: Loop<N>>(
             if crosses(s0, s1) && !graze {
                 // Up to the switch with every stage on the old side, then across it.
                 let negative = s0.unwrap_or(0.0) < 0.0;
-                (t, x, graze) =
-                    switch_over(sys, t, x, negative, h, t_sample, settings, rec, &mut log)?;
+                (t, x, graze) = switch_over(sys, t, x, negative, h, stop, settings, rec, log)?;
                 continue;
             }
             graze = false;
             x = next;
             t = if h == target - t { target } else { t + h };
         }
-        t = t_sample;
+        t = stop;
+        if stop == t1 {
+            return Ok(x);
+        }
         // Unless a switch landed exactly on it and wrote it already.
-        if rec.peek() == Some(t_sample) {
-            rec.record(sys, t_sample, &x)?;
+        if rec.peek() == Some(stop) {
+            rec.record(sys, stop, &x)?;
         }
     }
-    Ok(())
 }
