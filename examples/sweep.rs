@@ -42,7 +42,10 @@ fn main() -> Res<()> {
         .collect::<Result<Vec<_>, _>>()?;
     let cases = grid(&x0, &gains);
     let bounds = ex1_bounds();
-    let settings = Settings::new(20.0, 1e-3)?;
+    // Tighter than the default rtol 1e-9: x1(0) = −0.25 with κ1 = 10 rides
+    // the barrier under saturation, and its verdict settles (it crosses,
+    // after 8 to 14 s) only from rtol 1e-10 on, where RK4 agrees.
+    let settings = Settings::new(20.0, 1e-3)?.dormand_prince(1e-11, 1e-14)?;
     let mut csv = String::from("rig,x1_0,kappa1,peak_abs_u,iae,rms_z1,violated,error\n");
     for (name, rig) in [
         ("ideal", Rig::new()),
