@@ -19,6 +19,16 @@ struct Tableau {
     d: [f64; 7],
 }
 
+/// The fifth-order weights of Dormand–Prince 5(4).
+const B5: [f64; 6] = [
+    35.0 / 384.0,
+    0.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+];
+
 /// Dormand and Prince (1980), 5(4) with FSAL; the dense output is
 /// Hairer's continuous extension of order 4 (Hairer, Nørsett, Wanner, II.6).
 const DORMAND_PRINCE: Tableau = Tableau {
@@ -44,24 +54,10 @@ const DORMAND_PRINCE: Tableau = Tableau {
             -5103.0 / 18656.0,
             0.0,
         ],
-        [
-            35.0 / 384.0,
-            0.0,
-            500.0 / 1113.0,
-            125.0 / 192.0,
-            -2187.0 / 6784.0,
-            11.0 / 84.0,
-        ],
+        // FSAL: the last stage is the step's own weights.
+        B5,
     ],
-    b: [
-        35.0 / 384.0,
-        0.0,
-        500.0 / 1113.0,
-        125.0 / 192.0,
-        -2187.0 / 6784.0,
-        11.0 / 84.0,
-        0.0,
-    ],
+    b: [B5[0], B5[1], B5[2], B5[3], B5[4], B5[5], 0.0],
     e: [
         71.0 / 57600.0,
         0.0,
