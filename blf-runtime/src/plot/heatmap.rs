@@ -12,7 +12,9 @@ use plotters::style::colors::colormaps::ViridisRGB;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{BLACK, Color, IntoFont, RGBColor, TextStyle, WHITE};
 
-use super::{Format, PlotError, ensure_font};
+use super::PlotError;
+use super::raster::Format;
+use super::text::ensure_font;
 
 /// One metric over a grid of two swept parameters: `values[j][i]` is the
 /// cell at (`x[i]`, `y[j]`); `None` where the run gave no value (it failed).

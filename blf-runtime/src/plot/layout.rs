@@ -1,0 +1,209 @@
+//! The page of a time or x–y figure: the title and the legend on top,
+//! then the panels, stacked with equal plotting heights, each a plotters
+//! chart with its mesh, frame, bounds, note and curves.
+
+use plotters::backend::DrawingBackend;
+use plotters::chart::ChartBuilder;
+use plotters::coord::Shift;
+use plotters::drawing::DrawingArea;
+use plotters::element::{EmptyElement, PathElement, Rectangle, Text};
+use plotters::series::{DashedLineSeries, LineSeries};
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{Color, ShapeStyle, TextStyle};
+
+use super::figure::{BLACK, BOUND, Figure, GRID, WHITE, finite_range};
+use super::legend::Legend;
+use super::raster::{clip, thin};
+use super::text::{fmt_num, font, plain};
+use super::{PlotError, backend};
+
+/// Draws `fig` on `root` at `s` device pixels per pixel.
+pub(super) fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    fig: &Figure,
+    s: u32,
+) -> Result<(), PlotError> {
+    let px = |v: u32| v * s;
+    let font = |size: u32| font(px(size));
+    root.fill(&WHITE).map_err(backend)?;
+    let (w, _) = root.dim_in_pixel();
+    let legend = Legend::lay_out(&root, fig, s)?;
+    let title = if fig.title.is_empty() { px(6) } else { px(46) };
+    let head = title + legend.height();
+    let (_, total) = root.dim_in_pixel();
+    let need = u64::from(head) + u64::from(px(62)) + u64::from(px(60)) * fig.panels.len() as u64;
+    if u64::from(total) < need {
+        return Err(PlotError::InvalidInput(format!(
+            "a height of {} px is too small for {} panel(s), the title and {} legend row(s): give at least {} px",
+            total / s,
+            fig.panels.len(),
+            legend.rows(),
+            need.div_ceil(u64::from(s))
+        )));
+    }
+    let (top, area) = root.split_vertically(head);
+    if !fig.title.is_empty() {
+        let style = TextStyle::from(font(26)).pos(Pos::new(HPos::Center, VPos::Center));
+        top.draw_text(&plain(&fig.title), &style, ((w / 2) as i32, px(25) as i32))
+            .map_err(backend)?;
+    }
+    legend.draw(&top, title)?;
+    let n = fig.panels.len() as u32;
+    // Equal plotting heights: the last panel also carries the time axis.
+    let (_, h) = area.dim_in_pixel();
+    let axis = px(62);
+    let each = h.saturating_sub(axis) / n;
+    let breaks: Vec<u32> = (1..n).map(|k| k * each).collect();
+    let parts = area.split_by_breakpoints([] as [u32; 0], breaks);
+    let (x0, x1) = fig.x_range;
+    for (k, (panel, part)) in fig.panels.iter().zip(&parts).enumerate() {
+        let last = k + 1 == fig.panels.len();
+        let data = finite_range(
+            panel
+                .lines
+                .iter()
+                .flat_map(|l| l.runs.iter().flatten())
+                .filter(|p| (x0..=x1).contains(&p.0))
+                .map(|p| p.1)
+                .chain(panel.hlines.iter().map(|h| h.y)),
+        )
+        .ok_or(PlotError::Empty)?;
+        let (lo, hi) = panel.y_range.unwrap_or(data);
+        // Room for the bound labels above and below their lines: a share
+        // of the plotting height that holds one line of text.
+        let (_, ph) = part.dim_in_pixel();
+        let plot_h = ph
+            .saturating_sub(px(16) + if last { axis } else { 0 })
+            .max(1);
+        let share = if panel.hlines.is_empty() {
+            0.06
+        } else {
+            (f64::from(px(28)) / f64::from(plot_h)).clamp(0.09, 0.3)
+        };
+        let pad = if hi > lo {
+            (hi - lo) * share / (1.0 - 2.0 * share)
+        } else {
+            lo.abs().max(1.0) * 0.1
+        };
+        let (y0, y1) = (lo - pad, hi + pad);
+        if !(y1 - y0).is_finite() {
+            // plotters' tick search never ends on an infinite range.
+            return Err(PlotError::InvalidInput(format!(
+                "the y range [{lo:e}, {hi:e}] of '{}' is too wide to draw",
+                panel.y_label
+            )));
+        }
+        let mut chart = ChartBuilder::on(part)
+            .margin_top(px(8))
+            .margin_bottom(if last { 0 } else { px(8) })
+            .margin_right(px(18))
+            .margin_left(px(6))
+            .x_label_area_size(if last { axis } else { 0 })
+            .y_label_area_size(px(100))
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(backend)?;
+        // A tick at 0 computed as 5.6e-17 is 0.
+        let xtick = |v: &f64| fmt_num(if v.abs() < 1e-9 * (x1 - x0) { 0.0 } else { *v });
+        let ytick = |v: &f64| fmt_num(if v.abs() < 1e-9 * (y1 - y0) { 0.0 } else { *v });
+        chart
+            .configure_mesh()
+            .x_labels(9)
+            .y_labels(6)
+            .max_light_lines(0)
+            .x_label_formatter(&xtick)
+            .y_label_formatter(&ytick)
+            .x_desc(if last {
+                plain(&fig.x_label)
+            } else {
+                String::new()
+            })
+            .y_desc(plain(&panel.y_label))
+            .label_style(font(20))
+            .axis_desc_style(font(22))
+            .bold_line_style(GRID.stroke_width(s))
+            .axis_style(BLACK.stroke_width(s))
+            .draw()
+            .map_err(backend)?;
+        if let Some(note) = &panel.note {
+            let text = TextStyle::from(font(17))
+                .color(&BOUND)
+                .pos(Pos::new(HPos::Left, VPos::Top));
+            chart
+                .draw_series([EmptyElement::at((x0, y1))
+                    + Text::new(plain(note), (px(8) as i32, px(6) as i32), text)])
+                .map_err(backend)?;
+        }
+        // The frame: plotters draws the left and bottom axes only.
+        chart
+            .draw_series([Rectangle::new([(x0, y0), (x1, y1)], BLACK.stroke_width(s))])
+            .map_err(backend)?;
+        for b in &panel.hlines {
+            let style = BOUND.stroke_width(px(1) + s / 2);
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(x0, b.y), (x1, b.y)],
+                    px(7),
+                    px(5),
+                    style,
+                ))
+                .map_err(backend)?;
+            let anchor = Pos::new(HPos::Right, if b.upper { VPos::Bottom } else { VPos::Top });
+            let dy = if b.upper {
+                -(px(3) as i32)
+            } else {
+                px(7) as i32
+            };
+            let text = TextStyle::from(font(18)).color(&BOUND).pos(anchor);
+            chart
+                .draw_series([EmptyElement::at((x1, b.y))
+                    + Text::new(plain(&b.label), (-(px(6) as i32), dy), text)])
+                .map_err(backend)?;
+        }
+        // Device pixels per data unit, for thinning the polylines.
+        let (pw, _) = part.dim_in_pixel();
+        let sx = f64::from(pw.saturating_sub(px(124)).max(1)) / (x1 - x0);
+        let sy = f64::from(plot_h) / (y1 - y0);
+        for line in &panel.lines {
+            let style: ShapeStyle = line.color.stroke_width(px(2));
+            for run in clip(&line.runs, (x0, x1), (y0, y1)) {
+                let run = thin(run, sx, sy);
+                if line.dashed {
+                    chart
+                        .draw_series(DashedLineSeries::new(run, px(9), px(6), style))
+                        .map_err(backend)?;
+                } else if s == 1 {
+                    chart
+                        .draw_series(LineSeries::new(run, style))
+                        .map_err(backend)?;
+                } else {
+                    // plotters' thick bitmap lines throw spikes across the
+                    // image at steep segments: a disc of 1-px lines instead.
+                    let area = chart.plotting_area();
+                    let (bx, by) = area.get_base_pixel();
+                    let pixels: Vec<(i32, i32)> = run
+                        .iter()
+                        .map(|p| {
+                            let (x, y) = area.map_coordinate(p);
+                            (x - bx, y - by)
+                        })
+                        .collect();
+                    let flat = area.strip_coord_spec();
+                    let r = px(2) as i32 / 2;
+                    for dx in -r..=r {
+                        for dy in -r..=r {
+                            if dx * dx + dy * dy <= r * r {
+                                let shifted = pixels.iter().map(|&(x, y)| (x + dx, y + dy));
+                                flat.draw(&PathElement::new(
+                                    shifted.collect::<Vec<_>>(),
+                                    line.color,
+                                ))
+                                .map_err(backend)?;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    area.present().map_err(backend)
+}
