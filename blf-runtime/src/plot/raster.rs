@@ -4,7 +4,9 @@
 
 use std::path::Path;
 
-use plotters::backend::{BitMapBackend, DrawingBackend, RGBPixel, SVGBackend};
+use image::imageops::thumbnail;
+use image::{ImageError, ImageFormat, Rgb, RgbImage};
+use plotters::backend::{BitMapBackend, RGBPixel, SVGBackend};
 use plotters::drawing::IntoDrawingArea;
 
 use super::figure::Figure;
@@ -140,28 +142,21 @@ pub(super) fn render(
                 _ => 1,
             };
             let (bw, bh) = (w * s, h * s);
-            let mut big = vec![255u8; 3 * bw as usize * bh as usize];
+            let mut big = RgbImage::from_pixel(bw, bh, Rgb([255; 3]));
             {
                 let b = BitMapBackend::<RGBPixel>::with_buffer_and_format(&mut big, (bw, bh))
                     .map_err(backend)?;
                 draw(b.into_drawing_area(), fig, s)?;
             }
-            let (wu, s) = (w as usize, s as usize);
-            let small: Vec<u8> = (0..3 * wu * h as usize)
-                .map(|i| {
-                    let (y, x, c) = (i / (3 * wu), (i / 3) % wu, i % 3);
-                    let sum: usize = (0..s * s)
-                        .map(|d| big[3 * ((y * s + d / s) * wu * s + x * s + d % s) + c] as usize)
-                        .sum();
-                    ((sum + s * s / 2) / (s * s)) as u8
-                })
-                .collect();
-            // Surface I/O problems as such before the encoder sees them.
-            drop(std::fs::File::create(path)?);
-            let mut bm = BitMapBackend::new(path, (w, h));
-            bm.blit_bitmap((0, 0), (w, h), &small)
-                .and_then(|()| bm.present())
-                .map_err(backend)?;
+            // image's area-averaging resize: at a whole ratio each pixel is
+            // the rounded mean of its s × s block, a box filter (resize's
+            // filters, tent to Lanczos, reach past the block and blur).
+            thumbnail(&big, w, h)
+                .save_with_format(path, ImageFormat::Png)
+                .map_err(|e| match e {
+                    ImageError::IoError(e) => PlotError::Io(e),
+                    e => backend(e),
+                })?;
         }
     }
     Ok(())
