@@ -3,18 +3,18 @@
 
 use std::path::Path;
 
-use plotters::backend::{BitMapBackend, DrawingBackend, SVGBackend};
+use plotters::backend::DrawingBackend;
 use plotters::chart::ChartBuilder;
 use plotters::coord::Shift;
-use plotters::drawing::{DrawingArea, IntoDrawingArea};
-use plotters::element::{PathElement, Rectangle, Text};
+use plotters::drawing::DrawingArea;
+use plotters::element::{Rectangle, Text};
 use plotters::style::colors::colormaps::ViridisRGB;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters::style::{BLACK, Color, IntoFont, RGBColor, TextStyle, WHITE};
+use plotters::style::{BLACK, Color, RGBColor, TextStyle, WHITE};
 
-use super::PlotError;
-use super::raster::Format;
-use super::text::ensure_font;
+use super::raster::{Format, Pen, Picture, Scale, render, stroke_data};
+use super::text::font;
+use super::{PlotError, backend};
 
 /// One metric over a grid of two swept parameters: `values[j][i]` is the
 /// cell at (`x[i]`, `y[j]`); `None` where the run gave no value (it failed).
@@ -78,64 +78,63 @@ pub fn plot_heatmap(map: &HeatMap, path: impl AsRef<Path>) -> Result<(), PlotErr
             "a heat map needs {ny} rows of {nx} values and marks"
         )));
     }
-    let shade = |v: f64| if map.log { v.log10() } else { v };
-    let known: Vec<f64> = map.values.iter().flatten().flatten().copied().collect();
-    if map.log && known.iter().any(|&v| v.is_nan() || v <= 0.0) {
+    let mut known = map.values.iter().flatten().flatten();
+    if map.log && known.any(|&v| v.is_nan() || v <= 0.0) {
         return Err(PlotError::InvalidInput(
             "a log-coloured heat map needs values > 0".into(),
         ));
     }
-    let (lo, hi) = known
-        .iter()
-        .map(|&v| shade(v))
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    ensure_font()?;
     if nx > 80 || ny > 120 {
         return Err(PlotError::InvalidInput(format!(
             "a heat map of {nx} × {ny} cells is too large to print its values (at most 80 × 120)"
         )));
     }
-    if let Some(parent) = path.parent()
-        && !parent.as_os_str().is_empty()
-    {
-        std::fs::create_dir_all(parent)?;
-    }
     let size = (140 + 90 * nx as u32, 130 + 60 * ny as u32);
-    match format {
-        Format::Png => draw_map(
-            map,
-            BitMapBackend::new(path, size).into_drawing_area(),
-            (lo, hi),
-            &shade,
-        ),
-        Format::Svg => draw_map(
-            map,
-            SVGBackend::new(path, size).into_drawing_area(),
-            (lo, hi),
-            &shade,
-        ),
+    render(Picture::HeatMap(map), size, format, path)
+}
+
+impl HeatMap {
+    /// The value as the colour scale sees it.
+    fn shade(&self, v: f64) -> f64 {
+        if self.log { v.log10() } else { v }
     }
 }
 
-fn draw_map<DB: DrawingBackend>(
+/// Draws `map` on `area`.
+pub(super) fn draw<DB: DrawingBackend>(
     map: &HeatMap,
     area: DrawingArea<DB, Shift>,
-    (lo, hi): (f64, f64),
-    shade: &dyn Fn(f64) -> f64,
+    scale: Scale,
 ) -> Result<(), PlotError> {
-    let backend = |e: String| PlotError::Backend(e);
-    area.fill(&WHITE).map_err(|e| backend(e.to_string()))?;
+    let px = |v: u32| scale.px(v);
+    let (lo, hi) = map
+        .values
+        .iter()
+        .flatten()
+        .flatten()
+        .map(|&v| map.shade(v))
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    area.fill(&WHITE).map_err(backend)?;
+    // The title as plotters' caption sets it, but with its padding
+    // scaled: plotters pads a caption by at most 5 device pixels.
+    let area = area.margin(px(12), px(12), px(12), px(12));
+    let title = TextStyle::from(font(px(20))).pos(Pos::new(HPos::Center, VPos::Top));
+    let (w, _) = area.dim_in_pixel();
+    let (_, th) = area
+        .estimate_text_size(&map.title, &title)
+        .map_err(backend)?;
+    let (top, body) = area.split_vertically(th + px(10));
+    top.draw_text(&map.title, &title, ((w / 2) as i32, px(5) as i32))
+        .map_err(backend)?;
     let (nx, ny) = (map.x.len(), map.y.len());
-    let mut chart = ChartBuilder::on(&area)
-        .caption(&map.title, ("sans-serif", 20).into_font())
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(64)
+    let mut chart = ChartBuilder::on(&body)
+        .x_label_area_size(px(44))
+        .y_label_area_size(px(64))
         .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
-        .map_err(|e| backend(e.to_string()))?;
+        .map_err(backend)?;
     let label = |values: &[f64], v: f64| {
         let k = v.floor() as usize;
         match values.get(k) {
@@ -152,12 +151,19 @@ fn draw_map<DB: DrawingBackend>(
         .y_label_formatter(&|v| label(&map.y, *v))
         .x_desc(map.x_label.as_str())
         .y_desc(map.y_label.as_str())
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 16))
+        .label_style(font(px(14)))
+        .axis_desc_style(font(px(16)))
+        .axis_style(BLACK.stroke_width(scale.s))
+        // plotters' default is at most 5 device pixels: a third at 3x.
+        .set_all_tick_mark_size(px(5))
         .draw()
-        .map_err(|e| backend(e.to_string()))?;
+        .map_err(backend)?;
     let grey = RGBColor(200, 200, 200);
-    let red = RGBColor(200, 0, 0);
+    let cross = Pen {
+        color: RGBColor(200, 0, 0),
+        width: px(3),
+        dash: None,
+    };
     for j in 0..ny {
         for i in 0..nx {
             let (x0, y0) = (i as f64, j as f64);
@@ -165,7 +171,7 @@ fn draw_map<DB: DrawingBackend>(
             let (fill, text, ink) = match map.values[j][i] {
                 Some(v) => {
                     let h = if hi > lo {
-                        (shade(v) - lo) / (hi - lo)
+                        (map.shade(v) - lo) / (hi - lo)
                     } else {
                         0.5
                     };
@@ -174,28 +180,25 @@ fn draw_map<DB: DrawingBackend>(
                 }
                 None => (grey, "–".to_string(), BLACK),
             };
-            let style = TextStyle::from(("sans-serif", 14).into_font())
+            let style = TextStyle::from(font(px(14)))
                 .color(&ink)
                 .pos(Pos::new(HPos::Center, VPos::Center));
             chart
                 .draw_series([Rectangle::new(cell, fill.filled())])
-                .map_err(|e| backend(e.to_string()))?;
+                .map_err(backend)?;
             chart
                 .draw_series([Text::new(text, (x0 + 0.5, y0 + 0.5), style)])
-                .map_err(|e| backend(e.to_string()))?;
+                .map_err(backend)?;
             if map.marked[j][i] {
-                let s = red.stroke_width(3);
                 let (a, b) = (0.15, 0.85);
-                chart
-                    .draw_series([
-                        PathElement::new(vec![(x0 + a, y0 + a), (x0 + b, y0 + b)], s),
-                        PathElement::new(vec![(x0 + a, y0 + b), (x0 + b, y0 + a)], s),
-                    ])
-                    .map_err(|e| backend(e.to_string()))?;
+                for diagonal in [[(a, a), (b, b)], [(a, b), (b, a)]] {
+                    let line = diagonal.map(|(dx, dy)| (x0 + dx, y0 + dy));
+                    stroke_data(&chart, &line, cross, scale)?;
+                }
             }
         }
     }
-    area.present().map_err(|e| backend(e.to_string()))
+    area.present().map_err(backend)
 }
 
 /// Three significant digits, plainly.

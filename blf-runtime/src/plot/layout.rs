@@ -6,28 +6,28 @@ use plotters::backend::DrawingBackend;
 use plotters::chart::ChartBuilder;
 use plotters::coord::Shift;
 use plotters::drawing::DrawingArea;
-use plotters::element::{EmptyElement, PathElement, Rectangle, Text};
-use plotters::series::{DashedLineSeries, LineSeries};
+use plotters::element::{EmptyElement, Rectangle, Text};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters::style::{Color, ShapeStyle, TextStyle};
+use plotters::style::{Color, TextStyle};
 
 use super::figure::{BLACK, BOUND, Figure, GRID, WHITE, finite_range};
 use super::legend::Legend;
-use super::raster::{clip, thin};
+use super::raster::{Pen, Scale, clip, stroke_data, thin};
 use super::text::{fmt_num, font, plain};
 use super::{PlotError, backend};
 
-/// Draws `fig` on `root` at `s` device pixels per pixel.
+/// Draws `fig` on `root`.
 pub(super) fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &Figure,
-    s: u32,
+    scale: Scale,
 ) -> Result<(), PlotError> {
-    let px = |v: u32| v * s;
+    let s = scale.s;
+    let px = |v: u32| scale.px(v);
     let font = |size: u32| font(px(size));
     root.fill(&WHITE).map_err(backend)?;
     let (w, _) = root.dim_in_pixel();
-    let legend = Legend::lay_out(&root, fig, s)?;
+    let legend = Legend::lay_out(&root, fig, scale)?;
     let title = if fig.title.is_empty() { px(6) } else { px(46) };
     let head = title + legend.height();
     let (_, total) = root.dim_in_pixel();
@@ -137,16 +137,13 @@ pub(super) fn draw<DB: DrawingBackend>(
         chart
             .draw_series([Rectangle::new([(x0, y0), (x1, y1)], BLACK.stroke_width(s))])
             .map_err(backend)?;
+        let bound = Pen {
+            color: BOUND,
+            width: px(1) + s / 2,
+            dash: Some((px(7), px(5))),
+        };
         for b in &panel.hlines {
-            let style = BOUND.stroke_width(px(1) + s / 2);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(x0, b.y), (x1, b.y)],
-                    px(7),
-                    px(5),
-                    style,
-                ))
-                .map_err(backend)?;
+            stroke_data(&chart, &[(x0, b.y), (x1, b.y)], bound, scale)?;
             let anchor = Pos::new(HPos::Right, if b.upper { VPos::Bottom } else { VPos::Top });
             let dy = if b.upper {
                 -(px(3) as i32)
@@ -164,44 +161,13 @@ pub(super) fn draw<DB: DrawingBackend>(
         let sx = f64::from(pw.saturating_sub(px(124)).max(1)) / (x1 - x0);
         let sy = f64::from(plot_h) / (y1 - y0);
         for line in &panel.lines {
-            let style: ShapeStyle = line.color.stroke_width(px(2));
+            let pen = Pen {
+                color: line.color,
+                width: px(2),
+                dash: line.dashed.then_some((px(9), px(6))),
+            };
             for run in clip(&line.runs, (x0, x1), (y0, y1)) {
-                let run = thin(run, sx, sy);
-                if line.dashed {
-                    chart
-                        .draw_series(DashedLineSeries::new(run, px(9), px(6), style))
-                        .map_err(backend)?;
-                } else if s == 1 {
-                    chart
-                        .draw_series(LineSeries::new(run, style))
-                        .map_err(backend)?;
-                } else {
-                    // plotters' thick bitmap lines throw spikes across the
-                    // image at steep segments: a disc of 1-px lines instead.
-                    let area = chart.plotting_area();
-                    let (bx, by) = area.get_base_pixel();
-                    let pixels: Vec<(i32, i32)> = run
-                        .iter()
-                        .map(|p| {
-                            let (x, y) = area.map_coordinate(p);
-                            (x - bx, y - by)
-                        })
-                        .collect();
-                    let flat = area.strip_coord_spec();
-                    let r = px(2) as i32 / 2;
-                    for dx in -r..=r {
-                        for dy in -r..=r {
-                            if dx * dx + dy * dy <= r * r {
-                                let shifted = pixels.iter().map(|&(x, y)| (x + dx, y + dy));
-                                flat.draw(&PathElement::new(
-                                    shifted.collect::<Vec<_>>(),
-                                    line.color,
-                                ))
-                                .map_err(backend)?;
-                            }
-                        }
-                    }
-                }
+                stroke_data(&chart, &thin(run, sx, sy), pen, scale)?;
             }
         }
     }

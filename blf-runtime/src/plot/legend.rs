@@ -15,11 +15,11 @@
 use plotters::backend::DrawingBackend;
 use plotters::coord::Shift;
 use plotters::drawing::DrawingArea;
-use plotters::element::PathElement;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters::style::{Color, RGBColor, TextStyle};
+use plotters::style::{RGBColor, TextStyle};
 
 use super::figure::Figure;
+use super::raster::{Pen, Scale, stroke};
 use super::text::{font, plain};
 use super::{PlotError, backend};
 
@@ -35,12 +35,11 @@ struct Entry {
     width: u32,
 }
 
-/// The legend's entries laid out in rows, at a scale of `s` device pixels
-/// per pixel.
+/// The legend's entries laid out in rows.
 pub(super) struct Legend {
     rows: Vec<Vec<Entry>>,
     style: TextStyle<'static>,
-    s: u32,
+    scale: Scale,
 }
 
 impl Legend {
@@ -49,8 +48,9 @@ impl Legend {
     pub(super) fn lay_out<DB: DrawingBackend>(
         area: &DrawingArea<DB, Shift>,
         fig: &Figure,
-        s: u32,
+        scale: Scale,
     ) -> Result<Legend, PlotError> {
+        let s = scale.s;
         let style = TextStyle::from(font(19 * s)).pos(Pos::new(HPos::Left, VPos::Center));
         let (sample, gap) = (30 * s, 8 * s);
         let max = area.dim_in_pixel().0.saturating_sub(60 * s);
@@ -79,7 +79,7 @@ impl Legend {
                 });
             }
         }
-        Ok(Legend { rows, style, s })
+        Ok(Legend { rows, style, scale })
     }
 
     /// How many rows.
@@ -89,7 +89,7 @@ impl Legend {
 
     /// The height of all rows, in device pixels.
     pub(super) fn height(&self) -> u32 {
-        ROW * self.s * self.rows.len() as u32
+        self.scale.px(ROW) * self.rows.len() as u32
     }
 
     /// Draws the rows into `area` (the figure's width), the first at `top`.
@@ -98,7 +98,7 @@ impl Legend {
         area: &DrawingArea<DB, Shift>,
         top: u32,
     ) -> Result<(), PlotError> {
-        let s = self.s;
+        let s = self.scale.s;
         let (sample, gap) = (30 * s, 8 * s);
         let (w, _) = area.dim_in_pixel();
         for (r, row) in self.rows.iter().enumerate() {
@@ -107,18 +107,14 @@ impl Legend {
             let mut x = (w.saturating_sub(total) / 2) as i32;
             let y = (top + ROW * s * r as u32 + 14 * s) as i32;
             for e in row {
-                let style = e.color.stroke_width(2 * s);
-                let len = sample as i32;
-                let dash = len / 3;
-                let segments: Vec<(i32, i32)> = if e.dashed {
-                    vec![(0, dash), (2 * dash, len)]
-                } else {
-                    vec![(0, len)]
+                // The curve's pen; a dashed sample is dash, gap, dash.
+                let pen = Pen {
+                    color: e.color,
+                    width: 2 * s,
+                    dash: e.dashed.then_some((sample / 3, sample / 3)),
                 };
-                for (a, b) in segments {
-                    area.draw(&PathElement::new(vec![(x + a, y), (x + b, y)], style))
-                        .map_err(backend)?;
-                }
+                let len = sample as i32;
+                stroke(area, &[(x, y), (x + len, y)], pen, self.scale)?;
                 area.draw_text(&e.text, &self.style, (x + len + gap as i32, y))
                     .map_err(backend)?;
                 x += (e.width + 3 * gap) as i32;

@@ -62,7 +62,7 @@ use figure::{control_panel, error_panel, state_panel, time_window};
 pub use heatmap::{HeatMap, plot_heatmap};
 use options::check_options;
 pub use options::{Curve, PlotOptions, Series};
-use raster::{Format, render};
+use raster::{Format, Picture, render};
 
 /// Why a figure could not be made.
 #[derive(Debug)]
@@ -236,7 +236,12 @@ fn time_figure<const N: usize>(
         x_range,
         panels,
     };
-    render(&fig, opts, format, path)
+    render(
+        Picture::Figure(&fig),
+        (opts.width, opts.height),
+        format,
+        path,
+    )
 }
 
 /// Any curves y(x), each in its own colour (solid or dashed), with a
@@ -292,7 +297,12 @@ pub fn plot_lines(
             note: None,
         }],
     };
-    render(&fig, opts, format, path)
+    render(
+        Picture::Figure(&fig),
+        (opts.width, opts.height),
+        format,
+        path,
+    )
 }
 
 #[cfg(test)]

@@ -78,7 +78,6 @@ pub(super) fn plain(label: &str) -> String {
     out
 }
 
-/// The polylines cut to the rectangle (Liang–Barsky per segment): plotters
 /// The bundled font at `size` device pixels.
 pub(super) fn font(size: u32) -> FontDesc<'static> {
     ("sans-serif", f64::from(size)).into_font()
