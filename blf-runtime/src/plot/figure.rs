@@ -62,6 +62,33 @@ pub(super) struct HLine {
     pub(super) upper: bool,
 }
 
+impl Panel {
+    /// A panel of `lines` and bounds, with a legend when it has more than
+    /// one line, no zoom and no note.
+    pub(super) fn new(lines: Vec<Line>, hlines: Vec<HLine>, y_label: String) -> Panel {
+        Panel {
+            legend: lines.len() > 1,
+            lines,
+            hlines,
+            y_label,
+            y_range: None,
+            note: None,
+        }
+    }
+}
+
+impl HLine {
+    /// The bound at `y`, labelled `name = y`, the label above the line if
+    /// `upper`.
+    fn bound(name: &str, y: f64, upper: bool) -> HLine {
+        HLine {
+            y,
+            label: format!("{name} = {}", fmt_num(y)),
+            upper,
+        }
+    }
+}
+
 /// The plotted time window; checks options and trajectories.
 pub(super) fn time_window<const N: usize>(
     series: &[Series<'_, N>],
@@ -134,51 +161,27 @@ fn series_lines<const N: usize>(
         .collect()
 }
 
+/// z_{i+1}(t) of each series (`i < N`), z1 with the barriers.
 pub(super) fn error_panel<const N: usize>(
     series: &[Series<'_, N>],
     opts: &PlotOptions,
     i: usize,
-) -> Result<Panel, PlotError> {
-    if i >= N {
-        return Err(PlotError::Empty);
-    }
+) -> Panel {
     let lines = series_lines(series, |t, k| t.out()[k].z[i]);
     let mut hlines = Vec::new();
     if i == 0 {
-        if let Some(kb) = opts.kb {
-            hlines.push(HLine {
-                y: kb,
-                label: format!("kb = {}", fmt_num(kb)),
-                upper: true,
-            });
-        }
-        if let Some(ka) = opts.ka {
-            hlines.push(HLine {
-                y: -ka,
-                label: format!("−ka = {}", fmt_num(-ka)),
-                upper: false,
-            });
-        }
+        hlines.extend(opts.kb.map(|kb| HLine::bound("kb", kb, true)));
+        hlines.extend(opts.ka.map(|ka| HLine::bound("−ka", -ka, false)));
     }
-    let name = if i == 0 {
-        "tracking error z_1".to_string()
+    let y_label = if i == 0 {
+        with_unit("tracking error z_1", &opts.y_unit)
     } else {
         format!("error z_{}", i + 1)
     };
-    Ok(Panel {
-        legend: lines.len() > 1,
-        lines,
-        hlines,
-        y_label: if i == 0 {
-            with_unit(&name, &opts.y_unit)
-        } else {
-            name
-        },
-        y_range: None,
-        note: None,
-    })
+    Panel::new(lines, hlines, y_label)
 }
 
+/// u(t) of each series, zoomed past the first 5 % if asked.
 pub(super) fn control_panel<const N: usize>(series: &[Series<'_, N>], opts: &PlotOptions) -> Panel {
     let lines = series_lines(series, |t, k| t.out()[k].u);
     let (mut y_range, mut note) = (None, None);
@@ -206,24 +209,20 @@ pub(super) fn control_panel<const N: usize>(series: &[Series<'_, N>], opts: &Plo
             note = Some(format!("zoomed: peak u = {u} at t = {t} is off the scale"));
         }
     }
+    let y_label = with_unit("control input u", &opts.u_unit);
     Panel {
-        legend: lines.len() > 1,
-        lines,
-        hlines: Vec::new(),
-        y_label: with_unit("control input u", &opts.u_unit),
         y_range,
         note,
+        ..Panel::new(lines, Vec::new(), y_label)
     }
 }
 
+/// x_{i+1}(t) of each series (`i < N`), x1 = y against y_d with ±ky.
 pub(super) fn state_panel<const N: usize>(
     series: &[Series<'_, N>],
     opts: &PlotOptions,
     i: usize,
-) -> Result<Panel, PlotError> {
-    if i >= N {
-        return Err(PlotError::Empty);
-    }
+) -> Panel {
     let mut lines = series_lines(series, |t, k| t.x()[k][i]);
     let mut hlines = Vec::new();
     if i == 0 {
@@ -257,14 +256,8 @@ pub(super) fn state_panel<const N: usize>(
             });
         }
         if let Some(ky) = opts.ky {
-            for (y, upper) in [(ky, true), (-ky, false)] {
-                let sign = if upper { "" } else { "−" };
-                hlines.push(HLine {
-                    y,
-                    label: format!("{sign}ky = {}", fmt_num(y)),
-                    upper,
-                });
-            }
+            hlines.push(HLine::bound("ky", ky, true));
+            hlines.push(HLine::bound("−ky", -ky, false));
         }
     }
     let name = if i == 0 {
@@ -272,12 +265,5 @@ pub(super) fn state_panel<const N: usize>(
     } else {
         format!("state x_{}", i + 1)
     };
-    Ok(Panel {
-        legend: lines.len() > 1,
-        lines,
-        hlines,
-        y_label: with_unit(&name, &opts.y_unit),
-        y_range: None,
-        note: None,
-    })
+    Panel::new(lines, hlines, with_unit(&name, &opts.y_unit))
 }

@@ -130,7 +130,7 @@ pub fn plot_tracking_error<const N: usize>(
     path: impl AsRef<Path>,
 ) -> Result<(), PlotError> {
     time_figure(series, opts, path.as_ref(), |s, o| {
-        Ok(vec![error_panel(s, o, 0)?])
+        vec![error_panel(s, o, 0)]
     })
 }
 
@@ -145,7 +145,7 @@ pub fn plot_control<const N: usize>(
     path: impl AsRef<Path>,
 ) -> Result<(), PlotError> {
     time_figure(series, opts, path.as_ref(), |s, o| {
-        Ok(vec![control_panel(s, o)])
+        vec![control_panel(s, o)]
     })
 }
 
@@ -161,7 +161,7 @@ pub fn plot_output<const N: usize>(
     path: impl AsRef<Path>,
 ) -> Result<(), PlotError> {
     time_figure(series, opts, path.as_ref(), |s, o| {
-        Ok(vec![state_panel(s, o, 0)?])
+        vec![state_panel(s, o, 0)]
     })
 }
 
@@ -177,11 +177,11 @@ pub fn plot_summary<const N: usize>(
     path: impl AsRef<Path>,
 ) -> Result<(), PlotError> {
     time_figure(series, opts, path.as_ref(), |s, o| {
-        let mut error = error_panel(s, o, 0)?;
-        let mut control = control_panel(s, o);
-        error.legend = false;
-        control.legend = false;
-        Ok(vec![state_panel(s, o, 0)?, error, control])
+        vec![
+            state_panel(s, o, 0),
+            error_panel(s, o, 0),
+            control_panel(s, o),
+        ]
     })
 }
 
@@ -219,14 +219,16 @@ fn time_figure<const N: usize>(
     series: &[Series<'_, N>],
     opts: &PlotOptions,
     path: &Path,
-    panels: impl FnOnce(&[Series<'_, N>], &PlotOptions) -> Result<Vec<Panel>, PlotError>,
+    panels: impl FnOnce(&[Series<'_, N>], &PlotOptions) -> Vec<Panel>,
 ) -> Result<(), PlotError> {
     let format = Format::of(path)?;
     let x_range = time_window(series, opts)?;
-    let mut panels = panels(series, opts)?;
-    if N == 0 || panels.is_empty() {
+    // No state, nothing to draw: the panels read x and z from index 0.
+    if N == 0 {
         return Err(PlotError::Empty);
     }
+    let mut panels = panels(series, opts);
+    // The legend, drawn above all panels, lists the top panel's lines.
     for (i, p) in panels.iter_mut().enumerate() {
         p.legend &= i == 0;
     }
@@ -288,14 +290,7 @@ pub fn plot_lines(
         title: opts.title.clone(),
         x_label: x_label.into(),
         x_range: window_end(lo, hi, opts.t_max)?,
-        panels: vec![Panel {
-            legend: lines.len() > 1,
-            lines,
-            hlines: Vec::new(),
-            y_label: y_label.into(),
-            y_range: None,
-            note: None,
-        }],
+        panels: vec![Panel::new(lines, Vec::new(), y_label.into())],
     };
     render(
         Picture::Figure(&fig),
