@@ -208,9 +208,10 @@ fn expand(path: &Path, module: Option<&str>) -> Result<String, Vec<Diagnostic>> 
     }))
 }
 
-/// The source path for an exported file's header: relative to the working
-/// directory when it is inside it, else the file's name alone, so that a
-/// file committed elsewhere does not carry one machine's directories.
+/// The source path for an exported file's header: a relative path as given;
+/// an absolute one relative to the working directory when it is inside it,
+/// else the file's name alone, so that no header carries one machine's
+/// directories.
 fn shown_path(path: &Path) -> PathBuf {
     if path.is_relative() {
         return path.to_path_buf();

@@ -1,7 +1,7 @@
 //! Every name the generated code defines, in one table: the items it adds
 //! to the user's module and the locals of the generated `control`. `check`
-//! rejects a user item that would clash with either; `emit` and `expand`
-//! build the numbered names through the functions here, so a name cannot
+//! rejects a user item that would clash with either; `emit` and the back
+//! ends build the numbered names through the functions here, so a name cannot
 //! be generated without being reserved.
 
 use proc_macro2::Ident;

@@ -2,7 +2,10 @@
 //! end. What it computes (its roots and the names of its outputs), what it
 //! checks, in which order and with which error, and what it returns are
 //! language-neutral; `backend::rust` and `backend::c` only render them.
-//! A check or an output added here appears in both.
+//! A check of an existing kind added here appears in both; a new kind of
+//! check needs its rendering in each back end (a `ControlError` variant and
+//! a C status), a new output field the output types (`Output`, the C's
+//! `NAME_output`).
 //!
 //! The checks come in three groups, by what they read, so that a back end
 //! may test each as soon as its inputs exist (the C does) or all at once

@@ -4,6 +4,7 @@
 
 use crate::check::Model;
 use crate::errors::Errors;
+use crate::ir::Var;
 use crate::lower::LoweredPlant;
 
 /// The rule of adaptive laws (linear in the unknown parameters, known
@@ -11,8 +12,6 @@ use crate::lower::LoweredPlant;
 /// g_i reads θ.
 pub fn validate(model: &Model<'_>, plant: &mut LoweredPlant) -> syn::Result<()> {
     let LoweredPlant { graph, f, g } = plant;
-    let graph = &mut *graph;
-    use crate::ir::Var;
     let mut errors = Errors::default();
     let Some(params) = &model.params else {
         return Ok(());

@@ -253,9 +253,9 @@ impl Cost {
 }
 
 impl Guarantee {
-    /// The unified law's guarantee for gains, bounds and its κ̃1.
-    #[doc(hidden)]
-    pub fn unified<const N: usize, S: Scalar>(
+    /// The unified law's guarantee for gains, bounds and its κ̃1 (what the
+    /// generated `guarantee` returns, through `__private`).
+    pub(crate) fn unified<const N: usize, S: Scalar>(
         gains: &Gains<N, S>,
         bounds: &Bounds<S>,
         kappa_tilde: S,

@@ -48,8 +48,9 @@ impl<const N: usize, S: Scalar> Gains<N, S> {
     }
 
     /// k̃ = min(κ1, 2κ2, …, 2κN): the guaranteed exponential decay rate of
-    /// Vn for the unified law (Theorem 2 of the paper). The rate a run shows
-    /// is `metrics::fitted_decay_rate`.
+    /// Vn for the unified law (Theorem 2 of the paper) with κ̃1 ≥ (ka + kb)/4
+    /// (both built-in forms; below it `Guarantee` scales κ1 by
+    /// 4κ̃1/(ka + kb)). The rate a run shows is `metrics::fitted_decay_rate`.
     pub fn k_tilde(&self) -> S {
         let mut rate: Option<S> = None;
         for (i, &k) in self.kappa.iter().enumerate() {

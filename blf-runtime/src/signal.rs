@@ -393,7 +393,13 @@ impl Signal for Constant {
 /// y_d(t) = A·sin(ωt + φ + Q·π/2): [`Sine`] (Q = 0) and [`Cosine`] (Q = 1)
 /// are this one type, the quarter turns taken exactly (by the derivative
 /// order, never by adding π/2 to the phase).
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// ```
+/// use blf_runtime::signal::{cosine, sine};
+/// assert_eq!(format!("{:?}", cosine(0.5, 1.0, 0.0)), "Cosine { amplitude: 0.5, omega: 1.0, phase: 0.0 }");
+/// assert!(format!("{:?}", sine(0.5, 1.0, 0.0)).starts_with("Sine {"));
+/// ```
+#[derive(Clone, Copy, PartialEq)]
 pub struct Sinusoid<const QUARTER_TURNS: usize> {
     /// A.
     pub amplitude: f64,
@@ -401,6 +407,22 @@ pub struct Sinusoid<const QUARTER_TURNS: usize> {
     pub omega: f64,
     /// φ, in rad.
     pub phase: f64,
+}
+
+/// Debug as `Sine { .. }` or `Cosine { .. }` (as the two types printed).
+impl<const Q: usize> core::fmt::Debug for Sinusoid<Q> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let name = match Q {
+            0 => "Sine",
+            1 => "Cosine",
+            _ => "Sinusoid",
+        };
+        f.debug_struct(name)
+            .field("amplitude", &self.amplitude)
+            .field("omega", &self.omega)
+            .field("phase", &self.phase)
+            .finish()
+    }
 }
 
 /// y_d(t) = A·sin(ωt + φ).
@@ -705,8 +727,8 @@ impl<F: Fn(f64, usize) -> f64> Signal for FromFn<F> {
 // ---------------------------------------------------------------------------
 
 macro_rules! signal_ops {
-    ($([$($g:ident),*] $ty:ty;)*) => {$(
-        impl<$($g,)* R: Signal> Add<R> for $ty
+    ($([$($g:tt)*] $ty:ty;)*) => {$(
+        impl<$($g)* R: Signal> Add<R> for $ty
         where
             $ty: Signal,
         {
@@ -717,7 +739,7 @@ macro_rules! signal_ops {
             }
         }
 
-        impl<$($g,)* R: Signal> Sub<R> for $ty
+        impl<$($g)* R: Signal> Sub<R> for $ty
         where
             $ty: Signal,
         {
@@ -728,7 +750,7 @@ macro_rules! signal_ops {
             }
         }
 
-        impl<$($g),*> Neg for $ty
+        impl<$($g)*> Neg for $ty
         where
             $ty: Signal,
         {
@@ -739,7 +761,7 @@ macro_rules! signal_ops {
             }
         }
 
-        impl<$($g),*> Mul<f64> for $ty
+        impl<$($g)*> Mul<f64> for $ty
         where
             $ty: Signal,
         {
@@ -750,7 +772,7 @@ macro_rules! signal_ops {
             }
         }
 
-        impl<$($g),*> Mul<$ty> for f64
+        impl<$($g)*> Mul<$ty> for f64
         where
             $ty: Signal,
         {
@@ -763,14 +785,14 @@ macro_rules! signal_ops {
     )*};
 }
 
+// Generics with a trailing comma: `[A, B,]`.
 signal_ops! {
     [] Constant;
-    [] Sine;
-    [] Cosine;
+    [const Q: usize,] Sinusoid<Q>;
     [] Polynomial;
-    [A, B] Sum<A, B>;
-    [S] Scaled<S>;
-    [F] FromFn<F>;
+    [A, B,] Sum<A, B>;
+    [S,] Scaled<S>;
+    [F,] FromFn<F>;
 }
 
 #[cfg(test)]

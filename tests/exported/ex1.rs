@@ -416,7 +416,7 @@ impl ::blf_runtime::Controller<2, f64> for Unified {
     }
     fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
         ::core::option::Option::Some(
-            ::blf_runtime::Guarantee::unified(
+            ::blf_runtime::__private::unified_guarantee(
                 &self.gains,
                 &self.bounds,
                 self.kappa_tilde,

@@ -59,26 +59,26 @@ pub(super) fn control_body(
     };
     let checks = checked(&checks, &implied, module.scalar);
 
-    let fields: Vec<TokenStream> = lp
-        .outputs
-        .iter()
-        .map(|o| {
-            let values: Vec<TokenStream> = o.values.iter().map(|&id| em.value(id)).collect();
-            let name = proc_macro2::Ident::new(o.name, proc_macro2::Span::call_site());
-            match (o.name, o.array) {
-                // Γτ, projected onto the estimate's box when one is set.
-                ("theta_hat_dot", _) => {
-                    quote! { #name: self.adaptation.project(theta_hat, [#(#values),*]) }
-                }
-                (_, true) => quote! { #name: [#(#values),*] },
-                (_, false) => init_field(o.name, &values[0]),
-            }
-        })
-        .collect();
     let result = if lp.only_u {
         let u = em.value(law.alpha[n - 1]);
         quote!(::core::result::Result::Ok(#u))
     } else {
+        let fields: Vec<TokenStream> = lp
+            .outputs
+            .iter()
+            .map(|o| {
+                let values: Vec<TokenStream> = o.values.iter().map(|&id| em.value(id)).collect();
+                let name = proc_macro2::Ident::new(o.name, proc_macro2::Span::call_site());
+                match (o.name, o.array) {
+                    // Γτ, projected onto the estimate's box when one is set.
+                    ("theta_hat_dot", _) => {
+                        quote! { #name: self.adaptation.project(theta_hat, [#(#values),*]) }
+                    }
+                    (_, true) => quote! { #name: [#(#values),*] },
+                    (_, false) => init_field(o.name, &values[0]),
+                }
+            })
+            .collect();
         // An adaptive law's output also holds θ̂′.
         let ty = if unknowns == 0 {
             quote!(Output)

@@ -248,7 +248,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
     let guarantee = match kind {
         LawKind::Unified(_) if !adaptive => quote! {
             fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
-                ::core::option::Option::Some(::blf_runtime::Guarantee::unified(&self.gains, &self.bounds, self.kappa_tilde))
+                ::core::option::Option::Some(::blf_runtime::__private::unified_guarantee(&self.gains, &self.bounds, self.kappa_tilde))
             }
         },
         _ => quote! {},
