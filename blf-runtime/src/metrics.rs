@@ -305,7 +305,7 @@ impl std::error::Error for GuaranteeError {}
 /// Vn(t) ≤ Vn(0)·e^(−k̃t) and −Ka ≤ z1(t) ≤ Kb for all t ≥ 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Certificate {
-    /// k̃ of the law's [`Guarantee`](crate::Guarantee): min(κ1, 2κ2, …, 2κn),
+    /// k̃ of the law's [`Guarantee`]: min(κ1, 2κ2, …, 2κn),
     /// κ1 scaled by 4κ̃1/(ka + kb) for a κ̃1 below (ka + kb)/4.
     pub k_tilde: f64,
     /// Vn(0).

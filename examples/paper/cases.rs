@@ -165,19 +165,32 @@ pub fn yd2() -> impl Signal + Copy {
     constant(-0.2) + sine(0.3, 1.0, 0.0) - cosine(0.5, 1.0, 0.0)
 }
 
-/// Runs one case of module `$m` with the law `design` names.
+/// Runs one case of module `$m` (reference `$yd`) with the law `design`
+/// names.
 macro_rules! run_design {
-    ($m:ident, $spec:expr, $design:expr, $gains:expr, $bounds:expr, $yd:expr) => {{
-        let (gains, bounds) = ($gains, $bounds);
-        match $design {
-            Design::Unified => run($spec, &$m::Plant, &$m::Unified::new(gains, bounds), $yd),
+    ($m:ident, $yd:expr, $id:expr, $design:expr, $x0:expr, $kappa:expr, $bounds:expr, $ky:expr, $dt:expr) => {{
+        let spec = Spec {
+            id: $id.to_string(),
+            design: $design,
+            x0: $x0,
+            kappa: $kappa,
+            bounds: $bounds,
+            ky: $ky,
+            dt: $dt,
+        };
+        let (gains, bounds) = (
+            Gains::new(spec.kappa).map_err(|e| e.to_string())?,
+            spec.bounds,
+        );
+        match spec.design {
+            Design::Unified => run(spec, &$m::Plant, &$m::Unified::new(gains, bounds), $yd),
             Design::UnifiedTight => {
                 let kt = (bounds.ka() + bounds.kb()) / 4.0;
                 let law =
                     $m::Unified::with_kappa_tilde(gains, bounds, kt).map_err(|e| e.to_string())?;
-                run($spec, &$m::Plant, &law, $yd)
+                run(spec, &$m::Plant, &law, $yd)
             }
-            Design::Tee2009 => run($spec, &$m::Plant, &$m::Tee2009::new(gains, bounds), $yd),
+            Design::Tee2009 => run(spec, &$m::Plant, &$m::Tee2009::new(gains, bounds), $yd),
         }
     }};
 }
@@ -191,18 +204,7 @@ pub fn ex1_case(
     bounds: Bounds,
     dt: f64,
 ) -> Result<Outcome<2>, String> {
-    let gains = Gains::new(kappa).map_err(|e| e.to_string())?;
-    let yd = yd1();
-    let spec = Spec {
-        id: id.to_string(),
-        design,
-        x0,
-        kappa,
-        bounds,
-        ky: 0.56,
-        dt,
-    };
-    run_design!(ex1, spec, design, gains, bounds, &yd)
+    run_design!(ex1, &yd1(), id, design, x0, kappa, bounds, 0.56, dt)
 }
 
 /// Example 2, one case with one design.
@@ -213,19 +215,7 @@ pub fn ex2_case(
     kappa: [f64; 3],
     dt: f64,
 ) -> Result<Outcome<3>, String> {
-    let bounds = ex2_bounds();
-    let gains = Gains::new(kappa).map_err(|e| e.to_string())?;
-    let yd = yd2();
-    let spec = Spec {
-        id: id.to_string(),
-        design,
-        x0,
-        kappa,
-        bounds,
-        ky: 1.0,
-        dt,
-    };
-    run_design!(ex2, spec, design, gains, bounds, &yd)
+    run_design!(ex2, &yd2(), id, design, x0, kappa, ex2_bounds(), 1.0, dt)
 }
 
 /// Example 1's bounds: ky = 0.56 with y_d ∈ [−0.1, 0.5].
