@@ -317,6 +317,18 @@ mod tests {
 
     /// The exact discretisation of ẋ = a x + u under u held: over an
     /// interval of length s, x ← e^(as)·x + (e^(as) − 1)/a·u.
+    /// ẋ = u under u = −x (refused for |x| ≥ 10) from x(0) = 1, on `rig`.
+    fn unit_loop(
+        rig: &Rig<1>,
+        s: &Settings,
+    ) -> Result<crate::trajectory::Trajectory<1>, Box<super::super::SimFailure<1>>> {
+        let law = Proportional {
+            k: 1.0,
+            limit: 10.0,
+        };
+        simulate_on(&Scalar1 { a: 0.0 }, &law, &Zero, [1.0], s, rig)
+    }
+
     fn flow(a: f64, s: f64, x: f64, u: f64) -> f64 {
         (a * s).exp() * x + (a * s).exp_m1() / a * u
     }
@@ -464,18 +476,7 @@ mod tests {
                 .unwrap()
                 .noise([0.01], seed)
                 .unwrap();
-            simulate_on(
-                &Scalar1 { a: 0.0 },
-                &Proportional {
-                    k: 1.0,
-                    limit: 10.0,
-                },
-                &Zero,
-                [1.0],
-                &s,
-                &rig,
-            )
-            .unwrap()
+            unit_loop(&rig, &s).unwrap()
         };
         let (a, b, c) = (go(1), go(1), go(2));
         assert_eq!(a, b);
@@ -565,18 +566,7 @@ mod tests {
             Rig::new().rate_limit(1.0).unwrap(),
             Rig::new().noise([0.1], 0).unwrap(),
         ] {
-            let f = simulate_on(
-                &Scalar1 { a: 0.0 },
-                &Proportional {
-                    k: 1.0,
-                    limit: 10.0,
-                },
-                &Zero,
-                [1.0],
-                &s,
-                &rig,
-            )
-            .unwrap_err();
+            let f = unit_loop(&rig, &s).unwrap_err();
             assert!(f.to_string().contains("needs zoh"), "{f}");
             assert!(f.trajectory.is_empty());
         }
