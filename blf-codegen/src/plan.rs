@@ -83,17 +83,50 @@ pub(crate) enum ErrorKind {
     NonFiniteResult,
 }
 
+/// An input of a law function besides its parameters, numbered from
+/// [`first`](Input::first).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Input {
+    /// xᵢ, i = 1..n.
+    State,
+    /// y_d^(m), m = 0..n.
+    Reference,
+    /// θ̂_q, q = 1..Q.
+    Estimate,
+}
+
+impl Input {
+    /// The name of the input's array, and the prefix of its numbered
+    /// locals (`x2`, `yd0`, `theta_hat1`), the same in every back end.
+    pub fn name(self) -> &'static str {
+        match self {
+            Input::State => "x",
+            Input::Reference => "yd",
+            Input::Estimate => "theta_hat",
+        }
+    }
+
+    /// The number of the array's first element.
+    pub fn first(self) -> usize {
+        match self {
+            Input::Reference => 0,
+            Input::State | Input::Estimate => 1,
+        }
+    }
+
+    /// The local of element number `k`.
+    pub fn local(self, k: usize) -> Ident {
+        names::numbered(self.name(), k)
+    }
+}
+
 /// One check of a law function.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) enum Check {
     /// The field k of `Params` (which the function reads) is finite.
     Param(usize),
-    /// xᵢ (1-based) is finite.
-    State(usize),
-    /// y_d^(m) is finite.
-    Reference(usize),
-    /// θ̂_q (1-based) is finite.
-    Estimate(usize),
+    /// Input element number k is finite.
+    Input(Input, usize),
     /// −ka < z1 < kb (−k < z1 < k for a symmetric barrier).
     Barrier { z1: Id, symmetric: bool },
     /// A non-constant gᵢ (1-based i) is finite and |gᵢ| ≥ g₀.
@@ -106,9 +139,9 @@ impl Check {
     pub fn error(&self) -> ErrorKind {
         match self {
             Check::Param(_) => ErrorKind::NonFiniteParameter,
-            Check::State(_) => ErrorKind::NonFiniteState,
-            Check::Reference(_) => ErrorKind::NonFiniteReference,
-            Check::Estimate(_) => ErrorKind::NonFiniteEstimate,
+            Check::Input(Input::State, _) => ErrorKind::NonFiniteState,
+            Check::Input(Input::Reference, _) => ErrorKind::NonFiniteReference,
+            Check::Input(Input::Estimate, _) => ErrorKind::NonFiniteEstimate,
             Check::Barrier { .. } => ErrorKind::OutsideBarrier,
             Check::Gain { .. } => ErrorKind::SingularInputGain,
             Check::Finite { .. } => ErrorKind::NonFiniteResult,
@@ -161,9 +194,9 @@ impl<'a> LawPlan<'a> {
         let input_checks: Vec<Check> = (0..params)
             .filter(|&k| read(Var::Param(k)))
             .map(Check::Param)
-            .chain((1..=n).map(Check::State))
-            .chain((0..=n).map(Check::Reference))
-            .chain((1..=law.theta_hat_dot.len()).map(Check::Estimate))
+            .chain((1..=n).map(|i| Check::Input(Input::State, i)))
+            .chain((0..=n).map(|m| Check::Input(Input::Reference, m)))
+            .chain((1..=law.theta_hat_dot.len()).map(|q| Check::Input(Input::Estimate, q)))
             .collect();
         let z1 = law.z[0];
         let z1_check = match shape.barrier {
@@ -269,16 +302,5 @@ impl<'a> LawPlan<'a> {
             .iter()
             .chain(std::iter::once(&self.z1_check))
             .chain(&self.value_checks)
-    }
-
-    /// The local of the input a check reads (`x2`, `yd0`, `theta_hat1`),
-    /// the same in every back end; `None` for any other check.
-    pub fn input_local(check: &Check) -> Option<Ident> {
-        match *check {
-            Check::State(i) => Some(names::numbered("x", i)),
-            Check::Reference(m) => Some(names::numbered("yd", m)),
-            Check::Estimate(q) => Some(names::numbered("theta_hat", q)),
-            _ => None,
-        }
     }
 }

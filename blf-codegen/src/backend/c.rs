@@ -626,17 +626,13 @@ impl CPlan<'_> {
             f += "    (void)params;\n";
         }
         for check in &lp.input_checks {
-            let (array, k) = match *check {
-                Check::State(i) => ("x", i - 1),
-                Check::Reference(m) => ("yd", m),
-                Check::Estimate(j) => ("theta_hat", j - 1),
-                _ => continue,
+            let &Check::Input(input, k) = check else {
+                continue;
             };
-            let local = LawPlan::input_local(check).map(|l| l.to_string());
-            let local = local.unwrap_or_default();
+            let (local, array, index) = (input.local(k), input.name(), k - input.first());
             let _ = writeln!(
                 f,
-                "    const {t} {local} = {array}[{k}];\n    if (!isfinite({local})) {{\n        {}\n    }}",
+                "    const {t} {local} = {array}[{index}];\n    if (!isfinite({local})) {{\n        {}\n    }}",
                 fail(check)
             );
         }
@@ -717,9 +713,7 @@ impl CPlan<'_> {
                 }
                 Check::Finite { id, .. } => format!("!isfinite({})", c.value(*id)),
                 // Read and checked with the inputs, above.
-                Check::Param(_) | Check::State(_) | Check::Reference(_) | Check::Estimate(_) => {
-                    return String::new();
-                }
+                Check::Param(_) | Check::Input(..) => return String::new(),
             };
             format!("    if ({failed}) {{\n        {}\n    }}\n", fail(check))
         };

@@ -8,7 +8,7 @@ use quote::quote;
 use super::Module;
 use crate::emit::{Cost, Emitter, SetupValue, setup_values};
 use crate::names;
-use crate::plan::{self, LawPlan};
+use crate::plan::{self, Input, LawPlan};
 
 /// The body of `control` (or `u`) for one planned law function, and its
 /// cost.
@@ -125,13 +125,13 @@ fn rust_check(module: &Module<'_>, em: &Emitter<'_>, check: &plan::Check) -> Che
                 quote!(::blf_runtime::ControlError::NonFiniteParameter { name: #name, value: #v }),
             )
         }
-        plan::Check::State(k) | plan::Check::Reference(k) | plan::Check::Estimate(k) => {
-            let local = LawPlan::input_local(check).map(|l| quote!(#l));
-            let local = local.unwrap_or_default();
-            let (variant, field) = match check {
-                plan::Check::State(_) => (quote!(NonFiniteState), quote!(index)),
-                plan::Check::Reference(_) => (quote!(NonFiniteReference), quote!(order)),
-                _ => (quote!(NonFiniteEstimate), quote!(index)),
+        plan::Check::Input(input, k) => {
+            let local = input.local(*k);
+            let local = quote!(#local);
+            let (variant, field) = match input {
+                Input::State => (quote!(NonFiniteState), quote!(index)),
+                Input::Reference => (quote!(NonFiniteReference), quote!(order)),
+                Input::Estimate => (quote!(NonFiniteEstimate), quote!(index)),
             };
             let (k, v) = (Literal::usize_unsuffixed(*k), w(&local));
             Check::finite(
