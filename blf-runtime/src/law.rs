@@ -252,27 +252,26 @@ impl Cost {
     }
 }
 
-impl Guarantee {
-    /// The unified law's guarantee for gains, bounds and its κ̃1 (what the
-    /// generated `guarantee` returns, through `__private`).
-    pub(crate) fn unified<const N: usize, S: Scalar>(
-        gains: &Gains<N, S>,
-        bounds: &Bounds<S>,
-        kappa_tilde: S,
-    ) -> Guarantee {
-        let (ka, kb) = (bounds.ka(), bounds.kb());
-        let four = S::from_f64(4.0);
-        let mut k_tilde = gains.k_tilde().to_f64();
-        // In the law's scalar, where the tight form's (ka + kb)/4 · 4 is
-        // exactly ka + kb.
-        if four * kappa_tilde < ka + kb {
-            let scale = (four * kappa_tilde).to_f64() / (ka + kb).to_f64();
-            k_tilde = k_tilde.min(gains.as_array()[0].to_f64() * scale);
-        }
-        Guarantee {
-            k_tilde,
-            ka: ka.to_f64(),
-            kb: kb.to_f64(),
-        }
+/// The unified law's guarantee for its gains, bounds and κ̃1 (what the
+/// generated `guarantee` returns, through `__private`): the rate scaled down
+/// for a κ̃1 below (ka + kb)/4.
+pub fn unified_guarantee<const N: usize, S: Scalar>(
+    gains: &Gains<N, S>,
+    bounds: &Bounds<S>,
+    kappa_tilde: S,
+) -> Guarantee {
+    let (ka, kb) = (bounds.ka(), bounds.kb());
+    let four = S::from_f64(4.0);
+    let mut k_tilde = gains.k_tilde().to_f64();
+    // In the law's scalar, where the tight form's (ka + kb)/4 · 4 is
+    // exactly ka + kb.
+    if four * kappa_tilde < ka + kb {
+        let scale = (four * kappa_tilde).to_f64() / (ka + kb).to_f64();
+        k_tilde = k_tilde.min(gains.as_array()[0].to_f64() * scale);
+    }
+    Guarantee {
+        k_tilde,
+        ka: ka.to_f64(),
+        kb: kb.to_f64(),
     }
 }

@@ -6,19 +6,10 @@
 pub mod math;
 
 pub use crate::barrier::{phi, phi_pair};
+pub use crate::law::unified_guarantee;
 pub use crate::params::positive;
 pub use crate::scalar::{all_finite, cold};
 pub use math::math32;
-
-/// The unified law's [`Guarantee`](crate::Guarantee) for its gains, bounds
-/// and κ̃1 (the rate scaled down for a κ̃1 below (ka + kb)/4).
-pub fn unified_guarantee<const N: usize, S: crate::Scalar>(
-    gains: &crate::Gains<N, S>,
-    bounds: &crate::Bounds<S>,
-    kappa_tilde: S,
-) -> crate::Guarantee {
-    crate::Guarantee::unified(gains, bounds, kappa_tilde)
-}
 
 /// φ in `f32`, for laws generated with `scalar = f32`: evaluated in `f64`
 /// and rounded once, so it is correctly rounded but for rare ties.

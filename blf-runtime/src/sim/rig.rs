@@ -315,8 +315,6 @@ mod tests {
     use crate::law::Output;
     use crate::reference::Reference;
 
-    /// The exact discretisation of ẋ = a x + u under u held: over an
-    /// interval of length s, x ← e^(as)·x + (e^(as) − 1)/a·u.
     /// ẋ = u under u = −x (refused for |x| ≥ 10) from x(0) = 1, on `rig`.
     fn unit_loop(
         rig: &Rig<1>,
@@ -329,6 +327,8 @@ mod tests {
         simulate_on(&Scalar1 { a: 0.0 }, &law, &Zero, [1.0], s, rig)
     }
 
+    /// The exact discretisation of ẋ = a x + u under u held: over an
+    /// interval of length s, x ← e^(as)·x + (e^(as) − 1)/a·u.
     fn flow(a: f64, s: f64, x: f64, u: f64) -> f64 {
         (a * s).exp() * x + (a * s).exp_m1() / a * u
     }
