@@ -4,7 +4,7 @@
 mod common;
 
 use blf_runtime::prelude::*;
-use common::ex1;
+use common::{ex1, floats, load};
 use serde_json::Value;
 
 blf_test_support::ex2!(mod ex2: f64, laws(unified, tee2009(p = 4)));
@@ -31,18 +31,6 @@ mod ex1_params {
 }
 
 const EX1_PARAMS: ex1_params::Params = ex1_params::Params { a: 0.1, c: 0.2 };
-
-fn load(name: &str) -> Value {
-    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
-}
-
-fn floats<const N: usize>(v: &Value) -> [f64; N] {
-    let a = v.as_array().expect("array");
-    assert_eq!(a.len(), N);
-    std::array::from_fn(|i| a[i].as_f64().expect("number"))
-}
 
 /// 1e-12 relative, or 1e-12 absolute for values below 1 in magnitude.
 fn close(what: &str, point: usize, got: f64, want: f64) {

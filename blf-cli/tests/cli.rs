@@ -71,6 +71,16 @@ fn expand_snapshot_adaptive_example_1() {
     ));
 }
 
+/// Barriers on the errors z2 and z3 as well as z1 (example 2).
+#[test]
+fn expand_snapshot_barriers_on_the_errors() {
+    insta::assert_snapshot!(expanded(
+        "ex2_barriers.rs",
+        "laws(unified, sblf), barrier(z2, z3)",
+        blf_test_support::ex2!(source)
+    ));
+}
+
 #[test]
 fn expand_picks_a_module_and_keeps_its_attributes() {
     let out = blf(&["expand", "examples/quickstart.rs", "--module", "ex1"]);

@@ -1,5 +1,6 @@
 //! The arguments of `#[blf_controller(...)]`:
-//! `laws(unified, unified(kappa_tilde = tight), tee2009(p = 4), sblf, quadratic, tan, universal)`.
+//! `laws(unified, unified(kappa_tilde = tight), tee2009(p = 4), sblf, quadratic, tan, universal)`,
+//! `scalar = f64 | f32`, `adapt(field, ...)` and `barrier(z2, ...)`.
 
 use proc_macro2::Span;
 use syn::parse::{ParseStream, Parser};
@@ -105,9 +106,21 @@ pub struct Args {
     /// `adapt(b, d)`: the fields of `Params` that are constant but unknown,
     /// in order (θ), with the span of the `adapt` key.
     pub adapt: Option<(Span, Vec<Ident>)>,
+    /// `barrier(z2, z3)`: the steps i ≥ 2 whose error z_i carries a barrier
+    /// too, in step order, each with the span of its name (z1 always does).
+    pub barrier: Vec<(usize, Span)>,
 }
 
-const USAGE: &str = "#[blf_controller] takes `laws(...)` (e.g. `laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal)`), `scalar = f64 | f32` and `adapt(field, ...)`";
+impl Args {
+    /// The steps with a barrier, 1 first, in step order.
+    pub fn barrier_steps(&self) -> Vec<usize> {
+        std::iter::once(1)
+            .chain(self.barrier.iter().map(|&(i, _)| i))
+            .collect()
+    }
+}
+
+const USAGE: &str = "#[blf_controller] takes `laws(...)` (e.g. `laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal)`), `scalar = f64 | f32`, `adapt(field, ...)` and `barrier(z2, ...)`";
 const LAWS: &str = "`unified`, `unified(kappa_tilde = tight)`, `tee2009(p = 4)`, `sblf`, `quadratic`, `tan`, `universal`";
 
 /// `key = value` inside a law's parentheses.
@@ -215,12 +228,76 @@ fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<LawK
     Ok(Some(law))
 }
 
+/// Past the `,` after an argument, if any (for a `continue` of the loop
+/// over the arguments).
+fn continue_after(input: ParseStream) -> syn::Result<()> {
+    if !input.is_empty() {
+        input.parse::<Token![,]>()?;
+    }
+    Ok(())
+}
+
+/// The step i of `barrier(...)`'s name `zi` (i ≥ 2), or its error.
+fn barrier_step(name: &Ident, errors: &mut Errors) -> Option<usize> {
+    let text = name.to_string();
+    let index = text
+        .strip_prefix('z')
+        .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+        .and_then(|d| d.parse::<usize>().ok());
+    match index {
+        Some(i) if i >= 2 => Some(i),
+        Some(1) => {
+            errors.push_spanned(
+                name,
+                "`z1` always carries the barrier (the output's bounds, `Bounds`): `barrier(...)` lists the other errors z2..zn that carry one",
+            );
+            None
+        }
+        Some(_) => {
+            errors.push_spanned(
+                name,
+                format!(
+                    "there is no `{text}`: the errors are z1..zn, and `barrier(...)` lists z2..zn"
+                ),
+            );
+            None
+        }
+        None => {
+            errors.push_spanned(
+                name,
+                format!("`{text}` is not an error z_i: `barrier(...)` lists the errors z2..zn whose bounds the law keeps, e.g. `barrier(z2, z3)`"),
+            );
+            None
+        }
+    }
+}
+
+/// Why a law cannot carry a barrier on z_i, i ≥ 2 (`None` when it can).
+fn no_step_barrier(law: LawKind) -> Option<String> {
+    let name = match law {
+        LawKind::Unified(_) | LawKind::Sblf | LawKind::Universal => return None,
+        LawKind::Tee2009 { .. } => "tee2009",
+        LawKind::Tan => "tan",
+        LawKind::Quadratic => {
+            return Some(
+                "`barrier(...)` does not apply to `quadratic`: plain backstepping keeps no bound on any error; use `unified`, `sblf` or `universal` for the barrier steps, or drop `barrier(...)`".into(),
+            );
+        }
+    };
+    Some(format!(
+        "`barrier(...)` does not apply to `{name}`: its bound switches with the sign of z_i (kb for z_i > 0, ka otherwise), so the factor q_i = z_i/(∂V_i/∂z_i) of the cross term is not smooth at z_i = 0; use `unified`, `sblf` or `universal` for the barrier steps, or drop `{name}` from `laws(...)`"
+    ))
+}
+
 /// Parses the attribute; no argument means `laws(unified)`.
 pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
     let parser = |input: ParseStream| -> syn::Result<Args> {
         let mut laws: Vec<LawKind> = Vec::new();
         let mut scalar = Scalar::F64;
         let mut adapt = None;
+        let mut barrier: Vec<(usize, Span)> = Vec::new();
+        let mut barrier_key: Option<Span> = None;
+        let mut law_spans: Vec<Span> = Vec::new();
         let mut errors = Errors::default();
         while !input.is_empty() {
             let key: Ident = input.parse()?;
@@ -249,6 +326,37 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
                 } else {
                     adapt = Some((key.span(), unknown));
                 }
+            } else if key == "barrier" {
+                let content;
+                syn::parenthesized!(content in input);
+                let names =
+                    syn::punctuated::Punctuated::<Ident, Token![,]>::parse_terminated(&content)?;
+                if barrier_key.is_some() {
+                    errors.push_spanned(
+                        &key,
+                        "`barrier` is given twice: list every error in one `barrier(z2, ...)`",
+                    );
+                    continue_after(input)?;
+                    continue;
+                } else if names.is_empty() {
+                    errors.push_spanned(
+                        &key,
+                        "`barrier()` names no error: list the errors z2..zn that carry a barrier besides z1, `barrier(z2, z3)`, or remove it",
+                    );
+                }
+                barrier_key.get_or_insert(key.span());
+                for name in &names {
+                    if let Some(step) = barrier_step(name, &mut errors) {
+                        if barrier.iter().any(|&(i, _)| i == step) {
+                            errors.push_spanned(
+                                name,
+                                format!("`{name}` is listed twice in `barrier`"),
+                            );
+                        } else {
+                            barrier.push((step, name.span()));
+                        }
+                    }
+                }
             } else if key == "scalar" {
                 input.parse::<Token![=]>()?;
                 let ty: Ident = input.parse()?;
@@ -276,6 +384,7 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
                             ));
                         } else {
                             laws.push(law);
+                            law_spans.push(start);
                         }
                     }
                     if content.is_empty() {
@@ -297,11 +406,21 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
         }
         if laws.is_empty() && errors.is_empty() {
             laws.push(LawKind::Unified(KappaTilde::Paper));
+            law_spans.push(Span::call_site());
         }
+        if !barrier.is_empty() {
+            for (law, &span) in laws.iter().zip(&law_spans) {
+                if let Some(why) = no_step_barrier(*law) {
+                    errors.push(syn::Error::new(span, why));
+                }
+            }
+        }
+        barrier.sort_by_key(|&(i, _)| i);
         errors.finish(Args {
             laws,
             scalar,
             adapt,
+            barrier,
         })
     };
     parser.parse2(tokens)

@@ -348,9 +348,23 @@ fn check_names(items: &[syn::Item], errors: &mut Errors) {
     }
 }
 
-/// Checks the attribute's laws against the plant: Tee 2009 needs p ≥ n.
-fn check_laws(laws: &[crate::attr::LawKind], order: usize, errors: &mut Errors) {
-    for law in laws {
+/// Checks the attribute against the plant's order: Tee 2009 needs p ≥ n,
+/// `barrier(...)` names errors up to zn.
+fn check_laws(args: &crate::attr::Args, order: usize, errors: &mut Errors) {
+    for &(i, span) in &args.barrier {
+        if i > order {
+            let range = match order {
+                1 => "the plant of order 1 has only z1, whose barrier is always there".to_string(),
+                2 => "it takes z2 only".to_string(),
+                _ => format!("it takes z2..z{order}"),
+            };
+            errors.push(syn::Error::new(
+                span,
+                format!("`z{i}` is beyond the plant's order {order}: `barrier(...)` names errors of the plant, and {range}"),
+            ));
+        }
+    }
+    for law in &args.laws {
         if let crate::attr::LawKind::Tee2009 { p, span } = law
             && (*p as usize) < order
         {
@@ -525,7 +539,7 @@ pub fn check<'a>(ast: &'a PlantAst, args: &crate::attr::Args) -> syn::Result<Mod
             }
         }
     }
-    check_laws(&args.laws, order, &mut errors);
+    check_laws(args, order, &mut errors);
     let f: Vec<_> = f.into_iter().flatten().collect();
     let g: Vec<_> = g.into_iter().flatten().collect();
     errors.finish(Model {

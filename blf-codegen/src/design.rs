@@ -1,17 +1,23 @@
-//! Design: backstepping with a barrier on z1 (the paper's Section IV and
-//! the comparison laws), built as IR nodes.
+//! Design: backstepping with a barrier on z1, and on every z_i of
+//! `barrier(...)` (the paper's Section IV, the comparison laws, and state
+//! constraints on the errors), built as IR nodes.
 //!
-//! Every law shares the steps i ≥ 2 and differs in step 1 by its barrier:
-//! V1(z1), its slope ∂V1/∂z1 (whose product with g1 is the cross term that
-//! α2 cancels), and the damping term d1 of α1 = (−f1 + yd′ − d1)/g1, chosen
-//! so that ∂V1/∂z1·d1 = W1 ≥ 0:
+//! Each step i carries a Lyapunov term V_i(z_i): a barrier (the law's) for
+//! z1 and the steps of `barrier(...)`, z_i²/2 otherwise. With its slope
+//! r_i = ∂V_i/∂z_i, q_i = z_i/r_i (smooth, 1 for a quadratic step) and a
+//! damping d_i with r_i·d_i = W_i ≥ 0:
 //!
 //! ```text
 //! z1 = x1 − yd,                α1 = (−f1 + yd′ − d1) / g1
-//! α2 = (−f2 − g1·∂V1/∂z1 − κ2·z2 + α̇1) / g2
-//! αi = (−fi − g(i−1)·z(i−1) − κi·zi + α̇(i−1)) / gi,   i ≥ 3,   u = αn
-//! Vn = V1 + Σ zi²/2,           V̇n = −W1 − Σ(i≥2) κi·zi²
+//! αi = (−fi − g(i−1)·r(i−1)·qi − di + α̇(i−1)) / gi,   u = αn
+//! Vn = Σ Vi,                   V̇n = −Σ Wi
 //! ```
+//!
+//! (ż_i = f_i + g_i·(z_(i+1) + α_i) − α̇_(i−1), so r_i·ż_i leaves
+//! r_i·g_i·z_(i+1), which step i + 1's −g_i·r_i·q_(i+1) cancels, since
+//! r_(i+1)·q_(i+1) = z_(i+1).) A quadratic step has d_i = κ_i·z_i and
+//! W_i = κ_i·z_i²; only the unified law and those with a smooth q_i
+//! (`sblf`, `universal`) carry barriers beyond z1.
 //!
 //! α̇ is the Lie derivative along the plant, D(x_j) = f_j + g_j·x_(j+1),
 //! D(y_d^(m)) = y_d^(m+1): one memoized pass, shared by every step and law.
@@ -35,6 +41,10 @@ pub struct Law {
     pub g: Vec<Id>,
     /// ∂V1/∂z1 (r(z1) for the unified law).
     pub r: Id,
+    /// r_i = ∂V_i/∂z_i of every step (z_i on a quadratic step).
+    pub slopes: Vec<Id>,
+    /// The steps with a barrier on z_i (1-based, in order, 1 first).
+    pub barriers: Vec<usize>,
     pub v: Id,
     pub v_dot: Id,
     /// The adaptation law θ̂′_q = γ_q·τ_(n,q) of an adaptive law (empty otherwise).
@@ -48,9 +58,11 @@ pub struct Law {
 /// part plus Σ ∂α/∂x_j·φ_jᵀθ̂; what remains to add to α_i's numerator is
 ///
 /// ```text
-/// ∂α_(i−1)/∂θ̂·Γτ_i + Σ_(k=2..i−1) z_k·∂α_(k−1)/∂θ̂·Γw_i,
-/// w_i = φ_i − Σ_(j<i) ∂α_(i−1)/∂x_j·φ_j,   τ_1 = r·φ_1,   τ_i = τ_(i−1) + z_i·w_i.
+/// ∂α_(i−1)/∂θ̂·Γτ_i + Σ_(k=2..i−1) r_k·∂α_(k−1)/∂θ̂·Γw_i,
+/// w_i = φ_i − Σ_(j<i) ∂α_(i−1)/∂x_j·φ_j,   τ_1 = r_1·φ_1,   τ_i = τ_(i−1) + r_i·w_i,
 /// ```
+///
+/// with r_k = ∂V_k/∂z_k the slope of step k (z_k for a quadratic step).
 struct Tuning {
     /// φ_i,q = ∂f_i/∂θ_q.
     phi: Vec<Vec<Id>>,
@@ -99,9 +111,9 @@ impl Tuning {
         }
     }
 
-    /// The extra term of α_i's numerator (i ≥ 2, 1-based), given α_(i−1)
-    /// and z_i; advances τ to τ_i.
-    fn step(&mut self, graph: &mut Graph, i: usize, alpha_prev: Id, z: &[Id], zi: Id) -> Id {
+    /// The extra term of α_i's numerator (i ≥ 2, 1-based), given α_(i−1),
+    /// the slopes r_1..r_(i−1) and r_i; advances τ to τ_i.
+    fn step(&mut self, graph: &mut Graph, i: usize, alpha_prev: Id, r: &[Id], ri: Id) -> Id {
         let q = self.gamma.len();
         // w_i = φ_i − Σ_(j<i) ∂α_(i−1)/∂x_j·φ_j (α_(i−1) reads x_1..x_(i−1) only).
         let w: Vec<Id> = (0..q)
@@ -111,7 +123,7 @@ impl Tuning {
             })
             .collect();
         for (tau, &wm) in self.tau.iter_mut().zip(&w) {
-            let t = graph.mul(zi, wm);
+            let t = graph.mul(ri, wm);
             *tau = graph.add(*tau, t);
         }
         // ∂α_(i−1)/∂θ̂_m·γ_m, for this step and every later one.
@@ -131,10 +143,10 @@ impl Tuning {
             s
         };
         let mut extra = dot(graph, &self.alpha_theta[i - 2], &self.tau);
-        // Σ_(k=2..i−1) z_k·∂α_(k−1)/∂θ̂·Γ·w_i.
+        // Σ_(k=2..i−1) r_k·∂α_(k−1)/∂θ̂·Γ·w_i.
         for k in 2..i {
             let s = dot(graph, &self.alpha_theta[k - 2], &w);
-            let t = graph.mul(z[k - 1], s);
+            let t = graph.mul(r[k - 1], s);
             extra = graph.add(extra, t);
         }
         extra
@@ -150,14 +162,15 @@ impl Tuning {
     }
 }
 
-/// Step 1 of a barrier: V1, ∂V1/∂z1, the damping d1 and W1 = ∂V1/∂z1·d1.
-struct Step1 {
-    v1: Id,
-    dv1: Id,
+/// One barrier step: V_i, its slope r_i = ∂V_i/∂z_i, the damping d_i,
+/// W_i = r_i·d_i, and (for i ≥ 2) q_i = z_i/r_i in closed form.
+struct Step {
+    v: Id,
+    dv: Id,
     damping: Id,
-    w1: Id,
+    w: Id,
+    q: Option<Id>,
 }
-
 /// The seed of the Lie derivative: D(variable).
 type Seed = Box<dyn FnMut(&mut Graph, Var) -> Id>;
 
@@ -194,10 +207,13 @@ impl Lie {
     }
 }
 
-fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
-    let ka = graph.var(Var::Ka);
-    let kb = graph.var(Var::Kb);
-    let k1 = graph.var(Var::Kappa(1));
+/// The barrier of `kind` on z_i (step `i`, bounds a_i = `Var::Ka(i)`,
+/// b_i = `Var::Kb(i)`), with q_i when `with_q` (steps i ≥ 2, whose cross
+/// term reads it; only laws with a smooth q_i get there).
+fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool) -> Step {
+    let ka = graph.var(Var::Ka(i));
+    let kb = graph.var(Var::Kb(i));
+    let k1 = graph.var(Var::Kappa(i));
     let half = graph.num(0.5);
     match kind {
         LawKind::Unified(_) => {
@@ -217,43 +233,56 @@ fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
             let ta = graph.mul(ka, pa);
             let tb = graph.mul(kb, pb);
             let v1 = graph.add(ta, tb);
-            let kt = graph.var(Var::KappaTilde);
+            let kt = graph.var(Var::KappaTilde(i));
             let k1kt = graph.mul(k1, kt);
             let damping = graph.mul(k1kt, r);
             let r2 = graph.powi(r, 2);
             let w1 = graph.mul(k1kt, r2);
-            Step1 {
-                v1,
-                dv1: r,
+            // q = (ka + z)(kb − z)/(ka + kb).
+            let q = with_q.then(|| graph.div(den, sum));
+            Step {
+                v: v1,
+                dv: r,
                 damping,
-                w1,
+                w: w1,
+                q,
             }
         }
         LawKind::Tee2009 { p, .. } => {
             // kq = kb for z1 > 0, ka otherwise (piecewise constant: D(kq) = 0).
+            debug_assert!(i == 1 && !with_q, "tee2009 has a barrier on z1 only");
             let p = i32::try_from(p).unwrap_or(i32::MAX);
             let kq = graph.var(Var::KSwitch);
             log_barrier(graph, kq, p, z1, k1)
         }
         // The symmetric log barrier is Tee's with p = 2 and k = min(ka, kb).
         LawKind::Sblf => {
-            let k = graph.var(Var::KMin);
-            log_barrier(graph, k, 2, z1, k1)
+            let k = graph.var(Var::KMin(i));
+            let mut step = log_barrier(graph, k, 2, z1, k1);
+            // q = k² − z².
+            if with_q {
+                let zp = graph.powi(z1, 2);
+                let kp = graph.powi(k, 2);
+                step.q = Some(graph.sub(kp, zp));
+            }
+            step
         }
         LawKind::Quadratic => {
             let z2 = graph.powi(z1, 2);
             let v1 = graph.mul(half, z2);
             let damping = graph.mul(k1, z1);
             let w1 = graph.mul(k1, z2);
-            Step1 {
-                v1,
-                dv1: z1,
+            Step {
+                v: v1,
+                dv: z1,
                 damping,
-                w1,
+                w: w1,
+                q: with_q.then(|| graph.num(1.0)),
             }
         }
         LawKind::Tan => {
             // θ = π·z²/(2k²), V1 = (k²/π)·tan θ, ∂V1/∂z = z/cos²θ, d1 = κ1·z·cos²θ.
+            debug_assert!(i == 1 && !with_q, "tan has a barrier on z1 only");
             let k = graph.var(Var::KSwitch);
             let z2 = graph.powi(z1, 2);
             let k2 = graph.powi(k, 2);
@@ -270,11 +299,12 @@ fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
             let zc = graph.mul(z1, cos2);
             let damping = graph.mul(k1, zc);
             let w1 = graph.mul(k1, z2);
-            Step1 {
-                v1,
-                dv1,
+            Step {
+                v: v1,
+                dv: dv1,
                 damping,
-                w1,
+                w: w1,
+                q: None,
             }
         }
         LawKind::Universal => {
@@ -296,11 +326,19 @@ fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
             let sd = graph.div(s, ds);
             let damping = graph.mul(k1, sd);
             let w1 = graph.mul(k1, s2);
-            Step1 {
-                v1,
-                dv1,
+            // q = z/(s·s′) = ((ka + z)(kb − z))³/((ka·kb)²·(ka·kb + z²)).
+            let q = with_q.then(|| {
+                let den3 = graph.powi(den, 3);
+                let kakb2 = graph.powi(kakb, 2);
+                let d = graph.mul(kakb2, t);
+                graph.div(den3, d)
+            });
+            Step {
+                v: v1,
+                dv: dv1,
                 damping,
-                w1,
+                w: w1,
+                q,
             }
         }
     }
@@ -309,7 +347,7 @@ fn step1(graph: &mut Graph, kind: LawKind, z1: Id) -> Step1 {
 /// The log barrier of order p with bound k (switched for Tee 2009, min(ka, kb)
 /// for the symmetric one): V1 = (1/p)·ln(k^p/(k^p − z^p)) = −ln(1 − (z/k)^p)/p,
 /// ∂V1/∂z = z^(p−1)/(k^p − z^p), d1 = κ1·(k^p − z^p)·z^(p−1), W1 = κ1·z^(2p−2).
-fn log_barrier(graph: &mut Graph, k: Id, p: i32, z1: Id, k1: Id) -> Step1 {
+fn log_barrier(graph: &mut Graph, k: Id, p: i32, z1: Id, k1: Id) -> Step {
     let zp = graph.powi(z1, p);
     let kp = graph.powi(k, p);
     let den = graph.sub(kp, zp);
@@ -324,77 +362,103 @@ fn log_barrier(graph: &mut Graph, k: Id, p: i32, z1: Id, k1: Id) -> Step1 {
     let damping = graph.mul(k1, dz);
     let z2p = graph.powi(z1, 2 * p - 2);
     let w1 = graph.mul(k1, z2p);
-    Step1 {
-        v1,
-        dv1,
+    Step {
+        v: v1,
+        dv: dv1,
         damping,
-        w1,
+        w: w1,
+        q: None,
     }
 }
 
-/// The law `kind` for the plant with drift `f` and input gains `g`;
+/// The law `kind` for the plant with drift `f` and input gains `g`, with a
+/// barrier on z_i for each step of `barriers` (1-based, in order, 1 first);
 /// adaptive in the estimates θ̂_1..θ̂_`unknowns` that `f` reads, if any.
 pub fn backstep(
     graph: &mut Graph,
     lie: &mut Lie,
     kind: LawKind,
-    f: &[Id],
-    g: &[Id],
+    (f, g): (&[Id], &[Id]),
+    barriers: &[usize],
     unknowns: usize,
 ) -> Law {
     let n = f.len();
     assert!(n >= 1 && g.len() == n, "plant of order 0");
+    debug_assert!(
+        barriers.first() == Some(&1),
+        "z1 always carries the barrier"
+    );
     let x1 = graph.var(Var::X(1));
     let yd = graph.var(Var::Yd(0));
     let z1 = graph.sub(x1, yd);
-    let Step1 {
-        v1,
-        dv1,
-        damping,
-        w1,
-    } = step1(graph, kind, z1);
+    let step1 = barrier(graph, kind, 1, z1, false);
 
     let yd1 = graph.var(Var::Yd(1));
     let a = graph.sub(yd1, f[0]);
-    let a = graph.sub(a, damping);
+    let a = graph.sub(a, step1.damping);
     let alpha1 = graph.div(a, g[0]);
 
-    let mut tuning = (unknowns > 0).then(|| Tuning::new(graph, f, unknowns, dv1));
+    let mut tuning = (unknowns > 0).then(|| Tuning::new(graph, f, unknowns, step1.dv));
     let mut z = vec![z1];
     let mut alpha = vec![alpha1];
     let mut alpha_dots = Vec::new();
+    // The slope r_i of every step, and the barrier steps' own terms.
+    let (v1, w1) = (step1.v, step1.w);
+    let mut slopes = vec![step1.dv];
+    let mut steps: Vec<Option<Step>> = Vec::new();
     for i in 2..=n {
         let xi = graph.var(Var::X(i));
         let zi = graph.sub(xi, alpha[i - 2]);
-        // Cross term g_(i−1)·∂V/∂z_(i−1): the barrier's slope for step 2, z otherwise.
-        let dv_prev = if i == 2 { dv1 } else { z[i - 2] };
-        let cross = graph.mul(g[i - 2], dv_prev);
-        let ki = graph.var(Var::Kappa(i));
-        let kz = graph.mul(ki, zi);
+        let step = barriers
+            .contains(&i)
+            .then(|| barrier(graph, kind, i, zi, true));
+        // Cross term g_(i−1)·r_(i−1)·q_i (q_i = 1 on a quadratic step).
+        let mut cross = graph.mul(g[i - 2], slopes[i - 2]);
+        if let Some(q) = step.as_ref().and_then(|s| s.q) {
+            cross = graph.mul(cross, q);
+        }
+        let damping = match &step {
+            Some(s) => s.damping,
+            None => {
+                let ki = graph.var(Var::Kappa(i));
+                graph.mul(ki, zi)
+            }
+        };
+        let ri = step.as_ref().map_or(zi, |s| s.dv);
         let mut alpha_dot = lie.apply(graph, alpha[i - 2]);
         if let Some(t) = &mut tuning {
-            let extra = t.step(graph, i, alpha[i - 2], &z, zi);
+            let extra = t.step(graph, i, alpha[i - 2], &slopes, ri);
             alpha_dot = graph.add(alpha_dot, extra);
         }
         let a = graph.sub(alpha_dot, f[i - 1]);
         let a = graph.sub(a, cross);
-        let a = graph.sub(a, kz);
+        let a = graph.sub(a, damping);
         let ai = graph.div(a, g[i - 1]);
         z.push(zi);
         alpha.push(ai);
         alpha_dots.push(alpha_dot);
+        slopes.push(ri);
+        steps.push(step);
     }
 
     let half = graph.num(0.5);
     let mut v = v1;
     let mut v_dot = graph.neg(w1);
-    for (i, &zi) in z.iter().enumerate().skip(1) {
-        let zi2 = graph.powi(zi, 2);
-        let q = graph.mul(half, zi2);
-        v = graph.add(v, q);
-        let ki = graph.var(Var::Kappa(i + 1));
-        let w = graph.mul(ki, zi2);
-        v_dot = graph.sub(v_dot, w);
+    for (i, (&zi, step)) in (1..).zip(z[1..].iter().zip(&steps)) {
+        match step {
+            Some(s) => {
+                v = graph.add(v, s.v);
+                v_dot = graph.sub(v_dot, s.w);
+            }
+            None => {
+                let zi2 = graph.powi(zi, 2);
+                let q = graph.mul(half, zi2);
+                v = graph.add(v, q);
+                let ki = graph.var(Var::Kappa(i + 1));
+                let w = graph.mul(ki, zi2);
+                v_dot = graph.sub(v_dot, w);
+            }
+        }
     }
     Law {
         #[cfg(test)]
@@ -403,7 +467,9 @@ pub fn backstep(
         alpha,
         alpha_dot: alpha_dots,
         g: g.to_vec(),
-        r: dv1,
+        r: slopes[0],
+        slopes,
+        barriers: barriers.to_vec(),
         v,
         v_dot,
         theta_hat_dot: tuning.map_or(Vec::new(), |t| t.theta_hat_dot(graph)),

@@ -367,10 +367,10 @@ pub fn var_name(v: Var) -> Option<String> {
         Var::X(k) => names::numbered("x", k).to_string(),
         Var::Yd(m) => names::numbered("yd", m).to_string(),
         Var::Kappa(i) => names::numbered("kappa", i).to_string(),
-        Var::Ka => "ka".into(),
-        Var::Kb => "kb".into(),
-        Var::KappaTilde => "kappa_tilde".into(),
-        Var::KMin => "k".into(),
+        Var::Ka(i) => names::step_local("ka", i).to_string(),
+        Var::Kb(i) => names::step_local("kb", i).to_string(),
+        Var::KappaTilde(i) => names::step_local("kappa_tilde", i).to_string(),
+        Var::KMin(i) => names::step_local("k", i).to_string(),
         Var::KSwitch => "kq".into(),
         Var::ThetaHat(q) => names::numbered("theta_hat", q).to_string(),
         Var::Gamma(q) => names::numbered("gamma", q).to_string(),
@@ -721,6 +721,7 @@ pub fn law_roots(law: &Law, named: &[(Id, Ident)], only_u: bool) -> Vec<Id> {
     let mut roots: Vec<Id> = if only_u {
         std::iter::once(law.z[0])
             .chain(law.g.iter().copied())
+            .chain(law.barriers.iter().skip(1).map(|&i| law.z[i - 1]))
             .chain(law.alpha.last().copied())
             .collect()
     } else {
@@ -736,11 +737,14 @@ pub fn output_names(law: &Law, slope: &str) -> Vec<(Id, Ident)> {
     for (i, &g) in law.g.iter().enumerate() {
         named.push((g, names::numbered("g", i + 1)));
     }
-    named.push((law.r, names::local(slope)));
+    named.push((law.r, names::numbered(slope, 1)));
     for i in 0..law.alpha.len() {
         named.push((law.alpha[i], names::numbered("alpha", i + 1)));
         if i + 1 < law.z.len() {
             named.push((law.z[i + 1], names::numbered("z", i + 2)));
+            if law.barriers.contains(&(i + 2)) {
+                named.push((law.slopes[i + 1], names::numbered(slope, i + 2)));
+            }
             named.push((law.alpha_dot[i], names::alpha_dot(i + 1)));
         }
     }
@@ -769,7 +773,7 @@ mod tests {
     fn split(source: &str) -> (Vec<(SetupValue, Node)>, [Cost; 3]) {
         let c = crate::compile(TokenStream::new(), source.parse().unwrap()).unwrap();
         let (graph, law) = (&c.graph, c.law());
-        let named = output_names(law, "r1");
+        let named = output_names(law, "r");
         let roots = law_roots(law, &named, false);
         let given = setup_values(graph, &roots, &named);
         let ids: Vec<Id> = given.iter().map(|g| g.id).collect();

@@ -32,14 +32,15 @@ pub enum Var {
     Yd(usize),
     /// Gain κ_i (1-based), a run-time value.
     Kappa(usize),
-    /// Lower barrier distance, a run-time value.
-    Ka,
-    /// Upper barrier distance, a run-time value.
-    Kb,
-    /// κ̃1, computed once when the law is built.
-    KappaTilde,
-    /// k = min(ka, kb) of the symmetric barrier, computed once.
-    KMin,
+    /// Lower barrier distance a_i of the barrier on z_i (1-based; z1's is
+    /// ka), a run-time value.
+    Ka(usize),
+    /// Upper barrier distance b_i of the barrier on z_i (z1's is kb).
+    Kb(usize),
+    /// κ̃_i of the barrier on z_i, computed once when the law is built.
+    KappaTilde(usize),
+    /// k_i = min(a_i, b_i) of a symmetric barrier on z_i, computed once.
+    KMin(usize),
     /// The switched bound kb for z1 > 0, ka otherwise (piecewise constant).
     KSwitch,
     /// A named `const` of the plant module (index into the module's constants).

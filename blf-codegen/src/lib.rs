@@ -200,6 +200,8 @@ struct Design<'a> {
     consts: &'a [parse::ModuleConst<'a>],
     graph: &'a mut ir::Graph,
     laws: Vec<(attr::LawKind, design::Law)>,
+    /// The steps with a barrier (1, then `barrier(...)`'s).
+    barriers: Vec<usize>,
 }
 
 /// The front end and the design, then `then` (the Rust expansion or the C
@@ -232,11 +234,12 @@ fn designed<R>(
     let lower::LoweredPlant { mut graph, f, g } = plant;
     let unknowns = model.params.as_ref().map_or(0, |p| p.unknowns().len());
     let mut lie = design::Lie::new(&mut graph, &f, &g);
+    let barriers = args.barrier_steps();
     let laws: Vec<(attr::LawKind, design::Law)> = args
         .laws
         .iter()
         .map(|&kind| {
-            let law = design::backstep(&mut graph, &mut lie, kind, &f, &g, unknowns);
+            let law = design::backstep(&mut graph, &mut lie, kind, (&f, &g), &barriers, unknowns);
             (kind, law)
         })
         .collect();
@@ -248,6 +251,7 @@ fn designed<R>(
         consts: &consts,
         graph: &mut graph,
         laws,
+        barriers,
     })
 }
 
@@ -273,6 +277,7 @@ fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFi
             consts: &consts,
             params: d.model.params.as_ref().map(|p| p.fields.as_slice()),
             unknowns: d.model.params.as_ref().map_or(0, |p| p.unknowns().len()),
+            barriers: &d.barriers,
         }
         .files(&d.ast.module)
     })

@@ -57,6 +57,12 @@ const NUMBERED: &[&str] = &[
     "tau",
     "phi",
     "s",
+    "ka",
+    "kb",
+    "k",
+    "kappa_tilde",
+    "r",
+    "dv",
 ];
 
 /// The numbered local `prefix``i` (`x1`, `alpha2`, …).
@@ -68,6 +74,16 @@ pub fn numbered(prefix: &str, i: usize) -> Ident {
 /// `prefix``i` for each `i` of `range`.
 pub fn numbered_range(prefix: &str, range: std::ops::RangeInclusive<usize>) -> Vec<Ident> {
     range.map(|i| numbered(prefix, i)).collect()
+}
+
+/// The local of a value of step i's barrier: `name` itself for z1
+/// (`ka`, `kappa_tilde`), numbered for z_i, i ≥ 2 (`ka2`, `kappa_tilde3`).
+pub fn step_local(name: &str, i: usize) -> Ident {
+    if i == 1 {
+        local(name)
+    } else {
+        numbered(name, i)
+    }
 }
 
 /// α̇_i's local, `alpha``i``_dot`.

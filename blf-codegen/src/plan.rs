@@ -11,7 +11,8 @@
 //! may test each as soon as its inputs exist (the C does) or all at once
 //! (the Rust does): the inputs (parameters, state, reference, estimates),
 //! then z1 against its barrier, then the computed values (the gᵢ the law
-//! divides by, every output). The order within and across the groups is
+//! divides by, every output, each zᵢ of `barrier(...)` against its barrier
+//! right after its finiteness). The order within and across the groups is
 //! the order in which the first failing check is reported.
 
 use proc_macro2::Ident;
@@ -30,7 +31,7 @@ pub(crate) struct Shape {
     pub barrier: Barrier,
     /// Whether the law switches on the sign of z1 (`kq`).
     pub switched: bool,
-    /// The name of ∂V1/∂z1 in the generated code.
+    /// The prefix of the name of ∂Vᵢ/∂zᵢ in the generated code (`r1`, `dv2`).
     pub slope: &'static str,
 }
 
@@ -59,8 +60,8 @@ pub(crate) fn shape(kind: LawKind) -> Shape {
         LawKind::Universal => (None, Barrier::Asymmetric, false),
     };
     let slope = match kind {
-        LawKind::Unified(_) => "r1",
-        _ => "dv1",
+        LawKind::Unified(_) => "r",
+        _ => "dv",
     };
     Shape {
         fixed,
@@ -79,6 +80,7 @@ pub(crate) enum ErrorKind {
     NonFiniteReference,
     NonFiniteEstimate,
     OutsideBarrier,
+    OutsideStepBarrier,
     SingularInputGain,
     NonFiniteResult,
 }
@@ -127,8 +129,9 @@ pub(crate) enum Check {
     Param(usize),
     /// Input element number k is finite.
     Input(Input, usize),
-    /// −ka < z1 < kb (−k < z1 < k for a symmetric barrier).
-    Barrier { z1: Id, symmetric: bool },
+    /// −aᵢ < zᵢ < bᵢ (−kᵢ < zᵢ < kᵢ for a symmetric barrier) on step
+    /// i (1-based; z1's bounds are ka, kb).
+    Barrier { step: usize, z: Id, symmetric: bool },
     /// A non-constant gᵢ (1-based i) is finite and |gᵢ| ≥ g₀.
     Gain { index: usize, id: Id },
     /// A computed value is finite; `quantity` names it in the error.
@@ -142,7 +145,8 @@ impl Check {
             Check::Input(Input::State, _) => ErrorKind::NonFiniteState,
             Check::Input(Input::Reference, _) => ErrorKind::NonFiniteReference,
             Check::Input(Input::Estimate, _) => ErrorKind::NonFiniteEstimate,
-            Check::Barrier { .. } => ErrorKind::OutsideBarrier,
+            Check::Barrier { step: 1, .. } => ErrorKind::OutsideBarrier,
+            Check::Barrier { .. } => ErrorKind::OutsideStepBarrier,
             Check::Gain { .. } => ErrorKind::SingularInputGain,
             Check::Finite { .. } => ErrorKind::NonFiniteResult,
         }
@@ -174,7 +178,8 @@ pub(crate) struct LawPlan<'a> {
     pub input_checks: Vec<Check>,
     /// The check of z1: its barrier, or its finiteness without one.
     pub z1_check: Check,
-    /// Checks of computed values: the gᵢ, then every output.
+    /// Checks of computed values: the gᵢ, then every output (with the
+    /// barrier of each zᵢ of `barrier(...)` after its finiteness).
     pub value_checks: Vec<Check>,
     /// What the function returns, in order.
     pub outputs: Vec<Output>,
@@ -198,21 +203,19 @@ impl<'a> LawPlan<'a> {
             .chain((0..=n).map(|m| Check::Input(Input::Reference, m)))
             .chain((1..=law.theta_hat_dot.len()).map(|q| Check::Input(Input::Estimate, q)))
             .collect();
-        let z1 = law.z[0];
-        let z1_check = match shape.barrier {
-            Barrier::Asymmetric => Check::Barrier {
-                z1,
-                symmetric: false,
-            },
-            Barrier::Symmetric => Check::Barrier {
-                z1,
-                symmetric: true,
-            },
-            Barrier::None => Check::Finite {
-                id: z1,
-                quantity: "z1".into(),
-            },
+        let barrier = |step: usize| match shape.barrier {
+            Barrier::None => None,
+            b => Some(Check::Barrier {
+                step,
+                z: law.z[step - 1],
+                symmetric: b == Barrier::Symmetric,
+            }),
         };
+        let z1_check = barrier(1).unwrap_or(Check::Finite {
+            id: law.z[0],
+            quantity: "z1".into(),
+        });
+        let step_barrier = |i: usize| law.barriers.contains(&i).then(|| barrier(i)).flatten();
         let mut value_checks: Vec<Check> = law
             .g
             .iter()
@@ -223,6 +226,13 @@ impl<'a> LawPlan<'a> {
         let finite = |id: Id, quantity: String| Check::Finite { id, quantity };
         let u = law.alpha[n - 1];
         let outputs = if only_u {
+            // Each zᵢ of `barrier(...)` that u is computed through.
+            for i in 2..=n {
+                if let Some(c) = step_barrier(i) {
+                    value_checks.push(finite(law.z[i - 1], format!("z{i}")));
+                    value_checks.push(c);
+                }
+            }
             value_checks.push(finite(u, "u".into()));
             vec![Output {
                 name: "u",
@@ -236,9 +246,18 @@ impl<'a> LawPlan<'a> {
                 } else {
                     format!("alpha{}", i + 1)
                 };
-                value_checks.push(finite(law.alpha[i], name));
-                if i > 0 {
-                    value_checks.push(finite(law.z[i], format!("z{}", i + 1)));
+                // A zᵢ with a barrier is checked before the αᵢ it feeds, so
+                // that leaving the barrier is reported as such.
+                let zi = (i > 0).then(|| finite(law.z[i], format!("z{}", i + 1)));
+                match (zi, step_barrier(i + 1)) {
+                    (Some(zi), Some(b)) => {
+                        value_checks.extend([zi, b]);
+                        value_checks.push(finite(law.alpha[i], name));
+                    }
+                    (zi, _) => {
+                        value_checks.push(finite(law.alpha[i], name));
+                        value_checks.extend(zi);
+                    }
                 }
             }
             value_checks.push(finite(law.v, "v".into()));

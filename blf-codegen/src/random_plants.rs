@@ -176,10 +176,13 @@ fn evaluate(
         Var::X(k) => p.x[k - 1],
         Var::Yd(m) => p.yd[m],
         Var::Kappa(i) => kappa[i - 1],
-        Var::Ka => ka,
-        Var::Kb => kb,
-        Var::KappaTilde => ka.max(kb).powi(2) / ka.min(kb),
-        Var::KMin => ka.min(kb),
+        Var::Ka(1) => ka,
+        Var::Kb(1) => kb,
+        Var::KappaTilde(1) => ka.max(kb).powi(2) / ka.min(kb),
+        Var::KMin(1) => ka.min(kb),
+        Var::Ka(_) | Var::Kb(_) | Var::KappaTilde(_) | Var::KMin(_) => {
+            unreachable!("a barrier on z1 only")
+        }
         Var::KSwitch => {
             if z1 > 0.0 {
                 kb
@@ -206,15 +209,19 @@ fn evaluate(
 
 const LAWS: &str = "laws(unified, tee2009(p = 8), sblf, quadratic, tan, universal)";
 
-#[test]
-fn random_plants_satisfy_the_closed_loop_identity() {
+/// A runner of `cases` cases, seeded: the same cases on every run.
+fn seeded_runner(cases: u32) -> TestRunner {
     let config = Config {
-        cases: 48,
+        cases,
         failure_persistence: None,
         ..Config::default()
     };
-    let mut runner =
-        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha))
+}
+
+#[test]
+fn random_plants_satisfy_the_closed_loop_identity() {
+    let mut runner = seeded_runner(48);
     let point = (
         proptest::collection::vec(-0.8f64..0.8, 6),
         proptest::collection::vec(-1.0f64..1.0, 7),
@@ -275,6 +282,138 @@ fn random_plants_satisfy_the_closed_loop_identity() {
     let checked = checked.get();
     assert!(checked > 100, "only {checked} identity checks ran");
     println!("closed-loop identity checked {checked} times on 48 random plants");
+}
+
+/// The bounds (a_i, b_i) of step i in the random barrier test.
+fn step_bounds(i: usize) -> (f64, f64) {
+    if i == 1 {
+        (0.4, 0.3)
+    } else {
+        (0.5 + 0.1 * i as f64, 0.9 - 0.05 * i as f64)
+    }
+}
+
+#[test]
+fn random_barrier_sets_satisfy_the_closed_loop_identity() {
+    let mut runner = seeded_runner(48);
+    let point = (
+        proptest::collection::vec(-0.8f64..0.8, 6),
+        proptest::collection::vec(-1.0f64..1.0, 7),
+        any::<u8>(),
+        any::<bool>(),
+    );
+    let (checked, unresolved) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    let orders = std::cell::RefCell::new(std::collections::BTreeSet::new());
+    let result = runner.run(&(plant(), point), |(plant, (fracs, yds, mask, tight))| {
+        let n = plant.f.len();
+        // A random subset of z2..zn (bit i−2 of the mask for z_i).
+        let steps: Vec<usize> = (2..=n).filter(|i| mask >> (i - 2) & 1 == 1).collect();
+        let barrier: Vec<String> = steps.iter().map(|i| format!("z{i}")).collect();
+        let unified = if tight { "unified(kappa_tilde = tight)" } else { "unified" };
+        let attr = if steps.is_empty() {
+            format!("laws({unified}, sblf, universal)")
+        } else {
+            format!("laws({unified}, sblf, universal), barrier({})", barrier.join(", "))
+        };
+        let compiled = crate::compile(attr.parse().unwrap(), plant.source().parse().unwrap())
+            .map_err(|e| TestCaseError::fail(format!("rejected: {e}\n{}", plant.source())))?;
+        let kappa = vec![1.0; n];
+        for (kind, law, _) in &compiled.laws {
+            prop_assert_eq!(&law.barriers[1..], &steps[..]);
+            let sblf = matches!(kind, LawKind::Sblf);
+            let bounds = |i: usize| {
+                let (a, b) = step_bounds(i);
+                if sblf { (a.min(b), a.min(b)) } else { (a, b) }
+            };
+            let env_at = |x: &[f64], yd: &[f64], v: Var| match v {
+                Var::X(k) => x[k - 1],
+                Var::Yd(m) => yd[m],
+                Var::Kappa(i) => kappa[i - 1],
+                Var::Ka(i) => step_bounds(i).0,
+                Var::Kb(i) => step_bounds(i).1,
+                Var::KappaTilde(i) => {
+                    let (a, b) = step_bounds(i);
+                    if tight { (a + b) / 4.0 } else { a.max(b).powi(2) / a.min(b) }
+                }
+                Var::KMin(i) => bounds(i).0,
+                other => panic!("unexpected {other:?}"),
+            };
+            // x_i = α_(i−1) + z_i with every z_i inside 0.6 of its barrier.
+            let yd0 = 0.05;
+            let mut yd = vec![yd0];
+            yd.extend_from_slice(&yds[..n]);
+            let mut x = vec![0.0; n];
+            let mut alpha_prev = yd0;
+            for i in 1..=n {
+                let frac = fracs[i - 1];
+                let zi = if i == 1 || steps.contains(&i) {
+                    let (a, b) = bounds(i);
+                    if frac < 0.0 { 0.75 * frac * a } else { 0.75 * frac * b }
+                } else {
+                    0.5 * frac
+                };
+                x[i - 1] = alpha_prev + zi;
+                alpha_prev = compiled.graph.eval(law.alpha[i - 1], &|v| env_at(&x, &yd, v));
+            }
+            let values = |x: &[f64], yd: &[f64]| {
+                let last = [*law.alpha.last().unwrap(), law.v, law.v_dot].into_iter().max().unwrap();
+                let all = compiled.graph.eval_all(last, &|v| env_at(x, yd, v));
+                (all[law.alpha.last().unwrap().index()], all[law.v.index()], all[law.v_dot.index()])
+            };
+            let (u, _, v_dot) = values(&x, &yd);
+            if !(u.is_finite() && v_dot.is_finite()) || v_dot.abs() < 1e-8 || u.abs() > 1e6 {
+                continue;
+            }
+            let dx = plant.vector_field(&x, u);
+            let v_at = |s: f64| {
+                let xs: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + s * d).collect();
+                let ys: Vec<f64> = (0..=n).map(|m| if m < n { yd[m] + s * yd[m + 1] } else { yd[m] }).collect();
+                values(&xs, &ys).1
+            };
+            // Shrink the first step until Ridders trusts itself (a step can
+            // cross the barrier of a z_i near its bound).
+            let speed = dx.iter().fold(1.0f64, |m, d| m.max(d.abs()));
+            let mut h = 1e-3 / speed;
+            let (mut fd, mut est) = ridders(v_at, h);
+            for _ in 0..10 {
+                if est.is_finite() && est <= 1e-9 * v_dot.abs() {
+                    break;
+                }
+                h /= 4.0;
+                let next = ridders(v_at, h);
+                if next.1.is_finite() && (!est.is_finite() || next.1 < est) {
+                    (fd, est) = next;
+                }
+            }
+            if !est.is_finite() || est > 1e-8 * v_dot.abs() {
+                // Differences that do not converge say nothing either way
+                // (states of 1e4 moving at 1e5 in the worst cases, where V
+                // curves by 1e8 along the flow).
+                unresolved.set(unresolved.get() + 1);
+                continue;
+            }
+            let rel = (fd - v_dot).abs() / v_dot.abs();
+            prop_assert!(rel < 1e-6, "{kind:?}, n = {n}, barrier({}): V̇ by finite differences {fd} vs v_dot {v_dot} (rel {rel:e}, estimate {est:e})\n{}", barrier.join(", "), plant.source());
+            checked.set(checked.get() + 1);
+            orders.borrow_mut().insert((n, steps.len()));
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    let checked = checked.get();
+    assert!(checked > 80, "only {checked} identity checks ran");
+    let orders = orders.into_inner();
+    assert!(orders.iter().any(|&(n, k)| n >= 5 && k >= 3), "{orders:?}");
+    let unresolved = unresolved.get();
+    assert!(
+        unresolved * 10 < checked,
+        "{unresolved} points unresolved, {checked} checked"
+    );
+    println!(
+        "identity checked {checked} times ({unresolved} points unresolved); (order, barriers beyond z1) covered: {orders:?}"
+    );
 }
 
 /// A random plant linear in Q unknown parameters θ_1..θ_Q:
@@ -356,13 +495,7 @@ fn lip_plant() -> impl Strategy<Value = LipPlant> {
 /// and θ̂′ = Γτ, d/dt (Vn + ½·θ̃ᵀΓ⁻¹θ̃) by Ridders equals v_dot.
 #[test]
 fn random_lip_plants_satisfy_the_adaptive_identity() {
-    let config = Config {
-        cases: 40,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let mut runner =
-        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let mut runner = seeded_runner(40);
     let point = (
         proptest::collection::vec(-0.8f64..0.8, 5),
         proptest::collection::vec(-1.0f64..1.0, 6),
@@ -401,11 +534,11 @@ fn random_lip_plants_satisfy_the_adaptive_identity() {
                     Var::X(k) => x[k - 1],
                     Var::Yd(m) => yd[m],
                     Var::Kappa(i) => kappa[i - 1],
-                    Var::Ka => ka,
-                    Var::Kb => kb,
-                    Var::KappaTilde => ka.max(kb).powi(2) / ka.min(kb),
+                    Var::Ka(1) => ka,
+                    Var::Kb(1) => kb,
+                    Var::KappaTilde(1) => ka.max(kb).powi(2) / ka.min(kb),
                     Var::KSwitch => if x[0] - yd[0] > 0.0 { kb } else { ka },
-                    Var::KMin => ka.min(kb),
+                    Var::KMin(1) => ka.min(kb),
                     Var::ThetaHat(j) => th[j - 1],
                     Var::Gamma(j) => gamma[j - 1],
                     other => panic!("unexpected {other:?}"),
@@ -523,13 +656,7 @@ fn expand_checked(attr: &str, item: &str) -> Result<(), TestCaseError> {
 
 #[test]
 fn hostile_token_streams_never_panic() {
-    let config = Config {
-        cases: 600,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let mut runner =
-        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let mut runner = seeded_runner(600);
     let result = runner.run(
         &(token_soup(), token_soup(), token_soup()),
         |(attr, body, whole)| {
@@ -555,13 +682,7 @@ fn hostile_token_streams_never_panic() {
 
 #[test]
 fn valid_random_bodies_expand_quickly() {
-    let config = Config {
-        cases: 200,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let mut runner =
-        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let mut runner = seeded_runner(200);
     let result = runner.run(&(expr(2), expr(2), gain(1), gain(2)), |(f1, f2, g1, g2)| {
         let src = format!(
             "mod m {{ fn f1(x1: f64) -> f64 {{ {} }} fn g1(x1: f64) -> f64 {{ {} }} fn f2(x1: f64, x2: f64) -> f64 {{ {} }} fn g2(x1: f64, x2: f64) -> f64 {{ {} }} }}",

@@ -81,6 +81,18 @@ pub enum ControlError {
         /// Upper barrier distance.
         kb: f64,
     },
+    /// The error z_step (step ≥ 2, one of `barrier(...)`) is outside its
+    /// barrier (−ka, kb), the bounds of that step.
+    OutsideStepBarrier {
+        /// 1-based step i of z_i.
+        step: usize,
+        /// The error z_i = x_i − α_(i−1).
+        z: f64,
+        /// Lower barrier distance a_i.
+        ka: f64,
+        /// Upper barrier distance b_i.
+        kb: f64,
+    },
     /// The input gain g_index(x) is not finite or |g_index(x)| is below the
     /// law's floor g₀ (Assumption 2 of the paper), so the law would divide
     /// by a (nearly) zero g.
@@ -130,6 +142,10 @@ impl fmt::Display for ControlError {
             ControlError::OutsideBarrier { z1, ka, kb } => write!(
                 f,
                 "tracking error z1 = {z1} is outside the barrier (-{ka}, {kb})"
+            ),
+            ControlError::OutsideStepBarrier { step, z, ka, kb } => write!(
+                f,
+                "error z{step} = {z} is outside its barrier (-{ka}, {kb})"
             ),
             ControlError::SingularInputGain {
                 index,

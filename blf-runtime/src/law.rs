@@ -275,3 +275,38 @@ pub fn unified_guarantee<const N: usize, S: Scalar>(
         kb: kb.to_f64(),
     }
 }
+
+/// The guarantee of a unified law with `barrier(...)`: the barrier steps
+/// `steps` (1-based, z1 first) with their bounds and κ̃ᵢ. On a barrier step
+/// Vᵢ ≤ (aᵢ + bᵢ)/4·rᵢ², so it decays at κᵢ (scaled by 4κ̃ᵢ/(aᵢ + bᵢ)
+/// below 1), a quadratic step at 2κᵢ; z1's bounds are the output's.
+pub fn unified_guarantee_steps<const N: usize, const K: usize, S: Scalar>(
+    gains: &Gains<N, S>,
+    bounds: &[Bounds<S>; K],
+    kappa_tilde: &[S; K],
+    steps: &[usize; K],
+) -> Guarantee {
+    let four = S::from_f64(4.0);
+    let mut k_tilde = f64::INFINITY;
+    for (i, &kappa) in gains.as_array().iter().enumerate() {
+        let rate = match steps.iter().position(|&s| s == i + 1) {
+            Some(j) => {
+                let (b, kt) = (&bounds[j], kappa_tilde[j]);
+                let scale = if four * kt < b.ka() + b.kb() {
+                    (four * kt).to_f64() / (b.ka() + b.kb()).to_f64()
+                } else {
+                    1.0
+                };
+                kappa.to_f64() * scale
+            }
+            None => (kappa + kappa).to_f64(),
+        };
+        k_tilde = k_tilde.min(rate);
+    }
+    let z1 = bounds.first().copied();
+    Guarantee {
+        k_tilde,
+        ka: z1.map_or(f64::NAN, |b| b.ka().to_f64()),
+        kb: z1.map_or(f64::NAN, |b| b.kb().to_f64()),
+    }
+}

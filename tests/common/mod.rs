@@ -13,6 +13,43 @@ blf_test_support::ex1!(
 
 pub use blf_test_support::{Rng, ridders};
 
+/// A JSON file of tests/data/.
+pub fn load(name: &str) -> serde_json::Value {
+    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// A JSON array of N numbers.
+pub fn floats<const N: usize>(v: &serde_json::Value) -> [f64; N] {
+    let a = v.as_array().expect("array");
+    assert_eq!(a.len(), N);
+    std::array::from_fn(|i| a[i].as_f64().expect("number"))
+}
+
+/// V along the closed loop from (x, y_d, y_d′..): x advancing along `dx`,
+/// y_d^(m) along `rate`·y_d^(m+1) (1 for the flow, 0 to hold the
+/// reference; y_d^(N) does not enter Vn); NaN where the law fails.
+pub fn v_along_flow<const N: usize>(
+    law: &impl Controller<N>,
+    (x, dx): ([f64; N], [f64; N]),
+    (yd0, yd): (f64, [f64; N]),
+    rate: f64,
+) -> impl Fn(f64) -> f64 {
+    move |s: f64| {
+        let xs: [f64; N] = std::array::from_fn(|i| x[i] + s * dx[i]);
+        let ys: [f64; N] = std::array::from_fn(|i| {
+            if i + 1 < N {
+                yd[i] + rate * s * yd[i + 1]
+            } else {
+                yd[i]
+            }
+        });
+        law.control(&xs, &Reference::new(yd0 + rate * s * yd[0], ys))
+            .map_or(f64::NAN, |o| o.v)
+    }
+}
+
 /// Checks V̇n = `v_dot` at one point, independently of the emitter:
 /// differentiates the generated `v` numerically along the closed loop
 /// (x advancing along F(x, u), y_d^(m) along y_d^(m+1)) by Ridders'
@@ -48,26 +85,14 @@ pub fn identity_error<const N: usize>(
     // Switched laws (Tee 2009, tan) change branch at z1 = 0: stay on one side.
     let margin = margin.min(z1.abs());
     let mut h = (0.1 * margin / z1_speed).min(1e-3);
-    let v_at = |s: f64| {
-        let xs: [f64; N] = std::array::from_fn(|i| x[i] + s * dx[i]);
-        // y_d^(m) moves with y_d^(m+1); y_d^(N) does not enter Vn.
-        let ys: [f64; N] = std::array::from_fn(|i| {
-            if i + 1 < N {
-                yd[i] + s * yd[i + 1]
-            } else {
-                yd[i]
-            }
-        });
-        law.control(&xs, &Reference::new(yd0 + s * yd[0], ys))
-            .map_or(f64::NAN, |o| o.v)
-    };
-    let (mut fd, mut estimate) = ridders(v_at, h);
+    let v_at = v_along_flow(law, (x, dx), (yd0, yd), 1.0);
+    let (mut fd, mut estimate) = ridders(&v_at, h);
     for _ in 0..12 {
         if fd.is_finite() && estimate.is_finite() {
             break;
         }
         h /= 10.0;
-        (fd, estimate) = ridders(v_at, h);
+        (fd, estimate) = ridders(&v_at, h);
     }
     let scale = out.v_dot.abs().max(1e-300);
     ((fd - out.v_dot).abs() / scale, estimate / scale)

@@ -9,6 +9,7 @@ use crate::attr::{KappaTilde, LawKind, Scalar};
 use crate::design::Law;
 use crate::emit::{Prec, Schedule, Step, var_name};
 use crate::ir::{Func, Graph, Id, Node, Var};
+use crate::names;
 use crate::plan::{Barrier, Check, ErrorKind, Fixed, LawPlan};
 
 use super::docs::law_doc;
@@ -37,6 +38,8 @@ pub(crate) struct CPlan<'a> {
     pub params: Option<&'a [proc_macro2::Ident]>,
     /// The number Q of unknowns of an adaptive module (0 otherwise).
     pub unknowns: usize,
+    /// The steps with a barrier on z_i (1 first, then `barrier(...)`'s).
+    pub barriers: &'a [usize],
 }
 
 /// The values of the consts the laws read, in C, with the consts each
@@ -70,6 +73,7 @@ const C_RESERVED: &[&str] = &[
     "x",
     "ka",
     "kb",
+    "bounds",
     "params",
     "gamma",
     "theta_hat",
@@ -139,6 +143,10 @@ const STATUS: &[(&str, &str)] = &[
         "NON_FINITE_ESTIMATE",
         "an estimate theta_hat_q of an adaptive law is NaN or infinite (ControlError::NonFiniteEstimate)",
     ),
+    (
+        "OUTSIDE_STEP_BARRIER",
+        "an error z_i of barrier(...) is outside its barrier (ControlError::OutsideStepBarrier)",
+    ),
 ];
 
 /// The status code of a failed check (its `STATUS` name).
@@ -147,6 +155,7 @@ fn status(error: ErrorKind) -> &'static str {
         ErrorKind::NonFiniteState => "NON_FINITE_STATE",
         ErrorKind::NonFiniteReference => "NON_FINITE_REFERENCE",
         ErrorKind::OutsideBarrier => "OUTSIDE_BARRIER",
+        ErrorKind::OutsideStepBarrier => "OUTSIDE_STEP_BARRIER",
         ErrorKind::SingularInputGain => "SINGULAR_INPUT_GAIN",
         ErrorKind::NonFiniteResult => "NON_FINITE_RESULT",
         // Parameters are checked with the gains (see `STATUS`).
@@ -179,6 +188,20 @@ impl CPlan<'_> {
         match self.scalar {
             Scalar::F64 => "double",
             Scalar::F32 => "float",
+        }
+    }
+
+    /// What the header says of the bounds parameters.
+    fn bounds_doc(&self) -> String {
+        match self.barriers {
+            [_] => "ka, kb: the barrier\n(-ka < z1 < kb)".into(),
+            steps => {
+                let errors: Vec<String> = steps.iter().map(|i| format!("z{i}")).collect();
+                format!(
+                    "bounds: the barriers\n{{ka, kb}} of {} in this order (-bounds[j][0] < z_i < bounds[j][1])",
+                    errors.join(", ")
+                )
+            }
         }
     }
 
@@ -221,8 +244,13 @@ impl CPlan<'_> {
         } else {
             (String::new(), String::new())
         };
+        // z1's bounds, or with `barrier(...)` each barrier step's (a_i, b_i).
+        let bounds = match self.barriers.len() {
+            1 => format!("{t} ka, {t} kb"),
+            k => format!("const {t} bounds[{k}][2]"),
+        };
         format!(
-            "int {name}_{law}_{suffix}(const {t} kappa[{n}], {t} ka, {t} kb,{params}{gamma}\n    const {t} x[{n}],{theta_hat} const {t} yd[{}], {out})",
+            "int {name}_{law}_{suffix}(const {t} kappa[{n}], {bounds},{params}{gamma}\n    const {t} x[{n}],{theta_hat} const {t} yd[{}], {out})",
             n + 1
         )
     }
@@ -407,7 +435,9 @@ impl CPlan<'_> {
             "",
         );
         let _ = writeln!(h, "enum {name}_status {{");
-        for (k, (status, doc)) in STATUS.iter().enumerate() {
+        // The step barriers' status only where a law has one.
+        let statuses = STATUS.len() - usize::from(self.barriers.len() == 1);
+        for (k, (status, doc)) in STATUS.iter().take(statuses).enumerate() {
             let _ = writeln!(h, "    /* {doc} */");
             let _ = writeln!(h, "    {upper}_{status} = {k},");
         }
@@ -441,9 +471,9 @@ impl CPlan<'_> {
         }
         h += &comment(
             &format!(
-                "One pair per law. kappa: the gains kappa_1..kappa_{n}; ka, kb: the barrier\n\
-                 (-ka < z1 < kb); x: the state; yd: y_d and its derivatives up to order {n}.\n\
+                "One pair per law. kappa: the gains kappa_1..kappa_{n}; {}; x: the state; yd: y_d and its derivatives up to order {n}.\n\
                  `_u` computes u alone, with the same checks; `_control` every output.{}",
+                self.bounds_doc(),
                 if self.unknowns > 0 {
                     "\nAn adaptive law also takes the adaptation gains gamma (Gamma = diag(gamma))\n\
                      and the estimate theta_hat, and returns theta_hat_dot = Gamma tau_n (no\n\
@@ -470,7 +500,7 @@ impl CPlan<'_> {
         let (t, name) = (self.t(), self.name);
         let mut laws = String::new();
         for (kind, law) in self.laws {
-            laws += &comment(&law_doc(*kind, self.order), "");
+            laws += &comment(&law_doc(*kind, self.order, self.barriers), "");
             for only_u in [true, false] {
                 let lp = LawPlan::new(self.graph, self.param_count(), *kind, law, only_u);
                 laws += &self.function(&lp, consts);
@@ -586,12 +616,15 @@ impl CPlan<'_> {
         let fail = |check: &Check| ret(status(check.error()));
         let q = self.unknowns;
         // What the Rust law checks when it is built (Gains::new, Bounds::new).
+        let bounds: Vec<String> = match self.barriers.len() {
+            1 => vec!["ka".into(), "kb".into()],
+            k => (0..k)
+                .flat_map(|j| [format!("bounds[{j}][0]"), format!("bounds[{j}][1]")])
+                .collect(),
+        };
         let positive: Vec<String> = (0..n)
             .map(|i| format!("{name}_positive(kappa[{i}])"))
-            .chain([
-                format!("{name}_positive(ka)"),
-                format!("{name}_positive(kb)"),
-            ])
+            .chain(bounds.iter().map(|b| format!("{name}_positive({b})")))
             .chain((0..q).map(|j| format!("{name}_positive(gamma[{j}])")))
             .collect();
         let _ = writeln!(
@@ -646,17 +679,34 @@ impl CPlan<'_> {
                 let _ = writeln!(f, "    const {t} kappa{i} = kappa[{}];", i - 1);
             }
         }
-        if let Some(Fixed::KappaTilde(kt)) = lp.shape.fixed
-            && lp.reads(Var::KappaTilde)
-        {
-            let value = match kt {
-                KappaTilde::Tight => format!("(ka + kb) / {}", self.lit(4.0)),
-                KappaTilde::Paper => "ka < kb ? kb * kb / ka : ka * ka / kb".to_string(),
-            };
-            let _ = writeln!(f, "    const {t} kappa_tilde = {value};");
-        }
-        if lp.reads(Var::KMin) || lp.shape.barrier == Barrier::Symmetric {
-            let _ = writeln!(f, "    const {t} k = ka < kb ? ka : kb;");
+        let multi = self.barriers.len() > 1;
+        for (j, &i) in self.barriers.iter().enumerate() {
+            let local = |name: &str| names::step_local(name, i).to_string();
+            let (ka, kb) = (local("ka"), local("kb"));
+            if multi {
+                let _ = writeln!(
+                    f,
+                    "    const {t} {ka} = bounds[{j}][0];\n    const {t} {kb} = bounds[{j}][1];"
+                );
+            }
+            if let Some(Fixed::KappaTilde(kt)) = lp.shape.fixed
+                && lp.reads(Var::KappaTilde(i))
+            {
+                let value = match kt {
+                    KappaTilde::Tight => format!("({ka} + {kb}) / {}", self.lit(4.0)),
+                    KappaTilde::Paper => {
+                        format!("{ka} < {kb} ? {kb} * {kb} / {ka} : {ka} * {ka} / {kb}")
+                    }
+                };
+                let _ = writeln!(f, "    const {t} {} = {value};", local("kappa_tilde"));
+            }
+            if lp.reads(Var::KMin(i)) || lp.shape.barrier == Barrier::Symmetric {
+                let _ = writeln!(
+                    f,
+                    "    const {t} {} = {ka} < {kb} ? {ka} : {kb};",
+                    local("k")
+                );
+            }
         }
         for (c, value) in self.needed_consts(lp, consts) {
             let _ = writeln!(f, "    const {t} {c} = {value};");
@@ -702,10 +752,15 @@ impl CPlan<'_> {
         // A computed value's check, where its inputs exist.
         let value_check = |c: &CRender<'_>, check: &Check| -> String {
             let failed = match check {
-                Check::Barrier { z1, symmetric } => {
-                    let z1 = c.value(*z1);
-                    let (a, b) = if *symmetric { ("k", "k") } else { ("ka", "kb") };
-                    format!("!(-{a} < {z1} && {z1} < {b})")
+                Check::Barrier { step, z, symmetric } => {
+                    let z = c.value(*z);
+                    let local = |name: &str| names::step_local(name, *step).to_string();
+                    let (a, b) = if *symmetric {
+                        (local("k"), local("k"))
+                    } else {
+                        (local("ka"), local("kb"))
+                    };
+                    format!("!(-{a} < {z} && {z} < {b})")
                 }
                 Check::Gain { id, .. } => {
                     let v = c.value(*id);

@@ -21,8 +21,31 @@ pub(crate) fn docs(text: &str) -> TokenStream {
         .collect()
 }
 
-/// The doc of a law's struct.
-pub(crate) fn law_doc(kind: LawKind, order: usize) -> String {
+/// The doc of a law's struct, with a barrier on z_i for each step of
+/// `barriers` (1 first).
+pub(crate) fn law_doc(kind: LawKind, order: usize, barriers: &[usize]) -> String {
+    let doc = static_doc(kind, order);
+    if barriers.len() < 2 {
+        return doc;
+    }
+    let steps: Vec<String> = barriers[1..].iter().map(|i| format!("z{i}")).collect();
+    let q = match kind {
+        LawKind::Sblf => "kᵢ² − zᵢ² with kᵢ = min(aᵢ, bᵢ)",
+        LawKind::Universal => "((aᵢ+zᵢ)(bᵢ−zᵢ))³/((aᵢ·bᵢ)²·(aᵢ·bᵢ + zᵢ²))",
+        _ => "(aᵢ+zᵢ)(bᵢ−zᵢ)/(aᵢ+bᵢ)",
+    };
+    format!(
+        "{doc}\n\n`barrier({})`: each of these errors carries step 1's barrier with bounds of its own, \
+         −aᵢ < zᵢ < bᵢ (its entry of the bounds array), checked by `control` and `u` \
+         (`ControlError::OutsideStepBarrier`). On such a step Vᵢ, rᵢ = ∂Vᵢ/∂zᵢ and the damping dᵢ are step 1's \
+         with (ka, kb, κ₁) replaced by (aᵢ, bᵢ, κᵢ), qᵢ = zᵢ/rᵢ = {q}, and \
+         αᵢ = (−fᵢ − gᵢ₋₁·rᵢ₋₁·qᵢ − dᵢ + α̇ᵢ₋₁)/gᵢ; the step after it takes gᵢ·rᵢ as its cross term. \
+         Vₙ = Σ Vᵢ and V̇ₙ = −Σ rᵢ·dᵢ, exactly.",
+        steps.join(", ")
+    )
+}
+
+fn static_doc(kind: LawKind, order: usize) -> String {
     let common = "Steps i ≥ 2 are shared by every law: z₂ = x₂ − α₁, α₂ = (−f₂ − g₁·∂V₁/∂z₁ − κ₂·z₂ + α̇₁)/g₂, \
                   αᵢ = (−fᵢ − gᵢ₋₁·zᵢ₋₁ − κᵢ·zᵢ + α̇ᵢ₋₁)/gᵢ, u = αₙ, Vₙ = V₁ + Σᵢ₌₂ zᵢ²/2; \
                   α̇ is the exact Lie derivative along the plant, generated at compile time.";

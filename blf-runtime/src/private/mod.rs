@@ -6,7 +6,7 @@
 pub mod math;
 
 pub use crate::barrier::{phi, phi_pair};
-pub use crate::law::unified_guarantee;
+pub use crate::law::{unified_guarantee, unified_guarantee_steps};
 pub use crate::params::positive;
 pub use crate::scalar::{all_finite, cold};
 pub use math::math32;

@@ -241,6 +241,17 @@ pub enum SimError {
         /// The offending tracking error.
         z1: f64,
     },
+    /// The trajectory reached the barrier of an error z_step of
+    /// `barrier(...)`: the law failed with z_step outside its bounds and no
+    /// smaller step avoids it.
+    StepBarrierCrossed {
+        /// Time of the last good sample of the solver.
+        t: f64,
+        /// 1-based step i of z_i.
+        step: usize,
+        /// The offending error z_i.
+        z: f64,
+    },
     /// A state became NaN or infinite.
     NonFiniteState {
         /// Time of the last good solver state.
@@ -304,6 +315,12 @@ impl fmt::Display for SimError {
             SimError::BarrierCrossed { t, z1 } => {
                 write!(f, "the barrier was crossed after t = {t}: z1 = {z1}")
             }
+            SimError::StepBarrierCrossed { t, step, z } => {
+                write!(
+                    f,
+                    "the barrier of z{step} was crossed after t = {t}: z{step} = {z}"
+                )
+            }
             SimError::NonFiniteState { t } => {
                 write!(f, "the state became non-finite after t = {t}")
             }
@@ -333,6 +350,10 @@ impl fmt::Display for SimError {
                     (r, Some(ControlError::OutsideBarrier { z1, ka, kb })) => write!(
                         f,
                         "{r} of the last 64 rejected, the last because a stage left the barrier (z1 = {z1} outside (-{ka}, {kb})): the trajectory is pressed against the barrier"
+                    ),
+                    (r, Some(ControlError::OutsideStepBarrier { step, z, ka, kb })) => write!(
+                        f,
+                        "{r} of the last 64 rejected, the last because a stage left the barrier of z{step} (z{step} = {z} outside (-{ka}, {kb})): the trajectory is pressed against it"
                     ),
                     (r, Some(cause)) => write!(
                         f,

@@ -169,6 +169,9 @@ pub(super) fn collapse(t: f64, h: f64, cause: impl Into<Stage>) -> SimError {
 fn classify(t: f64, cause: Stage, other: impl FnOnce(ControlError) -> SimError) -> SimError {
     match cause {
         Stage::Law(ControlError::OutsideBarrier { z1, .. }) => SimError::BarrierCrossed { t, z1 },
+        Stage::Law(ControlError::OutsideStepBarrier { step, z, .. }) => {
+            SimError::StepBarrierCrossed { t, step, z }
+        }
         Stage::Law(ControlError::NonFiniteState { .. }) | Stage::NonFinite => {
             SimError::NonFiniteState { t }
         }

@@ -65,6 +65,19 @@ pub fn plants() -> Vec<(String, &'static str)> {
             format!("laws(unified, tee2009(p = 4), {ALL}), scalar = f32"),
             blf_test_support::ex2!(source ex2_f32: f32),
         ),
+        // Barriers on the errors z2, z3 (the laws that carry them).
+        (
+            "laws(unified, sblf, universal), barrier(z2, z3)".into(),
+            blf_test_support::ex2!(source ex2_barriers: f64),
+        ),
+        (
+            "laws(unified(kappa_tilde = tight), sblf, universal), barrier(z2)".into(),
+            blf_test_support::zoo!(source zoo_barrier: f64),
+        ),
+        (
+            "laws(unified, sblf, universal), barrier(z2), scalar = f32".into(),
+            blf_test_support::ex1!(source ex1_barrier_f32: f32),
+        ),
     ]
 }
 

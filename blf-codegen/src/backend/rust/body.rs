@@ -139,22 +139,38 @@ fn rust_check(module: &Module<'_>, em: &Emitter<'_>, check: &plan::Check) -> Che
                 quote!(::blf_runtime::ControlError::#variant { #field: #k, value: #v }),
             )
         }
-        plan::Check::Barrier { z1, symmetric } => {
-            let z1 = em.value(*z1);
+        plan::Check::Barrier { step, z, symmetric } => {
+            let z = em.value(*z);
             let (lower, upper) = if *symmetric {
-                (quote!(k), quote!(k))
+                let k = names::step_local("k", *step);
+                (quote!(#k), quote!(#k))
             } else {
-                (quote!(ka), quote!(kb))
+                let (a, b) = (
+                    names::step_local("ka", *step),
+                    names::step_local("kb", *step),
+                );
+                (quote!(#a), quote!(#b))
             };
-            let fields = [
-                init_field("z1", &w(&z1)),
-                init_field("ka", &w(&lower)),
-                init_field("kb", &w(&upper)),
-            ];
+            let error = if *step == 1 {
+                let fields = [
+                    init_field("z1", &w(&z)),
+                    init_field("ka", &w(&lower)),
+                    init_field("kb", &w(&upper)),
+                ];
+                quote!(::blf_runtime::ControlError::OutsideBarrier { #(#fields),* })
+            } else {
+                let fields = [
+                    init_field("z", &w(&z)),
+                    init_field("ka", &w(&lower)),
+                    init_field("kb", &w(&upper)),
+                ];
+                let step = Literal::usize_unsuffixed(*step);
+                quote!(::blf_runtime::ControlError::OutsideStepBarrier { step: #step, #(#fields),* })
+            };
             Check {
                 finite: Vec::new(),
-                cond: Some(quote!(((-#lower < #z1) & (#z1 < #upper)))),
-                error: quote!(::blf_runtime::ControlError::OutsideBarrier { #(#fields),* }),
+                cond: Some(quote!(((-#lower < #z) & (#z < #upper)))),
+                error,
             }
         }
         plan::Check::Gain { index, id } => {
@@ -182,16 +198,35 @@ fn fixed_locals(module: &Module<'_>, lp: &LawPlan<'_>) -> TokenStream {
     let gamma = names::numbered_range("gamma", 1..=lp.unknowns());
     let adaptation =
         (!gamma.is_empty()).then(|| quote! { let [#(#gamma),*] = *self.adaptation.as_array(); });
-    let field = lp.shape.fixed.map(|f| {
-        let name = super::fixed_field(f).0;
-        quote! { let #name = self.#name; }
-    });
+    let steps = &lp.law.barriers;
+    // One `Bounds` (and κ̃₁ or k) for z1 alone; arrays in step order with
+    // `barrier(...)`.
+    let (bounds, fields): (Vec<_>, Vec<_>) = steps
+        .iter()
+        .enumerate()
+        .map(|(j, &i)| {
+            let (ka, kb) = (names::step_local("ka", i), names::step_local("kb", i));
+            let at = (steps.len() > 1).then(|| {
+                let j = Literal::usize_unsuffixed(j);
+                quote!([#j])
+            });
+            let bounds = quote! {
+                let #ka = self.bounds #at .ka();
+                let #kb = self.bounds #at .kb();
+            };
+            let field = lp.shape.fixed.map(|f| {
+                let name = super::fixed_field(f, quote!()).0;
+                let local = names::step_local(&name.to_string(), i);
+                quote! { let #local = self.#name #at; }
+            });
+            (bounds, field)
+        })
+        .unzip();
     quote! {
         let [#(#kappa),*] = *self.gains.as_array();
-        let ka = self.bounds.ka();
-        let kb = self.bounds.kb();
+        #(#bounds)*
         #adaptation
-        #field
+        #(#fields)*
     }
 }
 

@@ -40,21 +40,36 @@ impl Module<'_> {
 }
 
 /// The law struct's field of a fixed value: its name, its value in `new`
-/// (from `bounds`), its doc.
-fn fixed_field(fixed: Fixed) -> (Ident, TokenStream, &'static str) {
+/// (from `bounds` and the index `at` of a step's bounds, `[1]`, or
+/// nothing), its doc.
+fn fixed_field(fixed: Fixed, at: TokenStream) -> (Ident, TokenStream, &'static str) {
     match fixed {
         Fixed::KappaTilde(kt) => {
             let value = match kt {
-                KappaTilde::Paper => quote!(bounds.kappa_tilde_paper()),
-                KappaTilde::Tight => quote!((bounds.ka() + bounds.kb()) / 4.0),
+                KappaTilde::Paper => quote!(bounds #at .kappa_tilde_paper()),
+                KappaTilde::Tight => quote!((bounds #at .ka() + bounds #at .kb()) / 4.0),
             };
             (names::local("kappa_tilde"), value, "κ̃₁ of step 1.")
         }
         Fixed::KMin => (
             names::local("k"),
-            quote!(bounds.k_min()),
+            quote!(bounds #at .k_min()),
             "k = min(ka, kb).",
         ),
+    }
+}
+
+/// `[i]` for each barrier step's index in the law's arrays of bounds, or
+/// one empty index when z1 alone has a barrier (a plain `Bounds`).
+fn step_indices(law: &Law) -> Vec<TokenStream> {
+    match law.barriers.len() {
+        1 => vec![TokenStream::new()],
+        k => (0..k)
+            .map(|j| {
+                let j = Literal::usize_unsuffixed(j);
+                quote!([#j])
+            })
+            .collect(),
     }
 }
 
@@ -83,7 +98,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
         call,
     } = cost;
     let name = format_ident!("{}", kind.struct_name());
-    let doc_attrs = docs::docs(&docs::law_doc(kind, plan.order));
+    let doc_attrs = docs::docs(&docs::law_doc(kind, plan.order, &law.barriers));
     let setup_doc = match (setup_cost.total(), plan.params.is_some()) {
         (0, _) => String::new(),
         (total, false) => format!(
@@ -149,16 +164,45 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
         }
         None => Default::default(),
     };
-    let (field_decl, field_init, field_get) = match shape.fixed.map(fixed_field) {
-        Some((f, value, fdoc)) => (quote! { #f: #st, }, quote! { #f: #value, }, {
+    // With `barrier(...)`, the bounds and the fixed values are arrays in
+    // step order, z1's first.
+    let at = step_indices(law);
+    let steps = law.barriers.len();
+    let multi = steps > 1;
+    let k_lit = lit(steps);
+    let bounds_ty = if multi {
+        quote!([::blf_runtime::Bounds<#st>; #k_lit])
+    } else {
+        quote!(::blf_runtime::Bounds<#st>)
+    };
+    let (field_decl, field_init, field_get) = match shape.fixed {
+        Some(fixed) => {
+            let (f, _, fdoc) = fixed_field(fixed, TokenStream::new());
+            let values: Vec<TokenStream> =
+                at.iter().map(|a| fixed_field(fixed, a.clone()).1).collect();
+            let (ty, value, fdoc) = if multi {
+                let doc = match fixed {
+                    Fixed::KappaTilde(_) => "κ̃ᵢ of each barrier step, in step order (κ̃₁ first).",
+                    Fixed::KMin => {
+                        "kᵢ = min(aᵢ, bᵢ) of each barrier step, in step order (z1's first)."
+                    }
+                };
+                (quote!([#st; #k_lit]), quote!([#(#values),*]), doc)
+            } else {
+                (quote!(#st), values[0].clone(), fdoc)
+            };
             let fdoc_attrs = docs::docs(fdoc);
-            quote! {
-            #fdoc_attrs
-            pub fn #f(&self) -> #st {
-                self.#f
-            }
-            }
-        }),
+            (
+                quote! { #f: #ty, },
+                quote! { #f: #value, },
+                quote! {
+                    #fdoc_attrs
+                    pub fn #f(&self) -> #ty {
+                        self.#f
+                    }
+                },
+            )
+        }
         None => (quote! {}, quote! {}, quote! {}),
     };
     // A plant with `Params`: the law holds its own copy of them.
@@ -222,15 +266,41 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
     } else {
         quote! {}
     };
-    let new_doc = if adaptive {
-        "The adaptive law with gains κ₁..κₙ, barrier bounds (ka, kb), the plant parameters (the unknown ones' values are not read) and the adaptation gains Γ."
-    } else if params {
-        "The law with gains κ₁..κₙ, barrier bounds (ka, kb) and the plant parameters it is designed with."
+    let bounds_doc = if multi {
+        let errors: Vec<String> = law.barriers.iter().map(|i| format!("z{i}")).collect();
+        format!(
+            "the bounds of the barrier on each of {} in this order (z1's (ka, kb) first; zᵢ stays in (−aᵢ, bᵢ))",
+            errors.join(", ")
+        )
     } else {
-        "The law with gains κ₁..κₙ and barrier bounds (ka, kb)."
+        "barrier bounds (ka, kb)".to_string()
     };
-    let new_doc_attrs = docs::docs(new_doc);
+    let new_doc = if adaptive {
+        format!(
+            "The adaptive law with gains κ₁..κₙ, {bounds_doc}, the plant parameters (the unknown ones' values are not read) and the adaptation gains Γ."
+        )
+    } else if params {
+        format!(
+            "The law with gains κ₁..κₙ, {bounds_doc} and the plant parameters it is designed with."
+        )
+    } else {
+        format!("The law with gains κ₁..κₙ and {bounds_doc}.")
+    };
+    let new_doc_attrs = docs::docs(&new_doc);
     let unified_extra = match kind {
+        LawKind::Unified(_) if multi => quote! {
+            /// The law with κ̃ᵢ of your choice on each barrier step (in step
+            /// order); V̇ₙ ≤ −k̃·Vₙ holds for any κ̃ᵢ ≥ (aᵢ + bᵢ)/4.
+            pub fn with_kappa_tilde(
+                gains: ::blf_runtime::Gains<#n, #st>,
+                bounds: #bounds_ty,
+                #params_arg
+                kappa_tilde: [#st; #k_lit],
+            ) -> ::core::result::Result<Self, ::blf_runtime::ParamError> {
+                let kappa_tilde = [#(::blf_runtime::__private::positive("kappa_tilde", kappa_tilde #at)?),*];
+                ::core::result::Result::Ok(#name { gains, bounds, #params_init kappa_tilde, g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #setup_init }#with_setup)
+            }
+        },
         LawKind::Unified(_) => quote! {
             /// The law with a κ̃₁ of your choice; V̇ₙ ≤ −k̃·Vₙ holds for any κ̃₁ ≥ (ka + kb)/4.
             pub fn with_kappa_tilde(
@@ -245,7 +315,13 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
         },
         _ => quote! {},
     };
+    let step_numbers = law.barriers.iter().map(|&i| lit(i));
     let guarantee = match kind {
+        LawKind::Unified(_) if !adaptive && multi => quote! {
+            fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
+                ::core::option::Option::Some(::blf_runtime::__private::unified_guarantee_steps(&self.gains, &self.bounds, &self.kappa_tilde, &[#(#step_numbers),*]))
+            }
+        },
         LawKind::Unified(_) if !adaptive => quote! {
             fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
                 ::core::option::Option::Some(::blf_runtime::__private::unified_guarantee(&self.gains, &self.bounds, self.kappa_tilde))
@@ -328,7 +404,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             gains: ::blf_runtime::Gains<#n, #st>,
-            bounds: ::blf_runtime::Bounds<#st>,
+            bounds: #bounds_ty,
             #params_decl
             g_floor: #st,
             #field_decl
@@ -359,7 +435,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
             }
 
             #new_doc_attrs
-            pub fn new(gains: ::blf_runtime::Gains<#n, #st>, bounds: ::blf_runtime::Bounds<#st> #new_params) -> Self {
+            pub fn new(gains: ::blf_runtime::Gains<#n, #st>, bounds: #bounds_ty #new_params) -> Self {
                 #name { gains, bounds, #params_init g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #field_init #setup_init }#with_setup
             }
 
@@ -388,7 +464,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
             }
 
             /// The barrier bounds.
-            pub fn bounds(&self) -> &::blf_runtime::Bounds<#st> {
+            pub fn bounds(&self) -> &#bounds_ty {
                 &self.bounds
             }
 
