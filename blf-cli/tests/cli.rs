@@ -81,6 +81,16 @@ fn expand_snapshot_barriers_on_the_errors() {
     ));
 }
 
+/// Bounds on z1 that move (example 1).
+#[test]
+fn expand_snapshot_time_varying_bounds() {
+    insta::assert_snapshot!(expanded(
+        "ex1_moving.rs",
+        "time_varying_bounds",
+        blf_test_support::ex1!(source)
+    ));
+}
+
 #[test]
 fn expand_picks_a_module_and_keeps_its_attributes() {
     let out = blf(&["expand", "examples/quickstart.rs", "--module", "ex1"]);

@@ -50,6 +50,18 @@ impl PartialEq for LawKind {
 }
 
 impl LawKind {
+    /// The law's name in `laws(...)`.
+    pub fn attr_name(&self) -> &'static str {
+        match self {
+            LawKind::Unified(_) => "unified",
+            LawKind::Tee2009 { .. } => "tee2009",
+            LawKind::Sblf => "sblf",
+            LawKind::Quadratic => "quadratic",
+            LawKind::Tan => "tan",
+            LawKind::Universal => "universal",
+        }
+    }
+
     /// The generated struct's name.
     pub fn struct_name(&self) -> &'static str {
         match self {
@@ -109,6 +121,9 @@ pub struct Args {
     /// `barrier(z2, z3)`: the steps i ≥ 2 whose error z_i carries a barrier
     /// too, in step order, each with the span of its name (z1 always does).
     pub barrier: Vec<(usize, Span)>,
+    /// `time_varying_bounds`: z1's bounds come with each call (the span of
+    /// the key).
+    pub time_varying: Option<Span>,
 }
 
 impl Args {
@@ -120,7 +135,7 @@ impl Args {
     }
 }
 
-const USAGE: &str = "#[blf_controller] takes `laws(...)` (e.g. `laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal)`), `scalar = f64 | f32`, `adapt(field, ...)` and `barrier(z2, ...)`";
+const USAGE: &str = "#[blf_controller] takes `laws(...)` (e.g. `laws(unified, tee2009(p = 4), sblf, quadratic, tan, universal)`), `scalar = f64 | f32`, `adapt(field, ...)`, `barrier(z2, ...)` and `time_varying_bounds`";
 const LAWS: &str = "`unified`, `unified(kappa_tilde = tight)`, `tee2009(p = 4)`, `sblf`, `quadratic`, `tan`, `universal`";
 
 /// `key = value` inside a law's parentheses.
@@ -139,7 +154,11 @@ fn key_value(content: ParseStream) -> syn::Result<Vec<(Ident, proc_macro2::Token
     Ok(out)
 }
 
-fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<LawKind>> {
+fn parse_law(
+    input: ParseStream,
+    errors: &mut Errors,
+    paper: &mut Option<Span>,
+) -> syn::Result<Option<LawKind>> {
     let name: Ident = input.parse()?;
     let args = if input.peek(syn::token::Paren) {
         let content;
@@ -155,7 +174,10 @@ fn parse_law(input: ParseStream, errors: &mut Errors) -> syn::Result<Option<LawK
             for (key, value) in args {
                 match (key.to_string().as_str(), value.to_string().as_str()) {
                     ("kappa_tilde", "tight") => kt = KappaTilde::Tight,
-                    ("kappa_tilde", "paper") => kt = KappaTilde::Paper,
+                    ("kappa_tilde", "paper") => {
+                        kt = KappaTilde::Paper;
+                        *paper = Some(value.span());
+                    }
                     ("kappa_tilde", _) => errors.push_spanned(
                         &value,
                         "`kappa_tilde` is `tight` ((ka+kb)/4) or `paper` (max²/min)",
@@ -298,6 +320,8 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
         let mut barrier: Vec<(usize, Span)> = Vec::new();
         let mut barrier_key: Option<Span> = None;
         let mut law_spans: Vec<Span> = Vec::new();
+        let mut time_varying: Option<Span> = None;
+        let mut paper: Option<Span> = None;
         let mut errors = Errors::default();
         while !input.is_empty() {
             let key: Ident = input.parse()?;
@@ -357,6 +381,10 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
                         }
                     }
                 }
+            } else if key == "time_varying_bounds" {
+                if time_varying.replace(key.span()).is_some() {
+                    errors.push_spanned(&key, "`time_varying_bounds` is given twice");
+                }
             } else if key == "scalar" {
                 input.parse::<Token![=]>()?;
                 let ty: Ident = input.parse()?;
@@ -373,7 +401,7 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
                 syn::parenthesized!(content in input);
                 while !content.is_empty() {
                     let start = content.span();
-                    if let Some(law) = parse_law(&content, &mut errors)? {
+                    if let Some(law) = parse_law(&content, &mut errors, &mut paper)? {
                         if laws.iter().any(|l| l.struct_name() == law.struct_name()) {
                             errors.push(syn::Error::new(
                                 start,
@@ -415,12 +443,33 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
                 }
             }
         }
+        if time_varying.is_some() {
+            if let Some(span) = paper {
+                errors.push(syn::Error::new(
+                    span,
+                    "`kappa_tilde = paper` does not apply with `time_varying_bounds`: max(ka, kb)²/min(ka, kb) is not differentiable where ka = kb; the law uses (ka + kb)/4 (`tight`), which keeps the guarantee",
+                ));
+            }
+            for (law, &span) in laws.iter_mut().zip(&law_spans) {
+                match law {
+                    LawKind::Unified(kt) => *kt = KappaTilde::Tight,
+                    _ => errors.push(syn::Error::new(
+                        span,
+                        format!(
+                            "`time_varying_bounds` applies to `unified` only: `{}` has no term for bounds that move; drop it from `laws(...)`",
+                            law.attr_name()
+                        ),
+                    )),
+                }
+            }
+        }
         barrier.sort_by_key(|&(i, _)| i);
         errors.finish(Args {
             laws,
             scalar,
             adapt,
             barrier,
+            time_varying,
         })
     };
     parser.parse2(tokens)

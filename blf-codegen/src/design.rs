@@ -45,10 +45,25 @@ pub struct Law {
     pub slopes: Vec<Id>,
     /// The steps with a barrier on z_i (1-based, in order, 1 first).
     pub barriers: Vec<usize>,
+    /// Whether z1's bounds move (`time_varying_bounds`): inputs of each
+    /// call rather than fixed values.
+    pub moving: bool,
     pub v: Id,
     pub v_dot: Id,
     /// The adaptation law θ̂′_q = γ_q·τ_(n,q) of an adaptive law (empty otherwise).
     pub theta_hat_dot: Vec<Id>,
+}
+
+impl Law {
+    /// The barrier steps whose bounds are fixed values of the law (all of
+    /// them, or all but z1's when its bounds move), in step order.
+    pub fn constant_barriers(&self) -> &[usize] {
+        if self.moving {
+            &self.barriers[1..]
+        } else {
+            &self.barriers
+        }
+    }
 }
 
 /// The tuning functions of an adaptive law (Krstić, Kanellakopoulos &
@@ -194,7 +209,9 @@ impl Lie {
             Var::X(j) if j < n => dx[j - 1],
             Var::X(_) => unreachable!("α_(n−1) does not depend on x_n"),
             Var::Yd(m) => graph.var(Var::Yd(m + 1)),
-            // Gains, bounds, consts and the switched bound are constant in time.
+            Var::MovingKa(m) => graph.var(Var::MovingKa(m + 1)),
+            Var::MovingKb(m) => graph.var(Var::MovingKb(m + 1)),
+            // Gains, fixed bounds, consts and the switched bound are constant in time.
             _ => graph.num(0.0),
         };
         Lie {
@@ -210,9 +227,17 @@ impl Lie {
 /// The barrier of `kind` on z_i (step `i`, bounds a_i = `Var::Ka(i)`,
 /// b_i = `Var::Kb(i)`), with q_i when `with_q` (steps i ≥ 2, whose cross
 /// term reads it; only laws with a smooth q_i get there).
-fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool) -> Step {
-    let ka = graph.var(Var::Ka(i));
-    let kb = graph.var(Var::Kb(i));
+///
+/// With `moving` (`time_varying_bounds`) z1's bounds are inputs with their
+/// derivatives, every κ̃ᵢ is (aᵢ + bᵢ)/4, and step 1's damping carries
+/// T₁ = (∂V₁/∂ka·ka′ + ∂V₁/∂kb·kb′)/r₁, which cancels what the moving
+/// bounds add to V̇₁ (only `unified` gets there).
+fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool, moving: bool) -> Step {
+    let (ka, kb) = if moving && i == 1 {
+        (graph.var(Var::MovingKa(0)), graph.var(Var::MovingKb(0)))
+    } else {
+        (graph.var(Var::Ka(i)), graph.var(Var::Kb(i)))
+    };
     let k1 = graph.var(Var::Kappa(i));
     let half = graph.num(0.5);
     match kind {
@@ -233,13 +258,22 @@ fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool) -> 
             let ta = graph.mul(ka, pa);
             let tb = graph.mul(kb, pb);
             let v1 = graph.add(ta, tb);
-            let kt = graph.var(Var::KappaTilde(i));
+            let kt = if moving {
+                let quarter = graph.num(0.25);
+                graph.mul(quarter, sum)
+            } else {
+                graph.var(Var::KappaTilde(i))
+            };
             let k1kt = graph.mul(k1, kt);
-            let damping = graph.mul(k1kt, r);
+            let mut damping = graph.mul(k1kt, r);
             let r2 = graph.powi(r, 2);
             let w1 = graph.mul(k1kt, r2);
             // q = (ka + z)(kb − z)/(ka + kb).
             let q = with_q.then(|| graph.div(den, sum));
+            if moving && i == 1 {
+                let t = moving_term(graph, z1, (lo, hi, sum));
+                damping = graph.add(damping, t);
+            }
             Step {
                 v: v1,
                 dv: r,
@@ -344,6 +378,34 @@ fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool) -> 
     }
 }
 
+/// T₁ of the unified barrier with moving bounds: with ∂V₁/∂ka =
+/// −φ(−z/(ka + z)), ∂V₁/∂kb = −φ(z/(kb − z)) and φ(w) = −w²·R₂(w),
+///
+/// ```text
+/// T₁ = z·(ka′·(kb − z)/(ka + z)·R₂(−z/(ka + z)) + kb′·(ka + z)/(kb − z)·R₂(z/(kb − z)))/(ka + kb)
+/// ```
+///
+/// O(z) and without cancellation at any z (R₂(0) = −1/2); `lo`, `hi`, `sum`
+/// are ka + z, kb − z and ka + kb.
+fn moving_term(graph: &mut Graph, z: Id, (lo, hi, sum): (Id, Id, Id)) -> Id {
+    let dka = graph.var(Var::MovingKa(1));
+    let dkb = graph.var(Var::MovingKb(1));
+    let nz = graph.neg(z);
+    let wa = graph.div(nz, lo);
+    let wb = graph.div(z, hi);
+    let ra = graph.call(Func::LnRem(2), wa);
+    let rb = graph.call(Func::LnRem(2), wb);
+    let a = graph.mul(dka, hi);
+    let a = graph.mul(a, ra);
+    let a = graph.div(a, lo);
+    let b = graph.mul(dkb, lo);
+    let b = graph.mul(b, rb);
+    let b = graph.div(b, hi);
+    let ab = graph.add(a, b);
+    let t = graph.mul(z, ab);
+    graph.div(t, sum)
+}
+
 /// The log barrier of order p with bound k (switched for Tee 2009, min(ka, kb)
 /// for the symmetric one): V1 = (1/p)·ln(k^p/(k^p − z^p)) = −ln(1 − (z/k)^p)/p,
 /// ∂V1/∂z = z^(p−1)/(k^p − z^p), d1 = κ1·(k^p − z^p)·z^(p−1), W1 = κ1·z^(2p−2).
@@ -372,14 +434,15 @@ fn log_barrier(graph: &mut Graph, k: Id, p: i32, z1: Id, k1: Id) -> Step {
 }
 
 /// The law `kind` for the plant with drift `f` and input gains `g`, with a
-/// barrier on z_i for each step of `barriers` (1-based, in order, 1 first);
-/// adaptive in the estimates θ̂_1..θ̂_`unknowns` that `f` reads, if any.
+/// barrier on z_i for each step of `barriers` (1-based, in order, 1 first)
+/// and z1's bounds `moving` (given with each call) or not; adaptive in the
+/// estimates θ̂_1..θ̂_`unknowns` that `f` reads, if any.
 pub fn backstep(
     graph: &mut Graph,
     lie: &mut Lie,
     kind: LawKind,
     (f, g): (&[Id], &[Id]),
-    barriers: &[usize],
+    (barriers, moving): (&[usize], bool),
     unknowns: usize,
 ) -> Law {
     let n = f.len();
@@ -391,7 +454,7 @@ pub fn backstep(
     let x1 = graph.var(Var::X(1));
     let yd = graph.var(Var::Yd(0));
     let z1 = graph.sub(x1, yd);
-    let step1 = barrier(graph, kind, 1, z1, false);
+    let step1 = barrier(graph, kind, 1, z1, false, moving);
 
     let yd1 = graph.var(Var::Yd(1));
     let a = graph.sub(yd1, f[0]);
@@ -411,7 +474,7 @@ pub fn backstep(
         let zi = graph.sub(xi, alpha[i - 2]);
         let step = barriers
             .contains(&i)
-            .then(|| barrier(graph, kind, i, zi, true));
+            .then(|| barrier(graph, kind, i, zi, true, moving));
         // Cross term g_(i−1)·r_(i−1)·q_i (q_i = 1 on a quadratic step).
         let mut cross = graph.mul(g[i - 2], slopes[i - 2]);
         if let Some(q) = step.as_ref().and_then(|s| s.q) {
@@ -470,6 +533,7 @@ pub fn backstep(
         r: slopes[0],
         slopes,
         barriers: barriers.to_vec(),
+        moving,
         v,
         v_dot,
         theta_hat_dot: tuning.map_or(Vec::new(), |t| t.theta_hat_dot(graph)),

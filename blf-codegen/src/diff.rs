@@ -172,6 +172,17 @@ fn outer_derivative(g: &mut Graph, f: Func, a: Id, this: Id) -> Id {
             let d = g.add(one, a);
             g.div(a, d)
         }
+        Func::LnRem(k) => {
+            // R_k′ = (−1)^k/(1 + x) − k·R_(k+1)
+            let sign = g.num(if k % 2 == 0 { 1.0 } else { -1.0 });
+            let one = g.num(1.0);
+            let d = g.add(one, a);
+            let first = g.div(sign, d);
+            let next = g.call(Func::LnRem(k + 1), a);
+            let kk = g.num(f64::from(k));
+            let second = g.mul(kk, next);
+            g.sub(first, second)
+        }
     }
 }
 

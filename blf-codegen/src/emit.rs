@@ -101,6 +101,8 @@ pub struct Emitter<'a> {
     math: Ident,
     /// φ in that scalar (`phi` or `phi32`).
     phi: Ident,
+    /// R_k in that scalar (`ln_rem` or `ln_rem32`).
+    ln_rem: Ident,
     consts: &'a [Ident],
     /// The fields of `Params`, read as `self.params.<field>`.
     params: &'a [Ident],
@@ -373,6 +375,10 @@ pub fn var_name(v: Var) -> Option<String> {
         Var::KMin(i) => names::step_local("k", i).to_string(),
         Var::KSwitch => "kq".into(),
         Var::ThetaHat(q) => names::numbered("theta_hat", q).to_string(),
+        Var::MovingKa(0) => "ka".into(),
+        Var::MovingKb(0) => "kb".into(),
+        Var::MovingKa(m) => names::numbered("dka", m).to_string(),
+        Var::MovingKb(m) => names::numbered("dkb", m).to_string(),
         Var::Gamma(q) => names::numbered("gamma", q).to_string(),
         Var::Const(_) | Var::Param(_) => return None,
     })
@@ -397,6 +403,7 @@ impl<'a> Emitter<'a> {
             schedule,
             math: scalar.math(),
             phi: format_ident!("{}", if f32 { "phi32" } else { "phi" }),
+            ln_rem: format_ident!("{}", if f32 { "ln_rem32" } else { "ln_rem" }),
             consts,
             params,
         }
@@ -406,12 +413,14 @@ impl<'a> Emitter<'a> {
     /// is not emitted yet, in arena (topological) order.
     pub fn bindings(&mut self, targets: &[Id]) -> TokenStream {
         let mut out = TokenStream::new();
-        let (math, phi, consts, params) = (&self.math, &self.phi, self.consts, self.params);
+        let (math, phi, ln_rem) = (&self.math, &self.phi, &self.ln_rem);
+        let (consts, params) = (self.consts, self.params);
         self.schedule.steps(targets, |schedule, step| {
             let rust = Rust {
                 schedule,
                 math,
                 phi,
+                ln_rem,
                 consts,
                 params,
             };
@@ -442,6 +451,7 @@ impl<'a> Emitter<'a> {
             schedule: &self.schedule,
             math: &self.math,
             phi: &self.phi,
+            ln_rem: &self.ln_rem,
             consts: self.consts,
             params: self.params,
         }
@@ -458,6 +468,7 @@ impl<'a> Emitter<'a> {
                     schedule: &self.schedule,
                     math: &self.math,
                     phi: &self.phi,
+                    ln_rem: &self.ln_rem,
                     consts: self.consts,
                     params: self.params,
                 }
@@ -473,6 +484,7 @@ struct Rust<'s> {
     schedule: &'s Schedule<'s>,
     math: &'s Ident,
     phi: &'s Ident,
+    ln_rem: &'s Ident,
     consts: &'s [Ident],
     params: &'s [Ident],
 }
@@ -564,6 +576,13 @@ impl Rust<'_> {
                 if f == Func::Phi {
                     let phi = self.phi;
                     (quote!(::blf_runtime::__private::#phi(#x)), Prec::Atom)
+                } else if let Func::LnRem(k) = f {
+                    let ln_rem = self.ln_rem;
+                    let k = proc_macro2::Literal::u32_unsuffixed(k);
+                    (
+                        quote!(::blf_runtime::__private::#ln_rem(#k, #x)),
+                        Prec::Atom,
+                    )
                 } else {
                     let name = Ident::new(f.name(), Span::call_site());
                     let math = self.math;
@@ -613,7 +632,7 @@ pub(crate) fn reach(graph: &Graph, roots: &[Id], stop: &[Id]) -> Vec<bool> {
 /// the bounds and what is computed from them once (κ̃₁, k), module consts,
 /// `Params` fields (replaced only by `set_params`) and Γ.
 fn is_fixed(v: Var) -> bool {
-    !matches!(v, Var::X(_) | Var::Yd(_) | Var::ThetaHat(_) | Var::KSwitch)
+    v.is_parameter() && v != Var::KSwitch
 }
 
 /// One value of a law's constant part.

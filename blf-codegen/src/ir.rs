@@ -53,12 +53,20 @@ pub enum Var {
     ThetaHat(usize),
     /// The adaptation gain γ_q (1-based), a run-time value.
     Gamma(usize),
+    /// ka⁽ᵐ⁾ of z1's lower bound under `time_varying_bounds` (m = 0 is ka),
+    /// an input with each call like y_d⁽ᵐ⁾.
+    MovingKa(usize),
+    /// kb⁽ᵐ⁾ of z1's upper bound under `time_varying_bounds`.
+    MovingKb(usize),
 }
 
 impl Var {
     /// Whether the variable is fixed while the law runs (its time derivative is 0).
     pub fn is_parameter(self) -> bool {
-        !matches!(self, Var::X(_) | Var::Yd(_) | Var::ThetaHat(_))
+        !matches!(
+            self,
+            Var::X(_) | Var::Yd(_) | Var::ThetaHat(_) | Var::MovingKa(_) | Var::MovingKb(_)
+        )
     }
 }
 
@@ -80,6 +88,12 @@ pub enum Func {
     Phi,
     /// ln(1 + x), accurate near 0 (log barriers).
     Ln1p,
+    /// R_k(x) = (ln(1 + x) − Σ_(j<k) (−1)^(j+1)·x^j/j)/x^k, the remainder of
+    /// ln(1 + x)'s series after k − 1 terms over x^k: smooth at 0, where it
+    /// is (−1)^(k+1)/k, and closed under differentiation
+    /// (R_k′ = (−1)^k/(1 + x) − k·R_(k+1)). −R_2(x) = φ(x)/x² is what moving
+    /// bounds divide without cancellation.
+    LnRem(u32),
 }
 
 impl Func {
@@ -99,6 +113,7 @@ impl Func {
             Func::Atan => "atan",
             Func::Phi => "phi",
             Func::Ln1p => "ln_1p",
+            Func::LnRem(_) => "ln_rem",
         }
     }
 
@@ -118,7 +133,34 @@ impl Func {
             Func::Atan => x.atan(),
             Func::Phi => x - x.ln_1p(),
             Func::Ln1p => x.ln_1p(),
+            Func::LnRem(k) => ln_rem(k, x),
         }
+    }
+}
+
+/// R_k(x) (see [`Func::LnRem`]) in f64, the IR's reference semantics: its
+/// series Σ_(m≥0) (−1)^(m+k+1)·x^m/(m + k) below |x| = 1/2, else R_1 =
+/// ln(1 + x)/x and R_(j+1) = (R_j − (−1)^(j+1)/j)/x.
+fn ln_rem(k: u32, x: f64) -> f64 {
+    let k = f64::from(k.max(1));
+    if x.abs() < 0.5 {
+        let (mut sum, mut power, mut m) = (0.0, 1.0f64, 0.0);
+        while power.abs() > 1e-18 {
+            let sign = if (m + k) % 2.0 == 1.0 { 1.0 } else { -1.0 };
+            sum += sign * power / (m + k);
+            power *= x;
+            m += 1.0;
+        }
+        sum
+    } else {
+        let mut r = x.ln_1p() / x;
+        let mut j = 1.0;
+        while j < k {
+            let sign = if j % 2.0 == 1.0 { 1.0 } else { -1.0 };
+            r = (r - sign / j) / x;
+            j += 1.0;
+        }
+        r
     }
 }
 

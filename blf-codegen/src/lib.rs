@@ -202,6 +202,8 @@ struct Design<'a> {
     laws: Vec<(attr::LawKind, design::Law)>,
     /// The steps with a barrier (1, then `barrier(...)`'s).
     barriers: Vec<usize>,
+    /// `time_varying_bounds`.
+    moving: bool,
 }
 
 /// The front end and the design, then `then` (the Rust expansion or the C
@@ -239,7 +241,14 @@ fn designed<R>(
         .laws
         .iter()
         .map(|&kind| {
-            let law = design::backstep(&mut graph, &mut lie, kind, (&f, &g), &barriers, unknowns);
+            let law = design::backstep(
+                &mut graph,
+                &mut lie,
+                kind,
+                (&f, &g),
+                (&barriers, args.time_varying.is_some()),
+                unknowns,
+            );
             (kind, law)
         })
         .collect();
@@ -252,6 +261,7 @@ fn designed<R>(
         graph: &mut graph,
         laws,
         barriers,
+        moving: args.time_varying.is_some(),
     })
 }
 
@@ -278,6 +288,7 @@ fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFi
             params: d.model.params.as_ref().map(|p| p.fields.as_slice()),
             unknowns: d.model.params.as_ref().map_or(0, |p| p.unknowns().len()),
             barriers: &d.barriers,
+            moving: d.moving,
         }
         .files(&d.ast.module)
     })

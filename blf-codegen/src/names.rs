@@ -38,6 +38,7 @@ const LOCALS: &[&str] = &[
     "v_dot",
     "r1",
     "dv1",
+    "moving",
 ];
 
 /// Prefixes of numbered locals (`x1`, `yd0`, `kappa2`, `alpha3`, `t17`,
@@ -63,6 +64,8 @@ const NUMBERED: &[&str] = &[
     "kappa_tilde",
     "r",
     "dv",
+    "dka",
+    "dkb",
 ];
 
 /// The numbered local `prefix``i` (`x1`, `alpha2`, …).

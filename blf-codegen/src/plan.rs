@@ -51,8 +51,11 @@ pub(crate) enum Fixed {
     KMin,
 }
 
-pub(crate) fn shape(kind: LawKind) -> Shape {
+/// The shape of `kind`'s step 1; with `moving` bounds κ̃ᵢ are computed
+/// from them, not fixed.
+pub(crate) fn shape(kind: LawKind, moving: bool) -> Shape {
     let (fixed, barrier, switched) = match kind {
+        LawKind::Unified(_) if moving => (None, Barrier::Asymmetric, false),
         LawKind::Unified(kt) => (Some(Fixed::KappaTilde(kt)), Barrier::Asymmetric, false),
         LawKind::Tee2009 { .. } | LawKind::Tan => (None, Barrier::Asymmetric, true),
         LawKind::Sblf => (Some(Fixed::KMin), Barrier::Symmetric, false),
@@ -79,6 +82,7 @@ pub(crate) enum ErrorKind {
     NonFiniteState,
     NonFiniteReference,
     NonFiniteEstimate,
+    InvalidBound,
     OutsideBarrier,
     OutsideStepBarrier,
     SingularInputGain,
@@ -95,6 +99,10 @@ pub(crate) enum Input {
     Reference,
     /// θ̂_q, q = 1..Q.
     Estimate,
+    /// ka⁽ᵐ⁾, m = 0..n, of moving bounds (`time_varying_bounds`); ka > 0.
+    LowerBound,
+    /// kb⁽ᵐ⁾, m = 0..n; kb > 0.
+    UpperBound,
 }
 
 impl Input {
@@ -105,20 +113,37 @@ impl Input {
             Input::State => "x",
             Input::Reference => "yd",
             Input::Estimate => "theta_hat",
+            Input::LowerBound => "ka",
+            Input::UpperBound => "kb",
         }
     }
 
     /// The number of the array's first element.
     pub fn first(self) -> usize {
         match self {
-            Input::Reference => 0,
+            Input::Reference | Input::LowerBound | Input::UpperBound => 0,
             Input::State | Input::Estimate => 1,
         }
     }
 
-    /// The local of element number `k`.
+    /// The local of element number `k` (`ka` and `dka1`, … for bounds,
+    /// the names `emit::var_name` gives them).
     pub fn local(self, k: usize) -> Ident {
-        names::numbered(self.name(), k)
+        match self {
+            Input::LowerBound | Input::UpperBound => {
+                let name = crate::emit::var_name(self.moving_var(k)).unwrap_or_default();
+                Ident::new(&name, proc_macro2::Span::call_site())
+            }
+            _ => names::numbered(self.name(), k),
+        }
+    }
+
+    /// The variable of a moving bound's element `k`.
+    fn moving_var(self, k: usize) -> Var {
+        match self {
+            Input::LowerBound => Var::MovingKa(k),
+            _ => Var::MovingKb(k),
+        }
     }
 }
 
@@ -127,7 +152,7 @@ impl Input {
 pub(crate) enum Check {
     /// The field k of `Params` (which the function reads) is finite.
     Param(usize),
-    /// Input element number k is finite.
+    /// Input element number k is finite (and a bound's value, k = 0, is > 0).
     Input(Input, usize),
     /// −aᵢ < zᵢ < bᵢ (−kᵢ < zᵢ < kᵢ for a symmetric barrier) on step
     /// i (1-based; z1's bounds are ka, kb).
@@ -145,6 +170,7 @@ impl Check {
             Check::Input(Input::State, _) => ErrorKind::NonFiniteState,
             Check::Input(Input::Reference, _) => ErrorKind::NonFiniteReference,
             Check::Input(Input::Estimate, _) => ErrorKind::NonFiniteEstimate,
+            Check::Input(Input::LowerBound | Input::UpperBound, _) => ErrorKind::InvalidBound,
             Check::Barrier { step: 1, .. } => ErrorKind::OutsideBarrier,
             Check::Barrier { .. } => ErrorKind::OutsideStepBarrier,
             Check::Gain { .. } => ErrorKind::SingularInputGain,
@@ -190,7 +216,7 @@ impl<'a> LawPlan<'a> {
     /// plant whose `Params` has `params` fields.
     pub fn new(graph: &'a Graph, params: usize, kind: LawKind, law: &'a Law, only_u: bool) -> Self {
         let n = law.alpha.len();
-        let shape = shape(kind);
+        let shape = shape(kind, law.moving);
         let named = output_names(law, shape.slope);
         let roots = law_roots(law, &named, only_u);
         let reads = reach(graph, &roots, &[]);
@@ -201,6 +227,13 @@ impl<'a> LawPlan<'a> {
             .map(Check::Param)
             .chain((1..=n).map(|i| Check::Input(Input::State, i)))
             .chain((0..=n).map(|m| Check::Input(Input::Reference, m)))
+            .chain(
+                [Input::LowerBound, Input::UpperBound]
+                    .into_iter()
+                    .flat_map(|b| (0..=n).map(move |m| (b, m)))
+                    .filter(|&(b, m)| read(b.moving_var(m)))
+                    .map(|(b, m)| Check::Input(b, m)),
+            )
             .chain((1..=law.theta_hat_dot.len()).map(|q| Check::Input(Input::Estimate, q)))
             .collect();
         let barrier = |step: usize| match shape.barrier {

@@ -190,8 +190,13 @@ fn evaluate(
                 ka
             }
         }
-        Var::Const(_) | Var::Param(_) | Var::ThetaHat(_) | Var::Gamma(_) => {
-            unreachable!("random plants have no consts or parameters")
+        Var::Const(_)
+        | Var::Param(_)
+        | Var::ThetaHat(_)
+        | Var::Gamma(_)
+        | Var::MovingKa(_)
+        | Var::MovingKb(_) => {
+            unreachable!("random plants have no consts, parameters or moving bounds")
         }
     };
     let last = [*law.alpha.last().unwrap(), law.v, law.v_dot]
@@ -295,7 +300,7 @@ fn step_bounds(i: usize) -> (f64, f64) {
 
 #[test]
 fn random_barrier_sets_satisfy_the_closed_loop_identity() {
-    let mut runner = seeded_runner(48);
+    let mut runner = seeded_runner(72);
     let point = (
         proptest::collection::vec(-0.8f64..0.8, 6),
         proptest::collection::vec(-1.0f64..1.0, 7),
@@ -309,11 +314,18 @@ fn random_barrier_sets_satisfy_the_closed_loop_identity() {
         // A random subset of z2..zn (bit i−2 of the mask for z_i).
         let steps: Vec<usize> = (2..=n).filter(|i| mask >> (i - 2) & 1 == 1).collect();
         let barrier: Vec<String> = steps.iter().map(|i| format!("z{i}")).collect();
+        // One case in two with z1's bounds moving (the unified law alone).
+        let moving = mask & 0x80 != 0;
         let unified = if tight { "unified(kappa_tilde = tight)" } else { "unified" };
-        let attr = if steps.is_empty() {
-            format!("laws({unified}, sblf, universal)")
+        let laws = if moving {
+            "laws(unified), time_varying_bounds".to_string()
         } else {
-            format!("laws({unified}, sblf, universal), barrier({})", barrier.join(", "))
+            format!("laws({unified}, sblf, universal)")
+        };
+        let attr = if steps.is_empty() {
+            laws
+        } else {
+            format!("{laws}, barrier({})", barrier.join(", "))
         };
         let compiled = crate::compile(attr.parse().unwrap(), plant.source().parse().unwrap())
             .map_err(|e| TestCaseError::fail(format!("rejected: {e}\n{}", plant.source())))?;
@@ -325,9 +337,12 @@ fn random_barrier_sets_satisfy_the_closed_loop_identity() {
                 let (a, b) = step_bounds(i);
                 if sblf { (a.min(b), a.min(b)) } else { (a, b) }
             };
+            // y_d⁽ᵐ⁾, then ka⁽ᵐ⁾ and kb⁽ᵐ⁾ of moving bounds, m = 0..n.
             let env_at = |x: &[f64], yd: &[f64], v: Var| match v {
                 Var::X(k) => x[k - 1],
                 Var::Yd(m) => yd[m],
+                Var::MovingKa(m) => yd[n + 1 + m],
+                Var::MovingKb(m) => yd[2 * (n + 1) + m],
                 Var::Kappa(i) => kappa[i - 1],
                 Var::Ka(i) => step_bounds(i).0,
                 Var::Kb(i) => step_bounds(i).1,
@@ -342,6 +357,9 @@ fn random_barrier_sets_satisfy_the_closed_loop_identity() {
             let yd0 = 0.05;
             let mut yd = vec![yd0];
             yd.extend_from_slice(&yds[..n]);
+            let (ka, kb) = step_bounds(1);
+            yd.extend((0..=n).map(|m| if m == 0 { ka } else { 0.5 * (m as f64).cos() }));
+            yd.extend((0..=n).map(|m| if m == 0 { kb } else { -0.4 * (m as f64 + 0.5).sin() }));
             let mut x = vec![0.0; n];
             let mut alpha_prev = yd0;
             for i in 1..=n {
@@ -367,7 +385,8 @@ fn random_barrier_sets_satisfy_the_closed_loop_identity() {
             let dx = plant.vector_field(&x, u);
             let v_at = |s: f64| {
                 let xs: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + s * d).collect();
-                let ys: Vec<f64> = (0..=n).map(|m| if m < n { yd[m] + s * yd[m + 1] } else { yd[m] }).collect();
+                // Each of y_d, ka, kb along its next derivative (the n-th stays).
+                let ys: Vec<f64> = (0..yd.len()).map(|j| if j % (n + 1) < n { yd[j] + s * yd[j + 1] } else { yd[j] }).collect();
                 values(&xs, &ys).1
             };
             // Shrink the first step until Ridders trusts itself (a step can
@@ -393,9 +412,9 @@ fn random_barrier_sets_satisfy_the_closed_loop_identity() {
                 continue;
             }
             let rel = (fd - v_dot).abs() / v_dot.abs();
-            prop_assert!(rel < 1e-6, "{kind:?}, n = {n}, barrier({}): V̇ by finite differences {fd} vs v_dot {v_dot} (rel {rel:e}, estimate {est:e})\n{}", barrier.join(", "), plant.source());
+            prop_assert!(rel < 1e-6, "{kind:?}, n = {n}, moving {moving}, barrier({}): V̇ by finite differences {fd} vs v_dot {v_dot} (rel {rel:e}, estimate {est:e})\n{}", barrier.join(", "), plant.source());
             checked.set(checked.get() + 1);
-            orders.borrow_mut().insert((n, steps.len()));
+            orders.borrow_mut().insert((n, steps.len(), moving));
         }
         Ok(())
     });
@@ -405,14 +424,25 @@ fn random_barrier_sets_satisfy_the_closed_loop_identity() {
     let checked = checked.get();
     assert!(checked > 80, "only {checked} identity checks ran");
     let orders = orders.into_inner();
-    assert!(orders.iter().any(|&(n, k)| n >= 5 && k >= 3), "{orders:?}");
+    for moving in [false, true] {
+        assert!(
+            orders
+                .iter()
+                .any(|&(n, k, m)| n >= 5 && k >= 2 && m == moving),
+            "{orders:?}"
+        );
+        assert!(
+            orders.iter().any(|&(n, _, m)| n == 1 && m == moving),
+            "{orders:?}"
+        );
+    }
     let unresolved = unresolved.get();
     assert!(
         unresolved * 10 < checked,
         "{unresolved} points unresolved, {checked} checked"
     );
     println!(
-        "identity checked {checked} times ({unresolved} points unresolved); (order, barriers beyond z1) covered: {orders:?}"
+        "identity checked {checked} times ({unresolved} points unresolved); (order, barriers beyond z1, moving bounds) covered: {orders:?}"
     );
 }
 

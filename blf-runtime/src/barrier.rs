@@ -116,6 +116,50 @@ fn phi_reduced<const L: usize>(x: [f64; L], y: [f64; L]) -> [f64; L] {
     out
 }
 
+/// R_k(w) = (ln(1 + w) − Σ_(j<k) (−1)^(j+1)·w^j/j)/w^k for w > −1: the
+/// remainder of ln(1 + w)'s series after k − 1 terms, over w^k. Smooth at
+/// w = 0, where it is (−1)^(k+1)/k, and closed under differentiation:
+/// R_k′ = (−1)^k/(1 + w) − k·R_(k+1). The laws with moving bounds
+/// (`time_varying_bounds`) evaluate ∂V₁/∂ka·ka′/r(z₁) through R₂ (φ(w) =
+/// −w²·R₂(w)), and their derivatives through R₃, R₄, …, with no
+/// cancellation at z₁ = 0.
+///
+/// Below |w| = 1/2 the series Σ_(m=0..60) (−1)^(m+k+1)·w^m/(m + k) by
+/// Horner's rule; from there R₁ = ln(1 + w)/w and R_(j+1) = (R_j −
+/// (−1)^(j+1)/j)/w, which loses about k·2^(k−1) ulps at |w| = 1/2 (and
+/// less beyond). k = 0 is taken as 1.
+///
+/// ```
+/// use blf_runtime::barrier::{ln_rem, phi};
+/// assert_eq!(ln_rem(2, 0.0), -0.5);
+/// let w = 1e-9;
+/// assert!((-w * w * ln_rem(2, w) / phi(w) - 1.0).abs() < 1e-15);
+/// // R₁(w) = w·R₂(w) + 1.
+/// let w = 0.75;
+/// assert!((ln_rem(1, w) - (w * ln_rem(2, w) + 1.0)).abs() < 1e-15);
+/// ```
+pub fn ln_rem(k: u32, w: f64) -> f64 {
+    let k = k.max(1);
+    if w.abs() < 0.5 {
+        let mut acc = 0.0;
+        for m in (0..=LN_REM_TERMS).rev() {
+            let sign = if (m + k) % 2 == 1 { 1.0 } else { -1.0 };
+            acc = acc * w + sign / f64::from(m + k);
+        }
+        acc
+    } else {
+        let mut r = crate::__private::math::ln_1p(w) / w;
+        for j in 1..k {
+            let sign = if j % 2 == 1 { 1.0 } else { -1.0 };
+            r = (r - sign / f64::from(j)) / w;
+        }
+        r
+    }
+}
+
+/// The last power of the series of [`ln_rem`]: 0.5⁶¹/61 is below 1e-20.
+const LN_REM_TERMS: u32 = 60;
+
 /// The unified ABLF V1(z1) on (−ka, kb) (NaN outside).
 ///
 /// ```
@@ -137,6 +181,36 @@ pub fn unified_r(z1: f64, ka: f64, kb: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ln_rem_matches_mpmath() {
+        // `scripts/ln_rem_reference.py`: k, w and R_k(w) correctly rounded,
+        // k = 1..12, |w| from 1e-300 to 0.999 on both sides of 0, on both
+        // sides of the switch at 1/2, and up to 1e6.
+        let data = include_str!("../testdata/ln_rem_reference.txt");
+        let mut count = 0;
+        let mut worst = [0.0f64; 13];
+        for line in data.lines() {
+            let mut it = line.split(' ');
+            let k: u32 = it.next().unwrap().parse().unwrap();
+            let (w, r): (f64, f64) = (
+                it.next().unwrap().parse().unwrap(),
+                it.next().unwrap().parse().unwrap(),
+            );
+            let got = ln_rem(k, w);
+            let ulps = ((got - r) / r).abs() / f64::EPSILON;
+            worst[k as usize] = worst[k as usize].max(ulps);
+            // k·2^(k−1) ulps lost at |w| = 1/2 by the recurrence, plus 4.
+            let allowed = f64::from(k) * f64::from(1u32 << (k - 1)) + 4.0;
+            assert!(
+                ulps <= allowed,
+                "R_{k}({w}) = {got:e}, reference {r:e}: {ulps:.1} ulps"
+            );
+            count += 1;
+        }
+        assert!(count > 1400, "{count} points");
+        println!("worst error of R_k in ulps, k = 1..12: {:.1?}", &worst[1..]);
+    }
 
     #[test]
     fn phi_matches_mpmath() {

@@ -120,6 +120,19 @@ pub enum ControlError {
         /// The rejected value.
         value: f64,
     },
+    /// A law with `time_varying_bounds` was given a reference without z1's
+    /// bounds (`Reference::with_bounds`).
+    NoMovingBounds,
+    /// A moving bound of the reference is not finite and > 0 (order 0), or
+    /// one of its derivatives is not finite.
+    InvalidMovingBound {
+        /// `"ka"` or `"kb"`.
+        bound: &'static str,
+        /// Derivative order m of the bound's m-th derivative (0: the bound).
+        order: usize,
+        /// The rejected value.
+        value: f64,
+    },
     /// An intermediate or final quantity overflowed or became NaN.
     NonFiniteResult {
         /// Which output, e.g. `"alpha2"`, `"u"`, `"v_dot"`.
@@ -164,6 +177,23 @@ impl fmt::Display for ControlError {
                     "parameter estimate theta_hat{index} is not finite ({value})"
                 )
             }
+            ControlError::NoMovingBounds => write!(
+                f,
+                "the law has time-varying bounds and the reference carries none (Reference::with_bounds)"
+            ),
+            ControlError::InvalidMovingBound {
+                bound,
+                order: 0,
+                value,
+            } => write!(f, "moving bound {bound} = {value} is not finite and > 0"),
+            ControlError::InvalidMovingBound {
+                bound,
+                order,
+                value,
+            } => write!(
+                f,
+                "derivative {order} of the moving bound {bound} is not finite ({value})"
+            ),
             ControlError::NonFiniteResult { quantity } => {
                 write!(f, "{quantity} is not finite at this point")
             }

@@ -98,7 +98,7 @@ pub use law::{
     StrictFeedback,
 };
 pub use params::{Adaptation, Bounds, Gains};
-pub use reference::Reference;
+pub use reference::{MovingBounds, Reference};
 pub use scalar::Scalar;
 #[cfg(feature = "sim")]
 pub use trajectory::Trajectory;

@@ -28,7 +28,7 @@ use core::ops::{Add, Mul, Neg, Sub};
 
 use crate::error_kinds::ParamError;
 use crate::params::Bounds;
-use crate::reference::Reference;
+use crate::reference::{MovingBounds, Reference};
 
 /// A reference y_d(t) whose derivatives of every order are known exactly.
 ///
@@ -647,6 +647,75 @@ impl<S: Signal> Signal for Scaled<S> {
         let (lo, hi) = self.signal.range()?;
         let (a, b) = (self.gain * lo, self.gain * hi);
         Some(if a <= b { (a, b) } else { (b, a) })
+    }
+}
+
+/// A reference inside an output envelope ℓ(t) < y < h(t) that moves: a
+/// signal whose [`at`](Signal::at) carries z1's bounds ka = y_d − ℓ and
+/// kb = h − y_d with their derivatives (`Reference::with_bounds`), for a
+/// law with `time_varying_bounds`. As a signal it is the reference alone
+/// (its derivatives, harmonics and range), so `simulate`, `simulate_on`,
+/// sweeps and `simulate_adaptive` drive a moving-bounds law with it as with
+/// any reference.
+///
+/// ```
+/// use blf_runtime::signal::{Signal, constant, envelope, from_fn};
+/// // A funnel around y_d = 0.1: ±(0.05 + 0.45 e^{−t/0.6}).
+/// let width = |t: f64, k: usize| {
+///     let e = 0.45 * (-1.0f64 / 0.6).powi(k as i32) * (-t / 0.6).exp();
+///     if k == 0 { 0.05 + e } else { e }
+/// };
+/// let lower = from_fn(move |t, k| if k == 0 { 0.1 } else { 0.0 } - width(t, k));
+/// let upper = from_fn(move |t, k| if k == 0 { 0.1 } else { 0.0 } + width(t, k));
+/// let funnel = envelope(constant(0.1), lower, upper);
+/// let r = funnel.at::<2>(0.0);
+/// let b = r.moving_bounds().unwrap();
+/// assert!((b.ka() - 0.5).abs() < 1e-15 && (b.kb() - 0.5).abs() < 1e-15);
+/// assert!((b.ka_derivatives()[0] + 0.75).abs() < 1e-15); // ka′ = −0.45/0.6
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Envelope<R, L, H> {
+    /// y_d.
+    pub reference: R,
+    /// ℓ, the envelope's lower edge.
+    pub lower: L,
+    /// h, its upper edge.
+    pub upper: H,
+}
+
+/// The reference `reference` inside the envelope `lower` < y < `upper`
+/// (see [`Envelope`]).
+pub const fn envelope<R, L, H>(reference: R, lower: L, upper: H) -> Envelope<R, L, H> {
+    Envelope {
+        reference,
+        lower,
+        upper,
+    }
+}
+
+impl<R: Signal, L: Signal, H: Signal> Signal for Envelope<R, L, H> {
+    fn derivative(&self, t: f64, k: usize) -> f64 {
+        self.reference.derivative(t, k)
+    }
+    fn harmonics(&self) -> Option<Harmonics> {
+        self.reference.harmonics()
+    }
+    fn range(&self) -> Option<(f64, f64)> {
+        self.reference.range()
+    }
+    /// y_d and its derivatives, with ka⁽ᵐ⁾ = y_d⁽ᵐ⁾ − ℓ⁽ᵐ⁾ and
+    /// kb⁽ᵐ⁾ = h⁽ᵐ⁾ − y_d⁽ᵐ⁾.
+    fn at<const N: usize>(&self, t: f64) -> Reference<N> {
+        let yd = |k: usize| self.reference.derivative(t, k);
+        let ka = |k: usize| yd(k) - self.lower.derivative(t, k);
+        let kb = |k: usize| self.upper.derivative(t, k) - yd(k);
+        let bounds = MovingBounds::new(
+            ka(0),
+            core::array::from_fn(|i| ka(i + 1)),
+            kb(0),
+            core::array::from_fn(|i| kb(i + 1)),
+        );
+        Reference::new(yd(0), core::array::from_fn(|i| yd(i + 1))).with_moving_bounds(bounds)
     }
 }
 

@@ -10,7 +10,7 @@ use crate::design::Law;
 use crate::emit::{Prec, Schedule, Step, var_name};
 use crate::ir::{Func, Graph, Id, Node, Var};
 use crate::names;
-use crate::plan::{Barrier, Check, ErrorKind, Fixed, LawPlan};
+use crate::plan::{Barrier, Check, ErrorKind, Fixed, Input, LawPlan};
 
 use super::docs::law_doc;
 
@@ -40,6 +40,9 @@ pub(crate) struct CPlan<'a> {
     pub unknowns: usize,
     /// The steps with a barrier on z_i (1 first, then `barrier(...)`'s).
     pub barriers: &'a [usize],
+    /// z1's bounds move (`time_varying_bounds`): arrays `ka_t`, `kb_t` of
+    /// each bound and its derivatives.
+    pub moving: bool,
 }
 
 /// The values of the consts the laws read, in C, with the consts each
@@ -74,6 +77,8 @@ const C_RESERVED: &[&str] = &[
     "ka",
     "kb",
     "bounds",
+    "ka_t",
+    "kb_t",
     "params",
     "gamma",
     "theta_hat",
@@ -147,6 +152,10 @@ const STATUS: &[(&str, &str)] = &[
         "OUTSIDE_STEP_BARRIER",
         "an error z_i of barrier(...) is outside its barrier (ControlError::OutsideStepBarrier)",
     ),
+    (
+        "INVALID_BOUND",
+        "a moving bound ka or kb is not finite and > 0, or one of its derivatives is not finite (ControlError::InvalidMovingBound)",
+    ),
 ];
 
 /// The status code of a failed check (its `STATUS` name).
@@ -156,6 +165,7 @@ fn status(error: ErrorKind) -> &'static str {
         ErrorKind::NonFiniteReference => "NON_FINITE_REFERENCE",
         ErrorKind::OutsideBarrier => "OUTSIDE_BARRIER",
         ErrorKind::OutsideStepBarrier => "OUTSIDE_STEP_BARRIER",
+        ErrorKind::InvalidBound => "INVALID_BOUND",
         ErrorKind::SingularInputGain => "SINGULAR_INPUT_GAIN",
         ErrorKind::NonFiniteResult => "NON_FINITE_RESULT",
         // Parameters are checked with the gains (see `STATUS`).
@@ -191,17 +201,40 @@ impl CPlan<'_> {
         }
     }
 
+    /// The barrier steps with fixed bounds (all, or all but z1's).
+    fn constant_barriers(&self) -> &[usize] {
+        if self.moving {
+            &self.barriers[1..]
+        } else {
+            self.barriers
+        }
+    }
+
     /// What the header says of the bounds parameters.
     fn bounds_doc(&self) -> String {
-        match self.barriers {
-            [_] => "ka, kb: the barrier\n(-ka < z1 < kb)".into(),
-            steps => {
+        let n = self.order;
+        let moving = if self.moving {
+            format!(
+                "ka_t, kb_t: z1's moving barrier\n(-ka < z1 < kb) and its derivatives, ka_t = {{ka, ka', ..., ka^({n})}}"
+            )
+        } else {
+            String::new()
+        };
+        let fixed = match (self.moving, self.constant_barriers()) {
+            (_, []) => String::new(),
+            (false, [_]) => "ka, kb: the barrier\n(-ka < z1 < kb)".into(),
+            (_, steps) => {
                 let errors: Vec<String> = steps.iter().map(|i| format!("z{i}")).collect();
                 format!(
                     "bounds: the barriers\n{{ka, kb}} of {} in this order (-bounds[j][0] < z_i < bounds[j][1])",
                     errors.join(", ")
                 )
             }
+        };
+        match (moving.is_empty(), fixed.is_empty()) {
+            (false, false) => format!("{moving}; {fixed}"),
+            (true, _) => fixed,
+            (_, true) => moving,
         }
     }
 
@@ -244,11 +277,23 @@ impl CPlan<'_> {
         } else {
             (String::new(), String::new())
         };
-        // z1's bounds, or with `barrier(...)` each barrier step's (a_i, b_i).
-        let bounds = match self.barriers.len() {
-            1 => format!("{t} ka, {t} kb"),
-            k => format!("const {t} bounds[{k}][2]"),
+        // z1's bounds, or with `barrier(...)` each barrier step's (a_i, b_i);
+        // moving ones first, with their derivatives.
+        let moving = if self.moving {
+            format!("const {t} ka_t[{m}], const {t} kb_t[{m}]", m = n + 1)
+        } else {
+            String::new()
         };
+        let fixed = match (self.moving, self.constant_barriers().len()) {
+            (_, 0) => String::new(),
+            (false, 1) => format!("{t} ka, {t} kb"),
+            (_, k) => format!("const {t} bounds[{k}][2]"),
+        };
+        let bounds = [moving, fixed]
+            .into_iter()
+            .filter(|s| !s.is_empty())
+            .collect::<Vec<_>>()
+            .join(", ");
         format!(
             "int {name}_{law}_{suffix}(const {t} kappa[{n}], {bounds},{params}{gamma}\n    const {t} x[{n}],{theta_hat} const {t} yd[{}], {out})",
             n + 1
@@ -435,9 +480,14 @@ impl CPlan<'_> {
             "",
         );
         let _ = writeln!(h, "enum {name}_status {{");
-        // The step barriers' status only where a law has one.
-        let statuses = STATUS.len() - usize::from(self.barriers.len() == 1);
-        for (k, (status, doc)) in STATUS.iter().take(statuses).enumerate() {
+        // The step barriers' and the moving bounds' status only where a law
+        // has them.
+        for (k, (status, doc)) in STATUS.iter().enumerate() {
+            if (*status == "OUTSIDE_STEP_BARRIER" && self.barriers.len() == 1)
+                || (*status == "INVALID_BOUND" && !self.moving)
+            {
+                continue;
+            }
             let _ = writeln!(h, "    /* {doc} */");
             let _ = writeln!(h, "    {upper}_{status} = {k},");
         }
@@ -500,7 +550,7 @@ impl CPlan<'_> {
         let (t, name) = (self.t(), self.name);
         let mut laws = String::new();
         for (kind, law) in self.laws {
-            laws += &comment(&law_doc(*kind, self.order, self.barriers), "");
+            laws += &comment(&law_doc(*kind, self.order, self.barriers, self.moving), "");
             for only_u in [true, false] {
                 let lp = LawPlan::new(self.graph, self.param_count(), *kind, law, only_u);
                 laws += &self.function(&lp, consts);
@@ -523,6 +573,30 @@ impl CPlan<'_> {
                 s,
                 "static inline {t} {name}_powi({t} x, int n)\n{{\n    unsigned int e = n < 0 ? 0u - (unsigned int)n : (unsigned int)n;\n    {t} r = {one};\n    while (e) {{\n        if (e & 1u) {{\n            r *= x;\n        }}\n        e >>= 1;\n        if (e) {{\n            x *= x;\n        }}\n    }}\n    return n < 0 ? {one} / r : r;\n}}\n"
             );
+        }
+        if uses("ln_rem") {
+            s += "/* R_k(w) = (ln(1 + w) - sum_{j<k} (-1)^(j+1) w^j / j) / w^k, operation for operation as\n * blf_runtime::barrier::ln_rem: its series below |w| = 1/2, else an upward recurrence from ln(1 + w)/w. */\n";
+            s += concat!(
+                "static double NAME_ln_rem(int k, double w)\n{\n",
+                "    if (k < 1) {\n        k = 1;\n    }\n",
+                "    if (fabs(w) < 0.5) {\n",
+                "        double acc = 0.0;\n",
+                "        for (int m = 60; m >= 0; m--) {\n",
+                "            double sign = (m + k) % 2 == 1 ? 1.0 : -1.0;\n",
+                "            acc = acc * w + sign / (double)(m + k);\n",
+                "        }\n",
+                "        return acc;\n",
+                "    }\n",
+                "    double r = log1p(w) / w;\n",
+                "    for (int j = 1; j < k; j++) {\n",
+                "        double sign = j % 2 == 1 ? 1.0 : -1.0;\n",
+                "        r = (r - sign / (double)j) / w;\n",
+                "    }\n",
+                "    return r;\n",
+                "}\n\n",
+            )
+            .replace("NAME", name)
+            .as_str();
         }
         if phi {
             s += "/* phi(x) = x - ln(1 + x), without cancellation near 0, operation for operation as\n * blf_runtime::barrier::phi: 1 + x = 2^k m, m in [0.75, 1.5), ln m = f - f^2/2 + s (f^2/2 + z Q(z)).\n * Two lanes, which a vectorizing compiler runs as one (the pair below). */\n";
@@ -616,9 +690,9 @@ impl CPlan<'_> {
         let fail = |check: &Check| ret(status(check.error()));
         let q = self.unknowns;
         // What the Rust law checks when it is built (Gains::new, Bounds::new).
-        let bounds: Vec<String> = match self.barriers.len() {
-            1 => vec!["ka".into(), "kb".into()],
-            k => (0..k)
+        let bounds: Vec<String> = match (self.moving, self.constant_barriers().len()) {
+            (false, 1) => vec!["ka".into(), "kb".into()],
+            (_, k) => (0..k)
                 .flat_map(|j| [format!("bounds[{j}][0]"), format!("bounds[{j}][1]")])
                 .collect(),
         };
@@ -663,9 +737,20 @@ impl CPlan<'_> {
                 continue;
             };
             let (local, array, index) = (input.local(k), input.name(), k - input.first());
+            // A moving bound: `ka_t[m]`, its value positive.
+            let (array, test) = match input {
+                Input::LowerBound | Input::UpperBound if k == 0 => (
+                    format!("{array}_t"),
+                    format!("isfinite({local}) && {local} > 0"),
+                ),
+                Input::LowerBound | Input::UpperBound => {
+                    (format!("{array}_t"), format!("isfinite({local})"))
+                }
+                _ => (array.to_string(), format!("isfinite({local})")),
+            };
             let _ = writeln!(
                 f,
-                "    const {t} {local} = {array}[{index}];\n    if (!isfinite({local})) {{\n        {}\n    }}",
+                "    const {t} {local} = {array}[{index}];\n    if (!({test})) {{\n        {}\n    }}",
                 fail(check)
             );
         }
@@ -679,8 +764,8 @@ impl CPlan<'_> {
                 let _ = writeln!(f, "    const {t} kappa{i} = kappa[{}];", i - 1);
             }
         }
-        let multi = self.barriers.len() > 1;
-        for (j, &i) in self.barriers.iter().enumerate() {
+        let multi = self.moving || self.barriers.len() > 1;
+        for (j, &i) in self.constant_barriers().iter().enumerate() {
             let local = |name: &str| names::step_local(name, i).to_string();
             let (ka, kb) = (local("ka"), local("kb"));
             if multi {
@@ -950,6 +1035,10 @@ impl CRender<'_> {
                     },
                     Func::Ln => self.call("log", &x),
                     Func::Ln1p => self.call("log1p", &x),
+                    Func::LnRem(k) => match self.plan.scalar {
+                        Scalar::F64 => format!("{name}_ln_rem({k}, {x})"),
+                        Scalar::F32 => format!("(float){name}_ln_rem({k}, (double)({x}))"),
+                    },
                     other => self.call(other.name(), &x),
                 };
                 (s, Prec::Atom)

@@ -23,8 +23,16 @@ pub(crate) fn docs(text: &str) -> TokenStream {
 
 /// The doc of a law's struct, with a barrier on z_i for each step of
 /// `barriers` (1 first).
-pub(crate) fn law_doc(kind: LawKind, order: usize, barriers: &[usize]) -> String {
-    let doc = static_doc(kind, order);
+pub(crate) fn law_doc(kind: LawKind, order: usize, barriers: &[usize], moving: bool) -> String {
+    let mut doc = static_doc(kind, order);
+    if moving {
+        doc += "\n\n`time_varying_bounds`: z1's bounds ka(t), kb(t) come with each reference \
+                (`Reference::with_bounds`, ka⁽ᵐ⁾ and kb⁽ᵐ⁾ for m = 0..n), κ̃ᵢ = (aᵢ + bᵢ)/4 on every \
+                barrier step, and α₁'s damping adds T₁ = (∂V₁/∂ka·ka′ + ∂V₁/∂kb·kb′)/r(z₁) = \
+                z₁·(ka′·(kb−z₁)/(ka+z₁)·R₂(−z₁/(ka+z₁)) + kb′·(ka+z₁)/(kb−z₁)·R₂(z₁/(kb−z₁)))/(ka+kb), \
+                with R₂(w) = −φ(w)/w² (`barrier::ln_rem`), which cancels what the moving bounds add \
+                to V̇₁: V̇ₙ is the same sum. The α̇ carry ka⁽ᵐ⁾, kb⁽ᵐ⁾ as they carry y_d⁽ᵐ⁾.";
+    }
     if barriers.len() < 2 {
         return doc;
     }

@@ -5,7 +5,7 @@
 
 pub mod math;
 
-pub use crate::barrier::{phi, phi_pair};
+pub use crate::barrier::{ln_rem, phi, phi_pair};
 pub use crate::law::{unified_guarantee, unified_guarantee_steps};
 pub use crate::params::positive;
 pub use crate::scalar::{all_finite, cold};
@@ -22,4 +22,10 @@ pub fn phi32(x: f32) -> f32 {
 #[inline]
 pub fn phi32_pair(x: [f32; 2]) -> [f32; 2] {
     crate::barrier::phi_pair(x.map(f64::from)).map(|p| p as f32)
+}
+
+/// R_k in `f32` (see `barrier::ln_rem`), evaluated in `f64` and rounded once.
+#[inline]
+pub fn ln_rem32(k: u32, x: f32) -> f32 {
+    crate::barrier::ln_rem(k, f64::from(x)) as f32
 }

@@ -78,6 +78,19 @@ pub fn plants() -> Vec<(String, &'static str)> {
             "laws(unified, sblf, universal), barrier(z2), scalar = f32".into(),
             blf_test_support::ex1!(source ex1_barrier_f32: f32),
         ),
+        // Moving bounds on z1, alone and with a barrier on z3.
+        (
+            "time_varying_bounds".into(),
+            blf_test_support::zoo!(source zoo_moving: f64),
+        ),
+        (
+            "time_varying_bounds, barrier(z3)".into(),
+            blf_test_support::ex2!(source ex2_moving: f64),
+        ),
+        (
+            "time_varying_bounds, barrier(z2), scalar = f32".into(),
+            blf_test_support::ex1!(source ex1_moving_f32: f32),
+        ),
     ]
 }
 

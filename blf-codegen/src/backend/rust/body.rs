@@ -92,12 +92,27 @@ pub(super) fn control_body(
         }
     };
     let theta_hat_bind = (unknowns > 0).then(|| quote! { let [#(#theta_hat),*] = *theta_hat; });
+    // Moving bounds come with the reference.
+    let moving = law.moving.then(|| {
+        let dka = names::numbered_range("dka", 1..=n);
+        let dkb = names::numbered_range("dkb", 1..=n);
+        quote! {
+            let ::core::option::Option::Some(moving) = r.moving_bounds() else {
+                return ::core::result::Result::Err(::blf_runtime::ControlError::NoMovingBounds);
+            };
+            let ka = moving.ka();
+            let kb = moving.kb();
+            let [#(#dka),*] = *moving.ka_derivatives();
+            let [#(#dkb),*] = *moving.kb_derivatives();
+        }
+    });
     let fixed = fixed_locals(module, lp);
 
     let body = quote! {
         let [#(#x),*] = *x;
         let yd0 = r.yd();
         let [#(#yd_derivs),*] = *r.derivatives();
+        #moving
         #fixed
         let g_floor = self.g_floor;
         #theta_hat_bind
@@ -125,13 +140,29 @@ fn rust_check(module: &Module<'_>, em: &Emitter<'_>, check: &plan::Check) -> Che
                 quote!(::blf_runtime::ControlError::NonFiniteParameter { name: #name, value: #v }),
             )
         }
+        plan::Check::Input(bound @ (Input::LowerBound | Input::UpperBound), k) => {
+            let local = bound.local(*k);
+            let (name, order, v) = (
+                bound.name(),
+                Literal::usize_unsuffixed(*k),
+                w(&quote!(#local)),
+            );
+            Check {
+                finite: vec![quote!(#local)],
+                // A bound's value must be positive, its derivatives finite.
+                cond: (*k == 0).then(|| quote!((#local > 0.0))),
+                error: quote!(::blf_runtime::ControlError::InvalidMovingBound { bound: #name, order: #order, value: #v }),
+            }
+        }
         plan::Check::Input(input, k) => {
             let local = input.local(*k);
             let local = quote!(#local);
             let (variant, field) = match input {
                 Input::State => (quote!(NonFiniteState), quote!(index)),
                 Input::Reference => (quote!(NonFiniteReference), quote!(order)),
-                Input::Estimate => (quote!(NonFiniteEstimate), quote!(index)),
+                Input::Estimate | Input::LowerBound | Input::UpperBound => {
+                    (quote!(NonFiniteEstimate), quote!(index))
+                }
             };
             let (k, v) = (Literal::usize_unsuffixed(*k), w(&local));
             Check::finite(
@@ -198,7 +229,7 @@ fn fixed_locals(module: &Module<'_>, lp: &LawPlan<'_>) -> TokenStream {
     let gamma = names::numbered_range("gamma", 1..=lp.unknowns());
     let adaptation =
         (!gamma.is_empty()).then(|| quote! { let [#(#gamma),*] = *self.adaptation.as_array(); });
-    let steps = &lp.law.barriers;
+    let steps = lp.law.constant_barriers();
     // One `Bounds` (and κ̃₁ or k) for z1 alone; arrays in step order with
     // `barrier(...)`.
     let (bounds, fields): (Vec<_>, Vec<_>) = steps

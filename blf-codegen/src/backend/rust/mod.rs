@@ -62,7 +62,8 @@ fn fixed_field(fixed: Fixed, at: TokenStream) -> (Ident, TokenStream, &'static s
 /// `[i]` for each barrier step's index in the law's arrays of bounds, or
 /// one empty index when z1 alone has a barrier (a plain `Bounds`).
 fn step_indices(law: &Law) -> Vec<TokenStream> {
-    match law.barriers.len() {
+    match law.constant_barriers().len() {
+        0 => Vec::new(),
         1 => vec![TokenStream::new()],
         k => (0..k)
             .map(|j| {
@@ -98,7 +99,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
         call,
     } = cost;
     let name = format_ident!("{}", kind.struct_name());
-    let doc_attrs = docs::docs(&docs::law_doc(kind, plan.order, &law.barriers));
+    let doc_attrs = docs::docs(&docs::law_doc(kind, plan.order, &law.barriers, law.moving));
     let setup_doc = match (setup_cost.total(), plan.params.is_some()) {
         (0, _) => String::new(),
         (total, false) => format!(
@@ -167,13 +168,29 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
     // With `barrier(...)`, the bounds and the fixed values are arrays in
     // step order, z1's first.
     let at = step_indices(law);
-    let steps = law.barriers.len();
+    let steps = law.constant_barriers().len();
     let multi = steps > 1;
     let k_lit = lit(steps);
     let bounds_ty = if multi {
         quote!([::blf_runtime::Bounds<#st>; #k_lit])
     } else {
         quote!(::blf_runtime::Bounds<#st>)
+    };
+    // Without fixed bounds (z1's move, no other barrier) the law holds none.
+    let (bounds_decl, bounds_param, bounds_init, bounds_get) = if steps == 0 {
+        Default::default()
+    } else {
+        (
+            quote! { bounds: #bounds_ty, },
+            quote! { , bounds: #bounds_ty },
+            quote! { bounds, },
+            quote! {
+                /// The barrier bounds.
+                pub fn bounds(&self) -> &#bounds_ty {
+                    &self.bounds
+                }
+            },
+        )
     };
     let (field_decl, field_init, field_get) = match shape.fixed {
         Some(fixed) => {
@@ -266,14 +283,22 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
     } else {
         quote! {}
     };
-    let bounds_doc = if multi {
-        let errors: Vec<String> = law.barriers.iter().map(|i| format!("z{i}")).collect();
-        format!(
+    let errors: Vec<String> = law
+        .constant_barriers()
+        .iter()
+        .map(|i| format!("z{i}"))
+        .collect();
+    let bounds_doc = match (law.moving, steps) {
+        (true, 0) => "z1's bounds given with each reference (`Reference::with_bounds`)".to_string(),
+        (true, _) => format!(
+            "the bounds of the barrier on {} (in this order; zᵢ stays in (−aᵢ, bᵢ)), z1's given with each reference (`Reference::with_bounds`)",
+            errors.join(", ")
+        ),
+        (false, 1) => "barrier bounds (ka, kb)".to_string(),
+        (false, _) => format!(
             "the bounds of the barrier on each of {} in this order (z1's (ka, kb) first; zᵢ stays in (−aᵢ, bᵢ))",
             errors.join(", ")
-        )
-    } else {
-        "barrier bounds (ka, kb)".to_string()
+        ),
     };
     let new_doc = if adaptive {
         format!(
@@ -288,6 +313,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
     };
     let new_doc_attrs = docs::docs(&new_doc);
     let unified_extra = match kind {
+        LawKind::Unified(_) if law.moving => quote! {},
         LawKind::Unified(_) if multi => quote! {
             /// The law with κ̃ᵢ of your choice on each barrier step (in step
             /// order); V̇ₙ ≤ −k̃·Vₙ holds for any κ̃ᵢ ≥ (aᵢ + bᵢ)/4.
@@ -316,7 +342,9 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
         _ => quote! {},
     };
     let step_numbers = law.barriers.iter().map(|&i| lit(i));
+    // Moving bounds: the certificate's a-priori bounds assume fixed ones.
     let guarantee = match kind {
+        LawKind::Unified(_) if law.moving => quote! {},
         LawKind::Unified(_) if !adaptive && multi => quote! {
             fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
                 ::core::option::Option::Some(::blf_runtime::__private::unified_guarantee_steps(&self.gains, &self.bounds, &self.kappa_tilde, &[#(#step_numbers),*]))
@@ -404,7 +432,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             gains: ::blf_runtime::Gains<#n, #st>,
-            bounds: #bounds_ty,
+            #bounds_decl
             #params_decl
             g_floor: #st,
             #field_decl
@@ -435,8 +463,8 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
             }
 
             #new_doc_attrs
-            pub fn new(gains: ::blf_runtime::Gains<#n, #st>, bounds: #bounds_ty #new_params) -> Self {
-                #name { gains, bounds, #params_init g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #field_init #setup_init }#with_setup
+            pub fn new(gains: ::blf_runtime::Gains<#n, #st> #bounds_param #new_params) -> Self {
+                #name { gains, #bounds_init #params_init g_floor: <#st as ::blf_runtime::Scalar>::G_FLOOR, #field_init #setup_init }#with_setup
             }
 
             #setup_fns
@@ -463,10 +491,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
                 &self.gains
             }
 
-            /// The barrier bounds.
-            pub fn bounds(&self) -> &#bounds_ty {
-                &self.bounds
-            }
+            #bounds_get
 
             #field_get
 

@@ -1,0 +1,251 @@
+//! Bounds that move (`time_varying_bounds`): T₁ against a 120-digit
+//! reference, the closed-loop identity with the bounds moving along their
+//! own derivatives, the checks of the moving bounds, and the agreement with
+//! constant bounds when they stand still.
+
+mod common;
+
+use blf_runtime::barrier::ln_rem;
+use blf_runtime::prelude::*;
+use common::{Rng, load};
+
+/// ẋ = u: α₁ = u = y_d′ − κ₁κ̃₁r₁ − T₁, so with y_d′ = 0 and a negligible κ₁
+/// the law returns −T₁.
+#[blf_controller(time_varying_bounds)]
+mod integrator {
+    pub fn f1(_x1: f64) -> f64 {
+        0.0
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+}
+
+blf_test_support::ex1!(
+    /// Example 1 with moving bounds.
+    mod ex1_moving: f64,
+    time_varying_bounds
+);
+
+blf_test_support::ex1!(
+    /// Example 1 with constant bounds and κ̃₁ = (ka + kb)/4.
+    mod ex1_tight: f64,
+    laws(unified(kappa_tilde = tight))
+);
+
+blf_test_support::ex2!(
+    /// Example 2 with moving bounds on z1 and a barrier on z3.
+    mod ex2_moving: f64,
+    time_varying_bounds,
+    barrier(z3)
+);
+
+#[test]
+fn the_moving_term_matches_the_reference_from_1e_12_to_0_99_of_the_bound() {
+    // scripts/moving_bounds_reference.py: T = (∂V/∂ka·ka′ + ∂V/∂kb·kb′)/r at
+    // 120 digits, z/ka and z/kb from ±1e-12 to ±0.99, and z = 0.
+    let data = load("moving_bounds_tq.json");
+    let points = data["points"].as_array().unwrap();
+    let law = integrator::Unified::new(Gains::new([1e-300]).unwrap());
+    let (mut worst, mut strict) = (0.0f64, 0);
+    for p in points {
+        let [a, b, da, db, z, t] = ["a", "b", "da", "db", "z", "T"].map(|k| p[k].as_f64().unwrap());
+        let r = Reference::new(0.0, [0.0]).with_bounds([a, da], [b, db]);
+        let out = law.control(&[z], &r).unwrap();
+        // u = −κ₁κ̃₁r₁ − T₁, and κ₁κ̃₁r₁ is below 1e-290.
+        let got = -out.u;
+        // T sums a ka′ and a kb′ term, which cancel where ka′ ≈ −kb′ and
+        // ka ≈ kb (T is then O(z²), not O(z)): relative to the larger term.
+        let (wa, wb) = (-z / (a + z), z / (b - z));
+        let terms = (z / (a + b)).abs()
+            * (da.abs() * (b - z) / (a + z) * ln_rem(2, wa).abs()
+                + db.abs() * (a + z) / (b - z) * ln_rem(2, wb).abs());
+        let err = if t == 0.0 {
+            got.abs()
+        } else {
+            (got - t).abs() / terms
+        };
+        assert!(
+            err < 1e-12,
+            "a = {a}, b = {b}, z = {z:e}: T = {got:e}, reference {t:e} ({err:e})"
+        );
+        worst = worst.max(err);
+        let close = t == 0.0 || ((got - t) / t).abs() < 1e-12;
+        strict += usize::from(close);
+        // Only ka′ = −kb′ at ka = kb cancels: elsewhere 1e-12 of T itself.
+        assert!(
+            close || (a == b && da == -db),
+            "a = {a}, b = {b}, z = {z:e}: T = {got:e}, reference {t:e}"
+        );
+    }
+    println!(
+        "T₁: worst error {worst:e} of the larger term over {} points, {strict} within 1e-12 of T itself",
+        points.len()
+    );
+}
+
+/// x advances along the plant, y_d⁽ᵐ⁾ along y_d⁽ᵐ⁺¹⁾, ka⁽ᵐ⁾ and kb⁽ᵐ⁾ along
+/// their next derivatives: V̇ by Ridders against `v_dot`.
+fn identity_error<const N: usize, const M: usize>(
+    plant: &impl StrictFeedback<N>,
+    law: &impl Controller<N>,
+    x: [f64; N],
+    yd: [f64; M],
+    (ka, kb): Moving<M>,
+) -> f64 {
+    let at = |s: f64| {
+        let moved = |v: &[f64; M]| -> [f64; M] {
+            std::array::from_fn(|m| if m + 1 < M { v[m] + s * v[m + 1] } else { v[m] })
+        };
+        let (y, a, b) = (moved(&yd), moved(&ka), moved(&kb));
+        Reference::new(y[0], std::array::from_fn(|i| y[i + 1])).with_bounds(a, b)
+    };
+    let out = law.control(&x, &at(0.0)).unwrap();
+    let dx = plant.vector_field(&x, out.u);
+    let v = |s: f64| {
+        let xs: [f64; N] = std::array::from_fn(|i| x[i] + s * dx[i]);
+        law.control(&xs, &at(s)).map_or(f64::NAN, |o| o.v)
+    };
+    // The first step small enough for Ridders to trust itself (a larger
+    // one can leave a moving barrier).
+    let scale = out.v_dot.abs();
+    let mut h = 1e-3 / dx.iter().fold(1.0f64, |m, d| m.max(d.abs()));
+    let mut best = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..12 {
+        let (fd, est) = common::ridders(v, h);
+        if est.is_finite() && est < best.1 {
+            best = ((fd - out.v_dot).abs() / scale, est / scale);
+        }
+        if best.1 < 1e-10 {
+            break;
+        }
+        h /= 4.0;
+    }
+    best.0
+}
+
+/// Both bounds with their derivatives, `[ka, ka′, …]` and `[kb, kb′, …]`.
+type Moving<const M: usize> = ([f64; M], [f64; M]);
+
+/// Random bounds in (0.1, 0.6) with derivatives in [−2, 2], y_d and its
+/// derivatives in [−1, 1], z1 inside 0.9 of the bounds, the other states
+/// in [−1, 1]: (x, y_d…, (ka…, kb…)).
+fn point<const N: usize, const M: usize>(
+    rng: &mut Rng,
+) -> ([f64; N], [f64; M], Moving<M>) {
+    let bound = |rng: &mut Rng| -> [f64; M] {
+        std::array::from_fn(|m| {
+            if m == 0 {
+                rng.uniform(0.1, 0.6)
+            } else {
+                rng.uniform(-2.0, 2.0)
+            }
+        })
+    };
+    let (ka, kb) = (bound(rng), bound(rng));
+    let yd: [f64; M] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+    let z1 = rng.uniform(-0.9 * ka[0], 0.9 * kb[0]);
+    let x = std::array::from_fn(|i| {
+        if i == 0 {
+            yd[0] + z1
+        } else {
+            rng.uniform(-1.0, 1.0)
+        }
+    });
+    (x, yd, (ka, kb))
+}
+
+#[test]
+fn the_closed_loop_identity_holds_with_moving_bounds() {
+    let mut rng = Rng(0x7B);
+    let gains = Gains::new([1.0, 2.0]).unwrap();
+    let law = ex1_moving::Unified::new(gains);
+    let mut worst = 0.0f64;
+    for _ in 0..200 {
+        let (x, yd, bounds) = point::<2, 3>(&mut rng);
+        let e = identity_error(&ex1_moving::Plant, &law, x, yd, bounds);
+        assert!(
+            e < 1e-7,
+            "identity off by {e:e} at x = {x:?}, yd = {yd:?}, bounds = {bounds:?}"
+        );
+        worst = worst.max(e);
+    }
+    // Order 3, with a barrier on z3 as well (inside (−4, 5) at these points).
+    let gains = Gains::new([1.0, 2.0, 1.5]).unwrap();
+    let law = ex2_moving::Unified::new(gains, Bounds::new(40.0, 50.0).unwrap());
+    let mut checked = 0;
+    for _ in 0..200 {
+        let (x, yd, bounds) = point::<3, 4>(&mut rng);
+        if law
+            .control(
+                &x,
+                &Reference::new(yd[0], [yd[1], yd[2], yd[3]]).with_bounds(bounds.0, bounds.1),
+            )
+            .is_err()
+        {
+            continue;
+        }
+        let e = identity_error(&ex2_moving::Plant, &law, x, yd, bounds);
+        assert!(e < 1e-7, "order 3: identity off by {e:e} at x = {x:?}");
+        worst = worst.max(e);
+        checked += 1;
+    }
+    assert!(checked > 150, "{checked}");
+    println!("worst relative error of the identity with moving bounds: {worst:e}");
+}
+
+#[test]
+fn bounds_that_stand_still_give_the_constant_law() {
+    let gains = Gains::new([1.0, 1.0]).unwrap();
+    let moving = ex1_moving::Unified::new(gains);
+    let fixed = ex1_tight::Unified::new(gains, Bounds::new(0.46, 0.06).unwrap());
+    let mut rng = Rng(5);
+    for _ in 0..100 {
+        let z1 = rng.uniform(-0.4, 0.05);
+        let x = [0.2 + z1, rng.uniform(-1.0, 1.0)];
+        let d = [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)];
+        let r = Reference::new(0.2, d);
+        let a = moving
+            .control(&x, &r.with_bounds([0.46, 0.0, 0.0], [0.06, 0.0, 0.0]))
+            .unwrap();
+        let b = fixed.control(&x, &r).unwrap();
+        for (p, q) in [(a.u, b.u), (a.v, b.v), (a.v_dot, b.v_dot)] {
+            assert!((p - q).abs() <= 1e-13 * q.abs().max(1.0), "{p} vs {q}");
+        }
+    }
+}
+
+#[test]
+fn moving_bounds_are_checked() {
+    let law = ex1_moving::Unified::new(Gains::new([1.0, 1.0]).unwrap());
+    let x = [0.1, 0.0];
+    let r = Reference::new(0.0, [0.0, 0.0]);
+    assert_eq!(law.control(&x, &r), Err(ControlError::NoMovingBounds));
+    assert_eq!(law.u(&x, &r), Err(ControlError::NoMovingBounds));
+    let bad = [
+        ([0.0, 0.0, 0.0], [0.5, 0.0, 0.0], "ka", 0),
+        ([0.5, 0.0, 0.0], [-0.1, 0.0, 0.0], "kb", 0),
+        ([0.5, f64::NAN, 0.0], [0.5, 0.0, 0.0], "ka", 1),
+        ([0.5, 0.0, 0.0], [0.5, 0.0, f64::INFINITY], "kb", 2),
+        ([f64::INFINITY, 0.0, 0.0], [0.5, 0.0, 0.0], "ka", 0),
+    ];
+    for (ka, kb, name, m) in bad {
+        let e = law.control(&x, &r.with_bounds(ka, kb)).unwrap_err();
+        assert!(
+            matches!(e, ControlError::InvalidMovingBound { bound, order, .. } if bound == name && order == m),
+            "{e:?}"
+        );
+        // (NaN ≠ NaN: compared by their text.)
+        let u = law.u(&x, &r.with_bounds(ka, kb)).unwrap_err();
+        assert_eq!(format!("{u:?}"), format!("{e:?}"));
+        assert!(e.to_string().contains(name), "{e}");
+    }
+    // z1 = 0.1 outside kb = 0.05: the moving barrier holds.
+    let e = law.control(&x, &r.with_bounds([0.5, 0.0, 0.0], [0.05, 0.0, 0.0]));
+    assert!(
+        matches!(e, Err(ControlError::OutsideBarrier { kb, .. }) if kb == 0.05),
+        "{e:?}"
+    );
+    // No fixed bounds to hold, no certificate to give.
+    assert!(law.guarantee().is_none());
+}
