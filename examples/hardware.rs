@@ -26,40 +26,10 @@ use blf_runtime::sim::{Rig, Settings, SimError, simulate, simulate_on};
 mod cases;
 use cases::ex1;
 
-/// The arm, J θ̈ = −mgl sin θ − b θ̇ + Kt i, L di/dt = −R i − Ke θ̇ + u
-/// (u in volts), with inertia `$j`: one source for the model and the rig.
-macro_rules! arm {
-    ($(#[$doc:meta])* $name:ident, $j:literal) => {
-        $(#[$doc])*
-        #[blf_controller]
-        pub mod $name {
-            const J: f64 = $j;
-            const MGL: f64 = 1.0;
-            const B: f64 = 0.05;
-            const KT: f64 = 0.6;
-            const R: f64 = 1.5;
-            const L: f64 = 0.02;
-            pub fn f1(_x1: f64) -> f64 {
-                0.0
-            }
-            pub fn g1(_x1: f64) -> f64 {
-                1.0
-            }
-            pub fn f2(x1: f64, x2: f64) -> f64 {
-                (-MGL * x1.sin() - B * x2) / J
-            }
-            pub fn g2(_x1: f64, _x2: f64) -> f64 {
-                KT / J
-            }
-            pub fn f3(_x1: f64, x2: f64, x3: f64) -> f64 {
-                (-R * x3 - KT * x2) / L
-            }
-            pub fn g3(_x1: f64, _x2: f64, _x3: f64) -> f64 {
-                1.0 / L
-            }
-        }
-    };
-}
+// The DC-motor arm, as examples/constraints.rs declares it too.
+#[path = "rig/arm.rs"]
+#[macro_use]
+mod arm_plant;
 
 arm!(
     /// The arm as the law is designed.

@@ -203,6 +203,49 @@ fn closed_loop_identity_holds_along_the_augmented_loop() {
     println!("worst relative errors of the identity: {worst:?}");
 }
 
+// The third-order plant with barriers on z2 and z3 as well: the tuning
+// functions carry r_k = ∂V_k/∂z_k where a quadratic step has z_k.
+blf_test_support::adaptive3!(pub mod third_barriers: f64, laws(unified, universal), adapt(b, a), barrier(z2, z3));
+
+#[test]
+fn the_adaptive_identity_holds_with_barriers_on_the_errors() {
+    let bounds = Bounds::new(0.5, 0.4).unwrap();
+    // Wide, so that the random points are inside, and asymmetric, so that
+    // r_k is far from z_k (r ≈ z/100 near 0 for these bounds).
+    let wide = [
+        bounds,
+        Bounds::new(300.0, 100.0).unwrap(),
+        Bounds::new(200.0, 150.0).unwrap(),
+    ];
+    let truth = third_barriers::Params {
+        a: 0.4,
+        c: 1.5,
+        b: -0.8,
+    };
+    let plant = third_barriers::Plant::new(truth);
+    let g3 = Gains::new([1.0, 2.0, 1.5]).unwrap();
+    let gamma = Adaptation::new([2.0, 0.7]).unwrap();
+    let worst = [
+        check(
+            &plant,
+            &third_barriers::Unified::new(g3, wide, truth, gamma),
+            bounds,
+            [-0.8, 0.4],
+            [2.0, 0.7],
+            9,
+        ),
+        check(
+            &plant,
+            &third_barriers::Universal::new(g3, wide, truth, gamma),
+            bounds,
+            [-0.8, 0.4],
+            [2.0, 0.7],
+            10,
+        ),
+    ];
+    println!("worst relative errors of the identity with barrier(z2, z3): {worst:?}");
+}
+
 /// The same check detects a law whose adaptation term is off (an estimate
 /// moving at another rate than Γτ): the identity is not vacuous.
 #[test]

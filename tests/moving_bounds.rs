@@ -5,6 +5,7 @@
 
 mod common;
 
+use blf_runtime::Trajectory;
 use blf_runtime::barrier::ln_rem;
 use blf_runtime::prelude::*;
 use common::{Rng, load};
@@ -130,9 +131,7 @@ type Moving<const M: usize> = ([f64; M], [f64; M]);
 /// Random bounds in (0.1, 0.6) with derivatives in [−2, 2], y_d and its
 /// derivatives in [−1, 1], z1 inside 0.9 of the bounds, the other states
 /// in [−1, 1]: (x, y_d…, (ka…, kb…)).
-fn point<const N: usize, const M: usize>(
-    rng: &mut Rng,
-) -> ([f64; N], [f64; M], Moving<M>) {
+fn point<const N: usize, const M: usize>(rng: &mut Rng) -> ([f64; N], [f64; M], Moving<M>) {
     let bound = |rng: &mut Rng| -> [f64; M] {
         std::array::from_fn(|m| {
             if m == 0 {
@@ -248,4 +247,94 @@ fn moving_bounds_are_checked() {
     );
     // No fixed bounds to hold, no certificate to give.
     assert!(law.guarantee().is_none());
+}
+
+/// A funnel around y_d = 0.2 + 0.3 sin t: half-width 0.05 + 0.45 e^(−t/0.6).
+fn funnel() -> impl blf_runtime::signal::Signal + Sync {
+    use blf_runtime::signal::{Signal, constant, envelope, from_fn, sine};
+    let width = |t: f64, k: usize| {
+        let e = 0.45 * (-1.0f64 / 0.6).powi(k as i32) * (-t / 0.6).exp();
+        if k == 0 { 0.05 + e } else { e }
+    };
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let lower = from_fn(move |t, k| yd.derivative(t, k) - width(t, k));
+    let upper = from_fn(move |t, k| yd.derivative(t, k) + width(t, k));
+    envelope(yd, lower, upper)
+}
+
+blf_test_support::ex1_load!(
+    /// Example 1 with an unknown load d, adaptive, in moving bounds.
+    mod ex1_load_moving: f64,
+    adapt(d),
+    time_varying_bounds
+);
+
+#[test]
+fn every_simulator_drives_a_law_with_moving_bounds() {
+    use blf_runtime::metrics::{Metrics, barrier_margins};
+    use blf_runtime::sim::{Rig, Settings, grid, simulate, simulate_adaptive, simulate_on, sweep};
+    let yd = funnel();
+    let gains = Gains::new([1.0, 1.0]).unwrap();
+    let law = ex1_moving::Unified::new(gains);
+    let settings = Settings::new(6.0, 1e-2).unwrap();
+    // z1(0) = −0.4: inside the funnel's ±0.5 at t = 0.
+    let x0 = [-0.2, 0.0];
+    let inside = |run: &Trajectory<2>| {
+        let m = barrier_margins(run, &[]).unwrap();
+        assert_eq!(m.len(), 1, "z1 against the moving bounds");
+        assert!(m[0].inside(), "{m:?}");
+        // The funnel is ±0.053 at t = 3 s, and z1 inside it after.
+        let late: Vec<f64> = run
+            .t()
+            .iter()
+            .zip(run.z1())
+            .filter(|(t, _)| **t >= 3.0)
+            .map(|(_, z)| z)
+            .collect();
+        assert!(late.len() > 100 && late.iter().all(|z| z.abs() < 0.053));
+        m[0]
+    };
+    let continuous = simulate(&ex1_moving::Plant, &law, &yd, x0, &settings).unwrap();
+    let c = inside(&continuous);
+    // Metrics::of reads the moving bounds of each sample: the bounds
+    // passed are not used for z1's margins.
+    let m = Metrics::of(&continuous, &Bounds::new(1e3, 1e3).unwrap()).unwrap();
+    assert_eq!((m.min_margin_lower, m.min_margin_upper), (c.lower, c.upper));
+    let rig = Rig::new().zoh(1e-3, 0.0).unwrap();
+    inside(&simulate_on(&ex1_moving::Plant, &law, &yd, x0, &settings, &rig).unwrap());
+    let cases = grid(&[x0, [0.1, 0.0]], &[gains, Gains::new([2.0, 1.0]).unwrap()]);
+    let bounds = Bounds::new(1.0, 1.0).unwrap();
+    let metrics = sweep(
+        &ex1_moving::Plant,
+        |g: &Gains<2>| ex1_moving::Unified::new(*g),
+        &bounds,
+        &yd,
+        &settings,
+        &rig,
+        &cases,
+    )
+    .unwrap();
+    assert_eq!(metrics.len(), 4);
+    assert!(
+        metrics
+            .iter()
+            .all(|m| m.as_ref().is_ok_and(|m| m.inside_barrier())),
+        "{metrics:?}"
+    );
+    // The adaptive law learns d = 0.5 while z1 stays in the funnel.
+    let truth = ex1_load_moving::Params { d: 0.5 };
+    let adaptive = ex1_load_moving::Unified::new(gains, truth, Adaptation::new([5.0]).unwrap());
+    let settings = Settings::new(20.0, 1e-2).unwrap();
+    let run = simulate_adaptive(
+        &ex1_load_moving::Plant::new(truth),
+        &adaptive,
+        &yd,
+        x0,
+        [0.0],
+        &settings,
+    )
+    .unwrap();
+    inside(run.trajectory());
+    let d_hat = run.theta_hat().last().unwrap()[0];
+    assert!((d_hat - 0.5).abs() < 0.05, "d̂ = {d_hat}");
 }

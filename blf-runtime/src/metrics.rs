@@ -85,7 +85,9 @@ pub fn saturation_fraction<const N: usize>(traj: &Trajectory<N>, u_max: f64) -> 
 }
 
 impl Metrics {
-    /// The figures of `traj` against `bounds`; `None` for an empty trajectory.
+    /// The figures of `traj` against `bounds` (or, for a law with
+    /// `time_varying_bounds`, against the bounds each sample's reference
+    /// carries); `None` for an empty trajectory.
     pub fn of<const N: usize>(traj: &Trajectory<N>, bounds: &Bounds) -> Option<Metrics> {
         if traj.is_empty() {
             return None;
@@ -97,14 +99,8 @@ impl Metrics {
                 t_peak = *t;
             }
         }
-        let min_margin_lower = traj
-            .z1()
-            .map(|z| z + bounds.ka())
-            .fold(f64::INFINITY, f64::min);
-        let min_margin_upper = traj
-            .z1()
-            .map(|z| bounds.kb() - z)
-            .fold(f64::INFINITY, f64::min);
+        // Against the bounds each sample carries when they move.
+        let (min_margin_lower, min_margin_upper) = z1_margins(traj, bounds);
         let max_abs_y = traj.y().map(f64::abs).fold(0.0, f64::max);
         let z1 = |k: usize| traj.out()[k].z[0];
         let iae = integral(traj, |k| z1(k).abs());
@@ -157,6 +153,121 @@ impl Metrics {
     pub fn inside_barrier(&self) -> bool {
         self.min_margin_lower > 0.0 && self.min_margin_upper > 0.0
     }
+}
+
+/// min (z1 + ka) and min (kb − z1) over the samples, with each sample's
+/// moving bounds where its reference carries them, else `bounds`.
+fn z1_margins<const N: usize>(traj: &Trajectory<N>, bounds: &Bounds) -> (f64, f64) {
+    let mut margins = (f64::INFINITY, f64::INFINITY);
+    for (out, r) in traj.out().iter().zip(traj.reference()) {
+        let (ka, kb) = r
+            .moving_bounds()
+            .map_or((bounds.ka(), bounds.kb()), |m| (m.ka(), m.kb()));
+        margins.0 = margins.0.min(out.z[0] + ka);
+        margins.1 = margins.1.min(kb - out.z[0]);
+    }
+    margins
+}
+
+/// The smallest distance of one error z_i to each side of its barrier
+/// (−aᵢ, bᵢ) over a run (see [`barrier_margins`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BarrierMargin {
+    /// The step i of z_i (1-based).
+    pub step: usize,
+    /// min (z_i + a_i).
+    pub lower: f64,
+    /// min (b_i − z_i).
+    pub upper: f64,
+}
+
+impl BarrierMargin {
+    /// Whether z_i stayed strictly inside its barrier at every sample.
+    pub fn inside(&self) -> bool {
+        self.lower > 0.0 && self.upper > 0.0
+    }
+}
+
+/// Each barrier step's smallest margin over a run, in the order of
+/// `steps`: `(i, bounds)` for z_i with fixed bounds, z1's being replaced by
+/// the moving bounds of each sample whose reference carries them (a law
+/// with `time_varying_bounds`, whose z1 needs no entry: it comes first
+/// then). `None` for an empty run or a step outside 1..=N.
+///
+/// The barriers bound the errors z_i, not the states x_i = z_i + α_(i−1);
+/// [`peak_abs_state`] reports what the states did.
+///
+/// ```
+/// use blf_runtime::prelude::*;
+/// use blf_runtime::metrics::barrier_margins;
+/// use blf_runtime::sim::{Settings, simulate};
+/// use blf_runtime::signal::constant;
+/// #[blf_controller(barrier(z2))]
+/// pub mod ex1 {
+///     pub fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+///     pub fn g1(_x1: f64) -> f64 { 1.0 }
+///     pub fn f2(x1: f64, x2: f64) -> f64 { 0.1 * x1 * x2 - 0.2 * x1 }
+///     pub fn g2(x1: f64, _x2: f64) -> f64 { 1.0 + x1.powi(2) }
+/// }
+/// let (b1, b2) = (Bounds::new(0.46, 0.06)?, Bounds::new(2.0, 1.5)?);
+/// let law = ex1::Unified::new(Gains::new([1.0, 1.0])?, [b1, b2]);
+/// // z1(0) = −0.01 and z2(0) = 0 − α1(0) ≈ −0.58: inside both barriers.
+/// let run = simulate(&ex1::Plant, &law, &constant(0.2), [0.19, 0.0], &Settings::new(5.0, 0.01)?)?;
+/// let m = barrier_margins(&run, &[(1, b1), (2, b2)]).unwrap();
+/// assert_eq!((m[0].step, m[1].step), (1, 2));
+/// assert!(m.iter().all(|m| m.inside()));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn barrier_margins<const N: usize>(
+    traj: &Trajectory<N>,
+    steps: &[(usize, Bounds)],
+) -> Option<Vec<BarrierMargin>> {
+    if traj.is_empty() || steps.iter().any(|&(i, _)| i == 0 || i > N) {
+        return None;
+    }
+    let moving = traj.reference()[0].moving_bounds().is_some();
+    let mut margins = Vec::with_capacity(steps.len() + 1);
+    if moving && !steps.iter().any(|&(i, _)| i == 1) {
+        // Bounds are not read for z1 when every sample carries its own.
+        let (lower, upper) = z1_margins(traj, &Bounds::new(1.0, 1.0).ok()?);
+        margins.push(BarrierMargin {
+            step: 1,
+            lower,
+            upper,
+        });
+    }
+    for &(i, bounds) in steps {
+        let (lower, upper) = if i == 1 {
+            z1_margins(traj, &bounds)
+        } else {
+            traj.out()
+                .iter()
+                .fold((f64::INFINITY, f64::INFINITY), |(lo, hi), o| {
+                    (
+                        lo.min(o.z[i - 1] + bounds.ka()),
+                        hi.min(bounds.kb() - o.z[i - 1]),
+                    )
+                })
+        };
+        margins.push(BarrierMargin {
+            step: i,
+            lower,
+            upper,
+        });
+    }
+    Some(margins)
+}
+
+/// max |x_i| over the samples, for each state: what the physical states
+/// did (the barriers bound the errors z_i).
+pub fn peak_abs_state<const N: usize>(traj: &Trajectory<N>) -> [f64; N] {
+    let mut peak = [0.0f64; N];
+    for x in traj.x() {
+        for (p, v) in peak.iter_mut().zip(x) {
+            *p = p.max(v.abs());
+        }
+    }
+    peak
 }
 
 /// The scale that [`settling_time`] measures |z1| against: |z1(0)|, or
