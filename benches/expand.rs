@@ -2,8 +2,9 @@
 //! tokens in and out) for the paper's examples and the benchmark family
 //! f1 = 0.1·x1², f_i = 0.1·x_i·x1 + sin(x_(i−1)), g_i = 1 + x1²/(i+1).
 //!
-//! And the adaptive family (`blf_test_support::adaptive_family!`: two
-//! unknowns, `adapt(a, b)`).
+//! And the family with a barrier on every error (`barrier(z2, …, zn)`,
+//! with and without `time_varying_bounds`), and the adaptive family
+//! (`blf_test_support::adaptive_family!`: two unknowns, `adapt(a, b)`).
 //!
 //! `cargo bench --bench expand`
 
@@ -28,6 +29,24 @@ fn expand(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("family", n), &input, |b, input| {
             b.iter(|| blf_codegen::compile(TokenStream::new(), input.clone()).expect("compiles"))
         });
+    }
+    // A barrier on every error, with and without moving bounds on z1.
+    for n in [2, 4, 6, 8] {
+        let input = tokens(blf_test_support::family_source(n).expect("n ≤ 16"));
+        let every: Vec<String> = (2..=n).map(|i| format!("z{i}")).collect();
+        let every = format!("barrier({})", every.join(", "));
+        for (name, attr) in [
+            ("family_barriers", every.clone()),
+            (
+                "family_barriers_moving",
+                format!("{every}, time_varying_bounds"),
+            ),
+        ] {
+            let attr: TokenStream = attr.parse().expect("tokens");
+            group.bench_with_input(BenchmarkId::new(name, n), &input, |b, input| {
+                b.iter(|| blf_codegen::compile(attr.clone(), input.clone()).expect("compiles"))
+            });
+        }
     }
     let adapt: TokenStream = "adapt(a, b)".parse().expect("tokens");
     let sources = [

@@ -5,7 +5,9 @@
 //!
 //! `cargo run --release --example expand` for the table;
 //! `cargo run --release --example expand -- --print ex2` prints the
-//! generated module for `ex1`, `ex2` or `familyN` (through rustfmt if found).
+//! generated module for `ex1`, `ex2` or `familyN` (through rustfmt if found);
+//! `-- --barriers` the family with a barrier on every error, with and
+//! without moving bounds.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
@@ -47,6 +49,10 @@ fn main() {
         println!("{}", rustfmt(&code).unwrap_or(code));
         return;
     }
+    if args.iter().any(|a| a == "--barriers") {
+        barriers();
+        return;
+    }
     println!(
         "| plant | n | COST add | mul | div | call | total | graph nodes | expansion (median) |"
     );
@@ -79,6 +85,45 @@ fn main() {
             c.cost().total(),
             c.nodes(),
             times[times.len() / 2] * 1e3
+        );
+    }
+}
+
+/// The median of `runs` compilations of `input` with `attr` (ms), and the
+/// last result.
+fn timed(attr: &str, input: &TokenStream, runs: usize) -> (f64, blf_codegen::Compiled) {
+    let attr = tokens(attr);
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..runs {
+        let start = Instant::now();
+        let compiled = blf_codegen::compile(attr.clone(), input.clone()).expect("compiles");
+        times.push(start.elapsed().as_secs_f64());
+        last = Some(compiled);
+    }
+    times.sort_by(f64::total_cmp);
+    (times[times.len() / 2] * 1e3, last.expect("ran"))
+}
+
+/// `--barriers`: the family with a barrier on every error (`barrier(z2,
+/// …, zn)`), with and without moving bounds on z1, next to the plain law.
+fn barriers() {
+    println!(
+        "| n | COST, z1 only | COST, barrier(z2..zn) | expansion (median) | COST, + time_varying_bounds | expansion (median) |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for n in 2..=8 {
+        let input = tokens(blf_test_support::family_source(n).expect("n ≤ 16"));
+        let every: Vec<String> = (2..=n).map(|i| format!("z{i}")).collect();
+        let every = format!("barrier({})", every.join(", "));
+        let (_, plain) = timed("", &input, 1);
+        let (t_barrier, barrier) = timed(&every, &input, 11);
+        let (t_moving, moving) = timed(&format!("{every}, time_varying_bounds"), &input, 11);
+        println!(
+            "| {n} | {} | {} | {t_barrier:.2} ms | {} | {t_moving:.2} ms |",
+            plain.cost().total(),
+            barrier.cost().total(),
+            moving.cost().total()
         );
     }
 }

@@ -207,7 +207,8 @@ pub trait Controller<const N: usize, S: Scalar = f64> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Guarantee {
     /// k̃ = min(κ1, 2κ2, …, 2κn) (κ1 scaled down for a κ̃1 below
-    /// (ka + kb)/4): the guaranteed decay rate of Vn.
+    /// (ka + kb)/4; a step of `barrier(...)` counts κi, scaled likewise):
+    /// the guaranteed decay rate of Vn.
     pub k_tilde: f64,
     /// Lower barrier distance.
     pub ka: f64,

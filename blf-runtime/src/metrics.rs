@@ -416,8 +416,9 @@ impl std::error::Error for GuaranteeError {}
 /// Vn(t) ≤ Vn(0)·e^(−k̃t) and −Ka ≤ z1(t) ≤ Kb for all t ≥ 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Certificate {
-    /// k̃ of the law's [`Guarantee`]: min(κ1, 2κ2, …, 2κn),
-    /// κ1 scaled by 4κ̃1/(ka + kb) for a κ̃1 below (ka + kb)/4.
+    /// k̃ of the law's [`Guarantee`]: min(κ1, 2κ2, …, 2κn), κ1 scaled by
+    /// 4κ̃1/(ka + kb) for a κ̃1 below (ka + kb)/4; with `barrier(...)` a
+    /// barrier step i counts κi (scaled the same way), not 2κi.
     pub k_tilde: f64,
     /// Vn(0).
     pub v0: f64,

@@ -68,7 +68,17 @@ pub trait Signal {
         self.harmonics().map(|h| h.range())
     }
 
-    /// y_d(t) and its derivatives 1..=N, as a law of order N consumes them.
+    /// The k-th time derivatives (ka⁽ᵏ⁾, kb⁽ᵏ⁾) of z1's bounds at t, for a
+    /// signal that carries moving bounds (an [`Envelope`]); `None` (the
+    /// default) for a plain reference.
+    fn moving_bounds(&self, t: f64, k: usize) -> Option<(f64, f64)> {
+        let _ = (t, k);
+        None
+    }
+
+    /// y_d(t) and its derivatives 1..=N, as a law of order N consumes them,
+    /// with z1's moving bounds and their derivatives 1..=N when the signal
+    /// carries them ([`moving_bounds`](Signal::moving_bounds)).
     ///
     /// The trait stays usable as `dyn Signal`; on a trait object `s: &dyn
     /// Signal` call `Signal::at::<N>(&s, t)` (the reference is a `Signal`).
@@ -76,10 +86,19 @@ pub trait Signal {
     where
         Self: Sized,
     {
-        Reference::new(
+        let r = Reference::new(
             self.derivative(t, 0),
             core::array::from_fn(|i| self.derivative(t, i + 1)),
-        )
+        );
+        match self.moving_bounds(t, 0) {
+            Some((ka, kb)) => {
+                let d = |k: usize| self.moving_bounds(t, k).unwrap_or((f64::NAN, f64::NAN));
+                let ka_d = core::array::from_fn(|i| d(i + 1).0);
+                let kb_d = core::array::from_fn(|i| d(i + 1).1);
+                r.with_moving_bounds(MovingBounds::new(ka, ka_d, kb, kb_d))
+            }
+            None => r,
+        }
     }
 
     /// The barrier bounds for the output constraint |y| < ky given this
@@ -115,6 +134,9 @@ macro_rules! forward_signal {
             }
             fn range(&self) -> Option<(f64, f64)> {
                 (**self).range()
+            }
+            fn moving_bounds(&self, t: f64, k: usize) -> Option<(f64, f64)> {
+                (**self).moving_bounds(t, k)
             }
         }
     )*};
@@ -651,12 +673,13 @@ impl<S: Signal> Signal for Scaled<S> {
 }
 
 /// A reference inside an output envelope ℓ(t) < y < h(t) that moves: a
-/// signal whose [`at`](Signal::at) carries z1's bounds ka = y_d − ℓ and
-/// kb = h − y_d with their derivatives (`Reference::with_bounds`), for a
-/// law with `time_varying_bounds`. As a signal it is the reference alone
-/// (its derivatives, harmonics and range), so `simulate`, `simulate_on`,
-/// sweeps and `simulate_adaptive` drive a moving-bounds law with it as with
-/// any reference.
+/// signal whose [`moving_bounds`](Signal::moving_bounds) are z1's bounds
+/// ka = y_d − ℓ and kb = h − y_d with their derivatives, so that its
+/// [`at`](Signal::at) carries them (`Reference::with_bounds`) for a law
+/// with `time_varying_bounds`. Otherwise it is the reference alone (its
+/// derivatives, harmonics and range), so `simulate`, `simulate_on`, sweeps
+/// and `simulate_adaptive` drive a moving-bounds law with it as with any
+/// reference, also through `&` and `Box`.
 ///
 /// ```
 /// use blf_runtime::signal::{Signal, constant, envelope, from_fn};
@@ -672,6 +695,9 @@ impl<S: Signal> Signal for Scaled<S> {
 /// let b = r.moving_bounds().unwrap();
 /// assert!((b.ka() - 0.5).abs() < 1e-15 && (b.kb() - 0.5).abs() < 1e-15);
 /// assert!((b.ka_derivatives()[0] + 0.75).abs() < 1e-15); // ka′ = −0.45/0.6
+/// // Through a reference or a box, as through the signal itself.
+/// let boxed: Box<dyn Signal> = Box::new(funnel);
+/// assert_eq!(Signal::at::<2>(&boxed, 0.0), r);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Envelope<R, L, H> {
@@ -703,19 +729,13 @@ impl<R: Signal, L: Signal, H: Signal> Signal for Envelope<R, L, H> {
     fn range(&self) -> Option<(f64, f64)> {
         self.reference.range()
     }
-    /// y_d and its derivatives, with ka⁽ᵐ⁾ = y_d⁽ᵐ⁾ − ℓ⁽ᵐ⁾ and
-    /// kb⁽ᵐ⁾ = h⁽ᵐ⁾ − y_d⁽ᵐ⁾.
-    fn at<const N: usize>(&self, t: f64) -> Reference<N> {
-        let yd = |k: usize| self.reference.derivative(t, k);
-        let ka = |k: usize| yd(k) - self.lower.derivative(t, k);
-        let kb = |k: usize| self.upper.derivative(t, k) - yd(k);
-        let bounds = MovingBounds::new(
-            ka(0),
-            core::array::from_fn(|i| ka(i + 1)),
-            kb(0),
-            core::array::from_fn(|i| kb(i + 1)),
-        );
-        Reference::new(yd(0), core::array::from_fn(|i| yd(i + 1))).with_moving_bounds(bounds)
+    /// ka⁽ᵏ⁾ = y_d⁽ᵏ⁾ − ℓ⁽ᵏ⁾ and kb⁽ᵏ⁾ = h⁽ᵏ⁾ − y_d⁽ᵏ⁾.
+    fn moving_bounds(&self, t: f64, k: usize) -> Option<(f64, f64)> {
+        let yd = self.reference.derivative(t, k);
+        Some((
+            yd - self.lower.derivative(t, k),
+            self.upper.derivative(t, k) - yd,
+        ))
     }
 }
 

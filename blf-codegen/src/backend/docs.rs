@@ -48,7 +48,8 @@ pub(crate) fn law_doc(kind: LawKind, order: usize, barriers: &[usize], moving: b
          (`ControlError::OutsideStepBarrier`). On such a step Vᵢ, rᵢ = ∂Vᵢ/∂zᵢ and the damping dᵢ are step 1's \
          with (ka, kb, κ₁) replaced by (aᵢ, bᵢ, κᵢ), qᵢ = zᵢ/rᵢ = {q}, and \
          αᵢ = (−fᵢ − gᵢ₋₁·rᵢ₋₁·qᵢ − dᵢ + α̇ᵢ₋₁)/gᵢ; the step after it takes gᵢ·rᵢ as its cross term. \
-         Vₙ = Σ Vᵢ and V̇ₙ = −Σ rᵢ·dᵢ, exactly.",
+         Vₙ = Σ Vᵢ and V̇ₙ = −Σ rᵢ·dᵢ exactly: on these steps Vᵢ and rᵢ·dᵢ take the place of zᵢ²/2 and \
+         κᵢ·zᵢ² in the sums above.",
         steps.join(", ")
     )
 }

@@ -140,31 +140,25 @@ fn rust_check(module: &Module<'_>, em: &Emitter<'_>, check: &plan::Check) -> Che
                 quote!(::blf_runtime::ControlError::NonFiniteParameter { name: #name, value: #v }),
             )
         }
-        plan::Check::Input(bound @ (Input::LowerBound | Input::UpperBound), k) => {
-            let local = bound.local(*k);
-            let (name, order, v) = (
-                bound.name(),
-                Literal::usize_unsuffixed(*k),
-                w(&quote!(#local)),
-            );
-            Check {
-                finite: vec![quote!(#local)],
-                // A bound's value must be positive, its derivatives finite.
-                cond: (*k == 0).then(|| quote!((#local > 0.0))),
-                error: quote!(::blf_runtime::ControlError::InvalidMovingBound { bound: #name, order: #order, value: #v }),
-            }
-        }
-        plan::Check::Input(input, k) => {
-            let local = input.local(*k);
+        plan::Check::Input(input, index) => {
+            let local = input.local(*index);
             let local = quote!(#local);
+            let (k, v) = (Literal::usize_unsuffixed(*index), w(&local));
             let (variant, field) = match input {
                 Input::State => (quote!(NonFiniteState), quote!(index)),
                 Input::Reference => (quote!(NonFiniteReference), quote!(order)),
-                Input::Estimate | Input::LowerBound | Input::UpperBound => {
-                    (quote!(NonFiniteEstimate), quote!(index))
+                Input::Estimate => (quote!(NonFiniteEstimate), quote!(index)),
+                Input::LowerBound | Input::UpperBound => {
+                    // A bound's value must be positive, its derivatives finite.
+                    let name = input.name();
+                    let positive = (*index == 0).then(|| quote!((#local > 0.0)));
+                    return Check {
+                        finite: vec![local],
+                        cond: positive,
+                        error: quote!(::blf_runtime::ControlError::InvalidMovingBound { bound: #name, order: #k, value: #v }),
+                    };
                 }
             };
-            let (k, v) = (Literal::usize_unsuffixed(*k), w(&local));
             Check::finite(
                 local,
                 quote!(::blf_runtime::ControlError::#variant { #field: #k, value: #v }),
