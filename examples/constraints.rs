@@ -148,7 +148,7 @@ fn arm_current(out: &Path) -> Res<()> {
                         && (!barrier || z3_margin.inside());
                     println!(
                         "| {law_name} | {rig_name} | {:.3} | {max_z3:.3} | {:.3} | {max_z1:.4} | {:.4} | {} |",
-                        peak_abs_state(&run)[2],
+                        peak_abs_state(&run).ok_or("empty run")?[2],
                         m.peak_abs_u,
                         m.iae,
                         if held {

@@ -211,7 +211,8 @@ blf_test_support::adaptive3!(pub mod third_barriers: f64, laws(unified, universa
 fn the_adaptive_identity_holds_with_barriers_on_the_errors() {
     let bounds = Bounds::new(0.5, 0.4).unwrap();
     // Wide, so that the random points are inside, and asymmetric, so that
-    // r_k is far from z_k (r ≈ z/100 near 0 for these bounds).
+    // r_k is far from z_k (for the unified law r ≈ z/100 near 0 with these
+    // bounds; for the universal one r = s·s′ differs from z at O(z/a)).
     let wide = [
         bounds,
         Bounds::new(300.0, 100.0).unwrap(),

@@ -71,7 +71,9 @@ fn close(what: &str, point: usize, got: f64, want: f64, scale: f64) {
 
 /// Every point of `file` against a law's `control` and `u`: z, α, u, V
 /// and V̇, and `u` bit for bit `control`'s. All 50 points are checked,
-/// z1 = 0 and z_i ~ 1e-9 of their bounds among them.
+/// z1 = 0 and z_i ~ 1e-9 of their bounds among them (z and α to 1e-12 of
+/// the terms z_i = x_i − α_(i−1) subtracts, V and V̇ relative to
+/// themselves).
 fn check<const N: usize>(
     file: &str,
     control: impl Fn(&[f64; N], &Reference<N>) -> Result<Output<N>, ControlError>,
@@ -98,12 +100,22 @@ fn check<const N: usize>(
             close(&format!("alpha{}", i + 1), k, out.alpha[i], alpha[i], 0.0);
         }
         close("u", k, out.u, p["u"].as_f64().unwrap(), 0.0);
-        // V and V̇ inherit z_i's error, which the cancellation in
-        // x_i − α_(i−1) makes up to 2e-12 at |α| ~ 1e3 (p3, point 13):
-        // within 5e-12 (1.8e-12 is the worst seen).
+        // V and V̇ relative to themselves, also at z_i ~ 1e-9 (V ~ 1e-18):
+        // they inherit z_i's relative error, which the cancellation in
+        // x_i − α_(i−1) makes 1e-7 there (and 1e-12 at |α| ~ 1e3), twice
+        // over (V ~ z²), and nothing more.
+        let z_rel = (0..N)
+            .map(|i| ((out.z[i] - z[i]) / z[i]).abs())
+            .filter(|e| e.is_finite())
+            .fold(0.0, f64::max);
         let (v, v_dot) = (p["v"].as_f64().unwrap(), p["v_dot"].as_f64().unwrap());
-        close("v", k, out.v, v, 5.0 * v.abs());
-        close("v_dot", k, out.v_dot, v_dot, 5.0 * v_dot.abs());
+        for (what, got, want) in [("v", out.v, v), ("v_dot", out.v_dot, v_dot)] {
+            let tol = want.abs() * (2e-12 + 4.0 * z_rel);
+            assert!(
+                (got - want).abs() <= tol,
+                "point {k}: {what} = {got:e}, reference {want:e} (z to {z_rel:e})"
+            );
+        }
         let fast = u(&x, &r).unwrap();
         assert_eq!(fast.to_bits(), out.u.to_bits(), "{file}, point {k}: u");
     }
@@ -177,8 +189,10 @@ fn identity_error<const N: usize>(
     best
 }
 
-/// The closed-loop identity V̇ₙ = −Σ Wᵢ (Ridders along the plant) at every
-/// point of each vector file: near the barriers, at zᵢ ~ 1e-9 and z1 = 0.
+/// The closed-loop identity V̇ₙ = −Σ Wᵢ (Ridders along the plant) at the
+/// points of each vector file, near the barriers among them; not at those
+/// with zᵢ ~ 1e-9 or z1 = 0, where V̇ (below 1e-12) is under what the
+/// differences resolve (the vector test checks V̇ there).
 macro_rules! identity {
     ($file:literal, $module:ident :: $law:ident, $n:literal, $k:literal) => {{
         let data = load($file);
@@ -322,4 +336,51 @@ fn a_run_keeps_every_error_inside_its_barrier() {
     assert!(-0.4 < lo && hi < 0.3, "z2 in [{lo}, {hi}]");
     // It starts near the upper bound and is driven away from it.
     assert!(hi >= 0.25 && run.out().last().unwrap().z[1].abs() < 0.01);
+}
+
+/// ẍ = u with a barrier on z2, κ negligible: u = α2 = −g1·r1·q2 − κ2κ̃2r2 +
+/// α̇1 ≈ −r1·q2, which gives q2 from the law.
+#[blf_controller(barrier(z2))]
+mod double_integrator {
+    pub fn f1(_x1: f64) -> f64 {
+        0.0
+    }
+    pub fn g1(_x1: f64) -> f64 {
+        1.0
+    }
+    pub fn f2(_x1: f64, _x2: f64) -> f64 {
+        0.0
+    }
+    pub fn g2(_x1: f64, _x2: f64) -> f64 {
+        1.0
+    }
+}
+
+#[test]
+fn q_matches_the_reference_from_1e_12_to_0_99_of_the_bound() {
+    // scripts/moving_bounds_reference.py: q = (a + z)(b − z)/(a + b) at 120
+    // digits, z/a and z/b from ±1e-12 to ±0.99 (its T is the moving term's).
+    let data = load("moving_bounds_tq.json");
+    let gains = Gains::new([1e-300, 1e-300]).unwrap();
+    let z1_bounds = Bounds::new(1.0, 1.0).unwrap();
+    let (z1, r1) = (0.25, 2.0 * 0.25 / (1.25 * 0.75));
+    let mut worst = 0.0f64;
+    for p in data["points"].as_array().unwrap() {
+        let [a, b, z, q] = ["a", "b", "z", "q"].map(|k| p[k].as_f64().unwrap());
+        let law = double_integrator::Unified::new(gains, [z1_bounds, Bounds::new(a, b).unwrap()]);
+        // α1 ≈ −5e-301 is below half an ulp of x2 = z: z2 = z exactly (but
+        // at z = 0, where q(5e-301) = q(0)).
+        let out = law
+            .control(&[z1, z], &Reference::new(0.0, [0.0, 0.0]))
+            .unwrap();
+        assert!(out.z[1] == z || z == 0.0, "z2 = {:e}", out.z[1]);
+        let got = -out.u / r1;
+        let err = ((got - q) / q).abs();
+        assert!(
+            err < 1e-12,
+            "a = {a}, b = {b}, z = {z:e}: q = {got:e}, reference {q:e} ({err:e})"
+        );
+        worst = worst.max(err);
+    }
+    println!("q2: worst relative error {worst:e}");
 }

@@ -6,7 +6,6 @@
 mod common;
 
 use blf_runtime::Trajectory;
-use blf_runtime::barrier::ln_rem;
 use blf_runtime::prelude::*;
 use common::{Rng, load};
 
@@ -48,39 +47,28 @@ fn the_moving_term_matches_the_reference_from_1e_12_to_0_99_of_the_bound() {
     let data = load("moving_bounds_tq.json");
     let points = data["points"].as_array().unwrap();
     let law = integrator::Unified::new(Gains::new([1e-300]).unwrap());
-    let (mut worst, mut strict) = (0.0f64, 0);
+    let mut worst = 0.0f64;
     for p in points {
         let [a, b, da, db, z, t] = ["a", "b", "da", "db", "z", "T"].map(|k| p[k].as_f64().unwrap());
         let r = Reference::new(0.0, [0.0]).with_bounds([a, da], [b, db]);
         let out = law.control(&[z], &r).unwrap();
         // u = −κ₁κ̃₁r₁ − T₁, and κ₁κ̃₁r₁ is below 1e-290.
         let got = -out.u;
-        // T sums a ka′ and a kb′ term, which cancel where ka′ ≈ −kb′ and
-        // ka ≈ kb (T is then O(z²), not O(z)): relative to the larger term.
-        let (wa, wb) = (-z / (a + z), z / (b - z));
-        let terms = (z / (a + b)).abs()
-            * (da.abs() * (b - z) / (a + z) * ln_rem(2, wa).abs()
-                + db.abs() * (a + z) / (b - z) * ln_rem(2, wb).abs());
+        // Relative to T itself, also where ka = kb and ka′ = −kb′ make the
+        // ka′ and kb′ terms cancel to O(z²) (the points of (1, 1, 1e-3, −1e-3)).
         let err = if t == 0.0 {
             got.abs()
         } else {
-            (got - t).abs() / terms
+            ((got - t) / t).abs()
         };
         assert!(
             err < 1e-12,
-            "a = {a}, b = {b}, z = {z:e}: T = {got:e}, reference {t:e} ({err:e})"
+            "a = {a}, b = {b}, ka′ = {da}, kb′ = {db}, z = {z:e}: T = {got:e}, reference {t:e} ({err:e})"
         );
         worst = worst.max(err);
-        let close = t == 0.0 || ((got - t) / t).abs() < 1e-12;
-        strict += usize::from(close);
-        // Only ka′ = −kb′ at ka = kb cancels: elsewhere 1e-12 of T itself.
-        assert!(
-            close || (a == b && da == -db),
-            "a = {a}, b = {b}, z = {z:e}: T = {got:e}, reference {t:e}"
-        );
     }
     println!(
-        "T₁: worst error {worst:e} of the larger term over {} points, {strict} within 1e-12 of T itself",
+        "T₁: worst relative error {worst:e} over {} points",
         points.len()
     );
 }
@@ -169,7 +157,8 @@ fn the_closed_loop_identity_holds_with_moving_bounds() {
         );
         worst = worst.max(e);
     }
-    // Order 3, with a barrier on z3 as well (inside (−4, 5) at these points).
+    // Order 3, with a barrier on z3 as well, (−40, 50): most random points
+    // are inside it.
     let gains = Gains::new([1.0, 2.0, 1.5]).unwrap();
     let law = ex2_moving::Unified::new(gains, Bounds::new(40.0, 50.0).unwrap());
     let mut checked = 0;

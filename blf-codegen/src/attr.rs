@@ -264,7 +264,10 @@ fn barrier_step(name: &Ident, errors: &mut Errors) -> Option<usize> {
     let text = name.to_string();
     let index = text
         .strip_prefix('z')
-        .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+        .filter(|d| {
+            !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()) && !d.starts_with("0")
+                || *d == "0"
+        })
         .and_then(|d| d.parse::<usize>().ok());
     match index {
         Some(i) if i >= 2 => Some(i),

@@ -186,6 +186,7 @@ struct Step {
     w: Id,
     q: Option<Id>,
 }
+
 /// The seed of the Lie derivative: D(variable).
 type Seed = Box<dyn FnMut(&mut Graph, Var) -> Id>;
 
@@ -378,32 +379,65 @@ fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool, mov
     }
 }
 
-/// T₁ of the unified barrier with moving bounds: with ∂V₁/∂ka =
-/// −φ(−z/(ka + z)), ∂V₁/∂kb = −φ(z/(kb − z)) and φ(w) = −w²·R₂(w),
+/// T₁ of the unified barrier with moving bounds. With ∂V₁/∂ka =
+/// −φ(−z/(ka + z)), ∂V₁/∂kb = −φ(z/(kb − z)), φ(w) = −w²·R₂(w), lo = ka + z
+/// and hi = kb − z, T₁ = z·(ka′·A + kb′·B)/(ka + kb) with A = hi·R₂(wa)/lo,
+/// B = lo·R₂(wb)/hi, wa = −z/lo, wb = z/hi. Written as
 ///
 /// ```text
-/// T₁ = z·(ka′·(kb − z)/(ka + z)·R₂(−z/(ka + z)) + kb′·(ka + z)/(kb − z)·R₂(z/(kb − z)))/(ka + kb)
+/// ka′·A + kb′·B = ((ka′ + kb′)·P + (ka′ − kb′)·M) / (2·lo·hi)
+/// P = hi²·R₂(wa) + lo²·R₂(wb)
+/// M = hi²·R₂(wa) − lo²·R₂(wb) = −(kb − ka − 2z)(ka + kb)/2 − z·(hi²·R₃(wa)/lo + lo²·R₃(wb)/hi)
 /// ```
 ///
-/// O(z) and without cancellation at any z (R₂(0) = −1/2); `lo`, `hi`, `sum`
-/// are ka + z, kb − z and ka + kb.
+/// (R₂ = w·R₃ − 1/2): P sums two negative terms, and at ka = kb M's two
+/// terms are 2·ka·z and about −(2/3)·ka·z, so neither cancels, where the
+/// plain sum does when ka = kb and ka′ = −kb′ (A ≈ B there, and T₁ is
+/// O(z²)). O(z), no 0/0 at z = 0
+/// (R₂(0) = −1/2, R₃(0) = 1/3); `lo`, `hi`, `sum` are ka + z, kb − z and
+/// ka + kb.
 fn moving_term(graph: &mut Graph, z: Id, (lo, hi, sum): (Id, Id, Id)) -> Id {
+    let ka = graph.var(Var::MovingKa(0));
+    let kb = graph.var(Var::MovingKb(0));
     let dka = graph.var(Var::MovingKa(1));
     let dkb = graph.var(Var::MovingKb(1));
     let nz = graph.neg(z);
     let wa = graph.div(nz, lo);
     let wb = graph.div(z, hi);
-    let ra = graph.call(Func::LnRem(2), wa);
-    let rb = graph.call(Func::LnRem(2), wb);
-    let a = graph.mul(dka, hi);
-    let a = graph.mul(a, ra);
-    let a = graph.div(a, lo);
-    let b = graph.mul(dkb, lo);
-    let b = graph.mul(b, rb);
-    let b = graph.div(b, hi);
-    let ab = graph.add(a, b);
-    let t = graph.mul(z, ab);
-    graph.div(t, sum)
+    let (hi2, lo2) = (graph.powi(hi, 2), graph.powi(lo, 2));
+    let r2a = graph.call(Func::LnRem(2), wa);
+    let r2b = graph.call(Func::LnRem(2), wb);
+    let pa = graph.mul(hi2, r2a);
+    let pb = graph.mul(lo2, r2b);
+    let p = graph.add(pa, pb);
+    // M without the cancellation of hi²·R₂(wa) − lo²·R₂(wb).
+    let r3a = graph.call(Func::LnRem(3), wa);
+    let r3b = graph.call(Func::LnRem(3), wb);
+    let ma = graph.mul(hi2, r3a);
+    let ma = graph.div(ma, lo);
+    let mb = graph.mul(lo2, r3b);
+    let mb = graph.div(mb, hi);
+    let mab = graph.add(ma, mb);
+    let zm = graph.mul(z, mab);
+    let two = graph.num(2.0);
+    let z2 = graph.mul(two, z);
+    let gap = graph.sub(kb, ka);
+    let gap = graph.sub(gap, z2);
+    let half = graph.num(0.5);
+    let lin = graph.mul(gap, sum);
+    let lin = graph.mul(half, lin);
+    let m = graph.add(lin, zm);
+    let m = graph.neg(m);
+    let plus = graph.add(dka, dkb);
+    let minus = graph.sub(dka, dkb);
+    let sp = graph.mul(plus, p);
+    let dm = graph.mul(minus, m);
+    let num = graph.add(sp, dm);
+    let t = graph.mul(z, num);
+    let den = graph.mul(lo, hi);
+    let den = graph.mul(two, den);
+    let den = graph.mul(den, sum);
+    graph.div(t, den)
 }
 
 /// The log barrier of order p with bound k (switched for Tee 2009, min(ka, kb)

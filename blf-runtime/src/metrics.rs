@@ -259,15 +259,18 @@ pub fn barrier_margins<const N: usize>(
 }
 
 /// max |x_i| over the samples, for each state: what the physical states
-/// did (the barriers bound the errors z_i).
-pub fn peak_abs_state<const N: usize>(traj: &Trajectory<N>) -> [f64; N] {
+/// did (the barriers bound the errors z_i); `None` for an empty run.
+pub fn peak_abs_state<const N: usize>(traj: &Trajectory<N>) -> Option<[f64; N]> {
+    if traj.is_empty() {
+        return None;
+    }
     let mut peak = [0.0f64; N];
     for x in traj.x() {
         for (p, v) in peak.iter_mut().zip(x) {
             *p = p.max(v.abs());
         }
     }
-    peak
+    Some(peak)
 }
 
 /// The scale that [`settling_time`] measures |z1| against: |z1(0)|, or

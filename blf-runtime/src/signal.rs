@@ -679,7 +679,9 @@ impl<S: Signal> Signal for Scaled<S> {
 /// with `time_varying_bounds`. Otherwise it is the reference alone (its
 /// derivatives, harmonics and range), so `simulate`, `simulate_on`, sweeps
 /// and `simulate_adaptive` drive a moving-bounds law with it as with any
-/// reference, also through `&` and `Box`.
+/// reference, also through `&` and `Box`. Put it outermost: a sum or a
+/// scaling of an `Envelope` is a plain reference again (a moving-bounds
+/// law then refuses it with `ControlError::NoMovingBounds`).
 ///
 /// ```
 /// use blf_runtime::signal::{Signal, constant, envelope, from_fn};
