@@ -141,6 +141,33 @@ fn export_rust_is_the_committed_file() {
     );
 }
 
+/// tests/exported/ex1_constraints.rs (moving bounds and `barrier(z2)`),
+/// which tests/export.rs compares with the macro's law, is the export of
+/// its source.
+#[test]
+fn export_rust_of_constraints_is_the_committed_file() {
+    let dir =
+        std::env::temp_dir().join(format!("blf-cli-{}-export-constraints", std::process::id()));
+    let out = blf(&[
+        "export",
+        "--lang",
+        "rust",
+        "--module",
+        "ex1_constraints",
+        "--out",
+        dir.to_str().expect("path"),
+        "tests/exported/ex1_constraints_source.rs",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let exported = std::fs::read_to_string(dir.join("ex1_constraints.rs")).expect("written");
+    let committed = std::fs::read_to_string(workspace().join("tests/exported/ex1_constraints.rs"))
+        .expect("tests/exported/ex1_constraints.rs");
+    assert!(
+        exported == committed,
+        "tests/exported/ex1_constraints.rs is stale: run `cargo run -p blf-cli -- export --lang rust --module ex1_constraints --out tests/exported tests/exported/ex1_constraints_source.rs`"
+    );
+}
+
 #[test]
 fn the_export_header_names_no_absolute_path() {
     let header = |file: &Path, dir: &str| {
