@@ -66,7 +66,7 @@ mod switching;
 mod testing;
 
 pub use adaptive::{AdaptiveFailure, AdaptiveTrajectory, simulate_adaptive};
-pub use rig::{Disturbance, Rig};
+pub use rig::{Disturbance, MeasurementPolicy, Rig};
 use step_control::{Stage, at_instant};
 pub use sweep::{Case, Sweep, grid, sweep};
 
@@ -113,9 +113,10 @@ impl Settings {
         let t_end = positive("t_end", t_end)?;
         let sample_dt = positive("sample_dt", sample_dt)?;
         if sample_dt > t_end {
-            return Err(SimError::InvalidSetting {
-                name: "sample_dt (> t_end)",
+            return Err(SimError::OutOfRange {
+                name: "sample_dt",
                 value: sample_dt,
+                rule: "sample_dt <= t_end: one sample interval at most the whole run",
             });
         }
         Ok(Settings {
@@ -252,6 +253,20 @@ pub enum SimError {
         /// The offending error z_i.
         z: f64,
     },
+    /// On a rig with noise, the measured state was outside the barrier of
+    /// z_step while the plant was inside it, and the rig's
+    /// [`MeasurementPolicy`] is `Stop`.
+    MeasurementOutsideBarrier {
+        /// The sample instant.
+        t: f64,
+        /// 1-based step i of z_i.
+        step: usize,
+        /// z_i of the measured state, outside its barrier.
+        measured: f64,
+        /// z_i of the plant's state, inside it (NaN if the law refused the
+        /// true state for another reason).
+        actual: f64,
+    },
     /// A state became NaN or infinite.
     NonFiniteState {
         /// Time of the last good solver state.
@@ -321,6 +336,15 @@ impl fmt::Display for SimError {
                     "the barrier of z{step} was crossed after t = {t}: z{step} = {z}"
                 )
             }
+            SimError::MeasurementOutsideBarrier {
+                t,
+                step,
+                measured,
+                actual,
+            } => write!(
+                f,
+                "at t = {t} the measured state left the barrier of z{step} (measured z{step} = {measured}) while the plant was inside it (z{step} = {actual}): measurement noise, not the plant; Rig::on_measurement_outside chooses what to do then (stop, hold the last u, or saturate the measurement)"
+            ),
             SimError::NonFiniteState { t } => {
                 write!(f, "the state became non-finite after t = {t}")
             }
@@ -633,7 +657,7 @@ where
     };
     let mut traj = Trajectory::with_capacity(settings.sample_times().count());
     let fail = |error, trajectory| Err(Box::new(SimFailure { error, trajectory }));
-    if let Err(e) = rig.validate() {
+    if let Err(e) = rig.validate(settings) {
         return fail(e, traj);
     }
     let x0v = V::<N>::from(x0);
@@ -1076,10 +1100,16 @@ mod tests {
                 ..
             })
         ));
-        assert!(matches!(
-            Settings::new(1.0, 2.0),
-            Err(SimError::InvalidSetting { .. })
-        ));
+        // The value and the rule, not "must be > 0" of a positive value.
+        let e = Settings::new(1.0, 5.0).unwrap_err();
+        assert!(
+            matches!(e, SimError::OutOfRange { name: "sample_dt", value, .. } if value == 5.0),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            "simulation setting sample_dt = 5 is out of range: sample_dt <= t_end: one sample interval at most the whole run"
+        );
         let s = Settings::new(1.0, 0.1).unwrap();
         assert!(matches!(
             s.rk4(-1.0),

@@ -44,6 +44,25 @@ pub struct Rig<const N: usize> {
     rate_max: Option<f64>,
     pub(super) disturbance: Option<Box<Disturbance<N>>>,
     noise: Option<Noise<N>>,
+    outside: MeasurementPolicy,
+}
+
+/// What the rig does when the noisy measurement of a state is outside a
+/// barrier the plant itself is still inside (see
+/// [`Rig::on_measurement_outside`]): the choice firmware must make too.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MeasurementPolicy {
+    /// Stop the run with [`SimError::MeasurementOutsideBarrier`] (the
+    /// default: a law that sees its state outside the barrier has no
+    /// answer, and the run says so).
+    #[default]
+    Stop,
+    /// Keep the last output on the actuator for this sample.
+    HoldLast,
+    /// Move the measured error back to 0.99 of the bound it crossed (z_i
+    /// into (−0.99·a_i, 0.99·b_i), by shifting the measured x_i) and
+    /// compute u from that.
+    Saturate,
 }
 
 /// Zero-order hold: the law runs every `ts`, its output reaches the plant
@@ -74,6 +93,7 @@ impl<const N: usize> fmt::Debug for Rig<N> {
             .field("rate_max", &self.rate_max)
             .field("disturbance", &self.disturbance.as_ref().map(|_| "<fn>"))
             .field("noise", &self.noise)
+            .field("outside", &self.outside)
             .finish()
     }
 }
@@ -91,6 +111,7 @@ impl<const N: usize> Rig<N> {
             rate_max: None,
             disturbance: None,
             noise: None,
+            outside: MeasurementPolicy::Stop,
         }
     }
 
@@ -120,11 +141,18 @@ impl<const N: usize> Rig<N> {
     }
 
     /// Limit the actuator's rate: |u_k − u_(k−1)| ≤ `r_max`·ts from one
-    /// hold interval to the next (needs [`zoh`](Rig::zoh)). Applied before
-    /// the saturation.
+    /// hold interval to the next (after [`zoh`](Rig::zoh), which it
+    /// needs). Applied before the saturation.
     pub fn rate_limit(mut self, r_max: f64) -> Result<Self, SimError> {
         if !(r_max.is_finite() && r_max > 0.0) {
             return Err(out_of_range("r_max", r_max, "finite and > 0"));
+        }
+        if self.hold.is_none() {
+            return Err(out_of_range(
+                "r_max",
+                r_max,
+                "a rate limit acts per hold interval: call zoh(ts, delay) first",
+            ));
         }
         self.rate_max = Some(r_max);
         Ok(self)
@@ -144,14 +172,48 @@ impl<const N: usize> Rig<N> {
 
     /// Gaussian noise of standard deviation `sigma[i]` on each measured x_i
     /// fed to the law (not on the plant), drawn afresh at every sample
-    /// instant (needs [`zoh`](Rig::zoh)). Reproducible: the same seed gives
-    /// the same run.
+    /// instant (after [`zoh`](Rig::zoh), which it needs). Reproducible:
+    /// the same seed gives the same run.
     pub fn noise(mut self, sigma: [f64; N], seed: u64) -> Result<Self, SimError> {
         if let Some(&s) = sigma.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
             return Err(out_of_range("noise sigma", s, "finite and >= 0"));
         }
+        if self.hold.is_none() {
+            let s = sigma.iter().copied().fold(0.0, f64::max);
+            return Err(out_of_range(
+                "noise sigma",
+                s,
+                "noise is drawn at each sample instant: call zoh(ts, delay) first",
+            ));
+        }
         self.noise = Some(Noise { sigma, seed });
         Ok(self)
+    }
+
+    /// What to do when a noisy measurement is outside a barrier while the
+    /// plant is inside it ([`MeasurementPolicy::Stop`] by default). Which
+    /// of the two left is decided at each sample by evaluating the law at
+    /// the true state too; when the plant itself is outside, the run stops
+    /// whatever the policy ([`SimError::BarrierCrossed`] with the plant's
+    /// z1, or [`SimError::StepBarrierCrossed`]).
+    ///
+    /// ```
+    /// use blf_runtime::sim::{MeasurementPolicy, Rig};
+    /// let rig = Rig::<2>::new()
+    ///     .zoh(0.1, 0.0)?
+    ///     .noise([0.01, 0.0], 3)?
+    ///     .on_measurement_outside(MeasurementPolicy::HoldLast);
+    /// assert_eq!(rig.measurement_policy(), MeasurementPolicy::HoldLast);
+    /// # Ok::<(), blf_runtime::sim::SimError>(())
+    /// ```
+    pub fn on_measurement_outside(mut self, policy: MeasurementPolicy) -> Self {
+        self.outside = policy;
+        self
+    }
+
+    /// The policy of [`on_measurement_outside`](Rig::on_measurement_outside).
+    pub fn measurement_policy(&self) -> MeasurementPolicy {
+        self.outside
     }
 
     /// The hold interval ts, if the law is sampled.
@@ -164,23 +226,18 @@ impl<const N: usize> Rig<N> {
         self.u_max
     }
 
-    /// Settings that only make sense together.
-    pub(super) fn validate(&self) -> Result<(), SimError> {
-        if self.hold.is_none() {
-            if let Some(r) = self.rate_max {
-                return Err(out_of_range(
-                    "r_max",
-                    r,
-                    "a rate limit needs zoh(ts, delay)",
-                ));
-            }
-            if self.noise.is_some() {
-                return Err(out_of_range(
-                    "noise sigma",
-                    0.0,
-                    "measurement noise needs zoh(ts, delay)",
-                ));
-            }
+    /// The rig against the run's settings: a hold interval longer than
+    /// the run would sample once and never again. (A rate limit or noise
+    /// without a hold is refused where it is written.)
+    pub(super) fn validate(&self, settings: &Settings) -> Result<(), SimError> {
+        if let Some(hold) = self.hold
+            && hold.ts > settings.t_end
+        {
+            return Err(out_of_range(
+                "ts",
+                hold.ts,
+                "ts <= t_end: a hold interval longer than the run samples the law only at t = 0",
+            ));
         }
         Ok(())
     }
@@ -201,6 +258,36 @@ impl<const N: usize> Rig<N> {
         };
         self.saturate(u)
     }
+}
+
+/// The step, error and bounds of a barrier error: (i, z_i, a_i, b_i).
+fn barrier_of(e: &ControlError) -> Option<(usize, f64, f64, f64)> {
+    match *e {
+        ControlError::OutsideBarrier { z1, ka, kb } => Some((1, z1, ka, kb)),
+        ControlError::OutsideStepBarrier { step, z, ka, kb } => Some((step, z, ka, kb)),
+        _ => None,
+    }
+}
+
+/// u from `measured` with each error it puts outside a barrier moved back
+/// to 0.99 of that bound (z_i by shifting x_i, which moves z_i one for
+/// one); at most N moves, one a step.
+fn saturated<const N: usize>(
+    u_of: &impl Fn(&[f64; N]) -> Result<f64, ControlError>,
+    mut measured: [f64; N],
+    mut error: ControlError,
+) -> Result<f64, ControlError> {
+    for _ in 0..N {
+        let Some((step, z, ka, kb)) = barrier_of(&error) else {
+            return Err(error);
+        };
+        measured[step - 1] += z.clamp(-0.99 * ka, 0.99 * kb) - z;
+        match u_of(&measured) {
+            Ok(u) => return Ok(u),
+            Err(e) => error = e,
+        }
+    }
+    Err(error)
 }
 
 /// SplitMix64 (Steele, Lea, Flood 2014) and Box–Muller: a few lines, the
@@ -252,20 +339,52 @@ where
     // The law's output at t_k for the state x there, rate-limited from
     // `previous` and saturated.
     let mut output = |tk: f64, x: &V<N>, previous: f64| -> Result<f64, SimError> {
-        let mut measured: [f64; N] = (*x).into();
+        let truth: [f64; N] = (*x).into();
+        let mut measured = truth;
         if let Some((sigma, rng)) = &mut noise {
             for (m, s) in measured.iter_mut().zip(sigma.iter()) {
                 *m += s * rng.sample();
             }
         }
-        let command = sys
-            .law
-            .control(&measured, &sys.reference.at::<N>(tk))
-            .and_then(|out| match out.u {
+        let r = sys.reference.at::<N>(tk);
+        let u_of = |m: &[f64; N]| {
+            sys.law.control(m, &r).and_then(|out| match out.u {
                 u if u.is_finite() => Ok(u),
                 _ => Err(ControlError::NonFiniteResult { quantity: "u" }),
             })
-            .map_err(|e| at_instant(tk, e))?;
+        };
+        let command = match u_of(&measured) {
+            Ok(u) => u,
+            Err(e) => {
+                // A noisy measurement outside a barrier: did the plant leave?
+                let Some((step, z, ..)) = barrier_of(&e).filter(|_| measured != truth) else {
+                    return Err(at_instant(tk, e));
+                };
+                if let Err(plant) = u_of(&truth)
+                    && barrier_of(&plant).is_some()
+                {
+                    return Err(at_instant(tk, plant));
+                }
+                match rig.outside {
+                    MeasurementPolicy::Stop => {
+                        let actual = sys
+                            .law
+                            .control(&truth, &r)
+                            .map_or(f64::NAN, |o| o.z[step - 1]);
+                        return Err(SimError::MeasurementOutsideBarrier {
+                            t: tk,
+                            step,
+                            measured: z,
+                            actual,
+                        });
+                    }
+                    MeasurementPolicy::HoldLast => return Ok(previous),
+                    MeasurementPolicy::Saturate => {
+                        saturated(&u_of, measured, e).map_err(|e| at_instant(tk, e))?
+                    }
+                }
+            }
+        };
         Ok(rig.actuate(command, previous, hold.ts))
     };
     let ratio = t_end / hold.ts;
@@ -521,8 +640,9 @@ mod tests {
         let rig = Rig::new().zoh(1e-3, 1e-3 - 1e-10).unwrap();
         let run = simulate_on(&plant, &law, &Zero, [1.0], &s, &rig).unwrap();
         assert_eq!(run.len(), 6);
-        // Ts not dividing t_end, Ts above t_end, sampling coarser than Ts.
-        for (t_end, dt, ts) in [(1.0, 0.1, 0.3), (0.2, 0.1, 0.5), (1.0, 0.25, 0.01)] {
+        // Ts not dividing t_end, Ts equal to it, sampling coarser than Ts
+        // (Ts above t_end is refused: `bad_rig_settings_are_typed_errors`).
+        for (t_end, dt, ts) in [(1.0, 0.1, 0.3), (0.2, 0.1, 0.2), (1.0, 0.25, 0.01)] {
             let s = Settings::new(t_end, dt).unwrap();
             let rig = Rig::new().zoh(ts, 0.0).unwrap();
             let run = simulate_on(&plant, &law, &Zero, [1.0], &s, &rig).unwrap();
@@ -561,14 +681,131 @@ mod tests {
             assert!(e.to_string().contains(name), "{e}");
         }
         drop(r);
-        let s = Settings::new(1.0, 0.1).unwrap();
-        for rig in [
-            Rig::new().rate_limit(1.0).unwrap(),
-            Rig::new().noise([0.1], 0).unwrap(),
+        // Refused where written, with the value given and the rule.
+        for (e, name, value) in [
+            (Rig::<1>::new().rate_limit(1.0).unwrap_err(), "r_max", 1.0),
+            (
+                Rig::<1>::new().noise([0.01], 0).unwrap_err(),
+                "noise sigma",
+                0.01,
+            ),
         ] {
-            let f = unit_loop(&rig, &s).unwrap_err();
-            assert!(f.to_string().contains("needs zoh"), "{f}");
-            assert!(f.trajectory.is_empty());
+            assert!(
+                matches!(e, SimError::OutOfRange { name: n, value: v, .. } if n == name && v == value),
+                "{e:?}"
+            );
+            assert!(e.to_string().contains("zoh(ts, delay) first"), "{e}");
+        }
+        assert!(
+            Rig::<1>::new()
+                .zoh(0.1, 0.0)
+                .unwrap()
+                .noise([0.01], 0)
+                .is_ok()
+        );
+        // A hold longer than the run is refused before it starts.
+        let s = Settings::new(1.0, 0.1).unwrap();
+        let f = unit_loop(&Rig::new().zoh(2.0, 0.0).unwrap(), &s).unwrap_err();
+        assert!(
+            matches!(f.error, SimError::OutOfRange { name: "ts", value, .. } if value == 2.0),
+            "{f}"
+        );
+        assert!(f.to_string().contains("ts <= t_end"), "{f}");
+        assert!(f.trajectory.is_empty());
+        // A hold as long as the run is one interval, as before.
+        assert!(unit_loop(&Rig::new().zoh(1.0, 0.0).unwrap(), &s).is_ok());
+    }
+
+    /// ẋ = u under u = −x, refused for |x| ≥ 1, from 0.95 at 10 Hz with
+    /// noise 0.3 (seed `seed`) on the measurement: the measurement may
+    /// leave the barrier while the plant does not.
+    fn noisy(
+        policy: MeasurementPolicy,
+        seed: u64,
+    ) -> Result<crate::trajectory::Trajectory<1>, Box<super::super::SimFailure<1>>> {
+        let law = Proportional { k: 1.0, limit: 1.0 };
+        let rig = Rig::new()
+            .zoh(0.1, 0.0)
+            .unwrap()
+            .noise([0.3], seed)
+            .unwrap()
+            .on_measurement_outside(policy);
+        let s = Settings::new(3.0, 0.1).unwrap();
+        simulate_on(&Scalar1 { a: 0.0 }, &law, &Zero, [0.95], &s, &rig)
+    }
+
+    #[test]
+    fn a_measurement_outside_the_barrier_is_told_from_the_plant() {
+        // The first seed whose noise takes the measurement out after t = 0.
+        let (seed, f) = (1..100)
+            .find_map(|seed| {
+                let f = noisy(MeasurementPolicy::default(), seed).err()?;
+                matches!(f.error, SimError::MeasurementOutsideBarrier { t, .. } if t > 0.0)
+                    .then_some((seed, f))
+            })
+            .expect("a seed in 1..100");
+        // Stop (the default): which one left, with both values.
+        let SimError::MeasurementOutsideBarrier {
+            t,
+            step,
+            measured,
+            actual,
+        } = f.error
+        else {
+            panic!("{:?}", f.error);
+        };
+        assert_eq!(step, 1);
+        assert!(
+            measured.abs() >= 1.0 && actual.abs() < 1.0,
+            "{measured} {actual}"
+        );
+        // The plant's z1 is the state at t, the last sample recorded.
+        let last = f.trajectory.len() - 1;
+        assert!((f.trajectory.t()[last] - t).abs() < 1e-12 || f.trajectory.t()[last] < t);
+        let text = f.to_string();
+        assert!(
+            text.contains("measured state") && text.contains("on_measurement_outside"),
+            "{text}"
+        );
+        // Hold the last u: the run goes on, u unchanged at that sample.
+        let held = noisy(MeasurementPolicy::HoldLast, seed).unwrap();
+        assert_eq!(*held.t().last().unwrap(), 3.0);
+        let k = (0..held.len())
+            .find(|&k| (held.t()[k] - t).abs() < 1e-9)
+            .unwrap();
+        assert_eq!(held.out()[k].u, held.out()[k - 1].u);
+        // Saturate: the measured z1 moved to 0.99 of the bound, u = −0.99.
+        let sat = noisy(MeasurementPolicy::Saturate, seed).unwrap();
+        assert_eq!(*sat.t().last().unwrap(), 3.0);
+        let k = (0..sat.len())
+            .find(|&k| (sat.t()[k] - t).abs() < 1e-9)
+            .unwrap();
+        assert_eq!(sat.out()[k].u, -0.99 * measured.signum());
+    }
+
+    #[test]
+    fn a_plant_outside_the_barrier_stops_the_run_whatever_the_policy() {
+        // ẋ = 3x + u under u = −0.5x grows out of |x| < 1; the noise is small.
+        let law = Proportional { k: 0.5, limit: 1.0 };
+        let s = Settings::new(3.0, 0.1).unwrap();
+        for policy in [
+            MeasurementPolicy::Stop,
+            MeasurementPolicy::HoldLast,
+            MeasurementPolicy::Saturate,
+        ] {
+            let rig = Rig::new()
+                .zoh(0.1, 0.0)
+                .unwrap()
+                .noise([1e-3], 5)
+                .unwrap()
+                .on_measurement_outside(policy);
+            let f = simulate_on(&Scalar1 { a: 3.0 }, &law, &Zero, [0.5], &s, &rig).unwrap_err();
+            // The plant's z1, not the measured one.
+            assert!(
+                matches!(f.error, SimError::BarrierCrossed { z1, .. } if z1 >= 1.0),
+                "{policy:?}: {:?}",
+                f.error
+            );
         }
     }
 }
