@@ -9,7 +9,8 @@
 //!
 //! The checks come in three groups, by what they read, so that a back end
 //! may test each as soon as its inputs exist (the C does) or all at once
-//! (the Rust does): the inputs (parameters, state, reference, estimates),
+//! (the Rust does): the inputs (parameters, state, reference, moving
+//! bounds, estimates),
 //! then z1 against its barrier, then the computed values (the gᵢ the law
 //! divides by, every output, each zᵢ of `barrier(...)` against its barrier
 //! right after its finiteness). The order within and across the groups is
