@@ -9,7 +9,7 @@ mod common;
 use blf_runtime::metrics::Metrics;
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, sine};
-use blf_runtime::sim::{Settings, simulate, simulate_adaptive};
+use blf_runtime::sim::{Rig, Settings, simulate, simulate_adaptive, simulate_adaptive_on};
 use common::{Rng, ridders};
 
 blf_test_support::ex1_load!(pub mod ex1_d: f64, laws(unified, tee2009(p = 4), quadratic), adapt(d));
@@ -352,6 +352,84 @@ fn an_unknown_load_on_example_1_is_learned() {
     assert!(adaptive < 1e-3 * offset, "{adaptive:e} vs {offset:e}");
     assert!((d_hat - truth).abs() < 1e-2, "d_hat = {d_hat}");
     assert_v_decreases(&run, [truth], [20.0]);
+}
+
+/// The same load learned as firmware learns it: at 1 kHz, |u| ≤ 20 (the
+/// law asks for more at the start), θ̂ stepped once a sample by the law's
+/// `Adaptation::step`, with noise on the measurement; and the estimate's
+/// box holds on the rig.
+#[test]
+fn an_unknown_load_is_learned_on_a_sampled_saturated_rig() {
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let ky = 0.56;
+    let bounds = yd.bounds_for(ky).unwrap();
+    let gains = Gains::new([2.0, 2.0]).unwrap();
+    let truth = 5.0;
+    let plant = ex1_d::Plant::new(ex1_d::Params { d: truth });
+    let model = ex1_d::Params { d: 0.0 };
+    let s = Settings::new(40.0, 0.01).unwrap();
+    let rig = Rig::new().zoh(1e-3, 0.0).unwrap().saturation(20.0).unwrap();
+    let law = ex1_d::Unified::new(gains, bounds, model, Adaptation::new([20.0]).unwrap());
+    let run = simulate_adaptive_on(&plant, &law, &yd, [0.1, 0.0], [0.0], &s, &rig).unwrap();
+    let tail = common::constrained_tail(run.trajectory(), &bounds, ky, 30.0);
+    let d_hat = run.theta_hat().last().unwrap()[0];
+    let peak = run
+        .trajectory()
+        .out()
+        .iter()
+        .map(|o| o.u.abs())
+        .fold(0.0, f64::max);
+    println!("on the rig: d_hat(40) = {d_hat}, max |z1| over [30, 40] s {tail:e}, peak |u| {peak}");
+    assert!((d_hat - truth).abs() < 0.01 * truth, "d_hat = {d_hat}");
+    assert_eq!(peak, 20.0, "saturated at the start");
+    // The estimate steps once a sample: constant within each hold.
+    let (t, th) = (run.trajectory().t(), run.theta_hat());
+    for k in 1..run.len() {
+        let same_hold = (t[k] / 1e-3).floor() == (t[k - 1] / 1e-3).floor();
+        assert!(!same_hold || th[k] == th[k - 1], "t = {}", t[k]);
+    }
+    // With noise on the measurement the estimate still lands within 1 %.
+    let noisy = Rig::new()
+        .zoh(1e-3, 0.0)
+        .unwrap()
+        .saturation(20.0)
+        .unwrap()
+        .noise([1e-4, 1e-3], 3)
+        .unwrap();
+    let run = simulate_adaptive_on(&plant, &law, &yd, [0.1, 0.0], [0.0], &s, &noisy).unwrap();
+    let d_hat = run.theta_hat().last().unwrap()[0];
+    assert!(
+        (d_hat - truth).abs() < 0.01 * truth,
+        "noisy: d_hat = {d_hat}"
+    );
+    // A box below the truth: the estimate stops at its face, as firmware's.
+    let boxed = ex1_d::Unified::new(
+        gains,
+        bounds,
+        model,
+        Adaptation::new([20.0])
+            .unwrap()
+            .with_box([0.0], [3.0], 0.1)
+            .unwrap(),
+    );
+    let run = simulate_adaptive_on(
+        &plant,
+        &boxed,
+        &yd,
+        [0.1, 0.0],
+        [0.0],
+        &Settings::new(10.0, 0.01).unwrap(),
+        &rig,
+    );
+    let th = match &run {
+        Ok(run) => run.theta_hat().to_vec(),
+        Err(f) => f.trajectory.theta_hat().to_vec(),
+    };
+    assert!(th.iter().all(|t| t[0] <= 3.0), "the box");
+    // It is pressed into the layer (2.9, 3] below the face, where the
+    // projection slows it to 0.
+    let top = th.iter().map(|t| t[0]).fold(f64::NEG_INFINITY, f64::max);
+    assert!(top > 2.9, "the estimate stays at {top}, below the layer");
 }
 
 /// Example 2 with the coefficient a of f1 unknown (true a = 1, the law's

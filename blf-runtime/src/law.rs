@@ -114,6 +114,45 @@ pub trait AdaptiveController<const N: usize, const Q: usize, S: Scalar = f64> {
         let _ = (x, r);
         None
     }
+
+    /// One step of the estimate in a loop that runs every `dt` (firmware,
+    /// `sim::simulate_adaptive_on`): θ̂ + `dt`·θ̂′ with the rate of this
+    /// sample. The default is that explicit Euler step with every value
+    /// checked finite; the generated laws take their
+    /// [`Adaptation::step`](crate::Adaptation::step), which also clamps
+    /// into its box.
+    ///
+    /// # Errors
+    ///
+    /// `ParamError::NonFinite` naming `theta_hat`, `theta_hat_dot` or the
+    /// step, or `dt` not finite and > 0.
+    fn adaptation_step(
+        &self,
+        theta_hat: &[S; Q],
+        theta_hat_dot: &[S; Q],
+        dt: S,
+    ) -> Result<[S; Q], crate::ParamError> {
+        let dt = crate::params::positive("dt", dt)?;
+        let finite = |name: &'static str, v: S| {
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(crate::ParamError::NonFinite {
+                    name,
+                    value: v.to_f64(),
+                })
+            }
+        };
+        let mut next = *theta_hat;
+        for q in 0..Q {
+            let (th, rate) = (
+                finite("theta_hat", theta_hat[q])?,
+                finite("theta_hat_dot", theta_hat_dot[q])?,
+            );
+            next[q] = finite("theta_hat + dt * theta_hat_dot", th + dt * rate)?;
+        }
+        Ok(next)
+    }
 }
 
 /// The size M = N + Q of an adaptive law's closed-loop state [x; θ̂]

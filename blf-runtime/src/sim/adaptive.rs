@@ -4,7 +4,8 @@
 
 use core::fmt;
 
-use super::step_control::Stage;
+use super::rig::{Measurement, Rig, Sampled, run_held, sample};
+use super::step_control::{Stage, at_instant};
 use super::{Loop, Recorder, Settings, SimError, V, integrator};
 use crate::error_kinds::ControlError;
 use crate::law::{AdaptiveController, AdaptiveOutput, AugmentedState, Output, StrictFeedback};
@@ -112,11 +113,15 @@ impl<const N: usize, const Q: usize> std::error::Error for AdaptiveFailure<N, Q>
     }
 }
 
-/// The loop [ẋ; θ̂′] = [F(x, u(x, θ̂, y_d(t))); Γτ(x, θ̂, y_d(t))].
+/// The loop [ẋ; θ̂′] = [F(x, u(x, θ̂, y_d(t))); Γτ(x, θ̂, y_d(t))], or on a
+/// rig between two samples [ẋ; θ̂′] = [F(x, u) + d(t, x); 0] with u held
+/// (θ̂ steps at the samples).
 struct AdaptiveLoop<'a, P, C, S, const N: usize, const Q: usize> {
     plant: &'a P,
     law: &'a C,
     reference: &'a S,
+    rig: Option<&'a Rig<N>>,
+    held: Option<f64>,
 }
 
 impl<P, C, S, const N: usize, const Q: usize> AdaptiveLoop<'_, P, C, S, N, Q>
@@ -152,16 +157,21 @@ where
     type Record = AdaptiveTrajectory<N, Q>;
 
     fn rhs(&self, t: f64, y: &V<M>) -> Result<V<M>, Stage> {
-        let (_, out) = self.output(t, y)?;
         let (x, _) = Self::split(y);
-        let dx = self.plant.vector_field(&x, out.u);
-        let dy = V::<M>::from_fn(|i, _| {
-            if i < N {
-                dx[i]
-            } else {
-                out.theta_hat_dot[i - N]
+        let (u, rate) = match self.held {
+            Some(u) => (u, [0.0; Q]),
+            None => {
+                let (_, out) = self.output(t, y)?;
+                (out.u, out.theta_hat_dot)
             }
-        });
+        };
+        let mut dx = self.plant.vector_field(&x, u);
+        if let Some(d) = self.rig.and_then(|r| r.disturbance.as_ref()) {
+            for (dx, d) in dx.iter_mut().zip(d(t, &x)) {
+                *dx += d;
+            }
+        }
+        let dy = V::<M>::from_fn(|i, _| if i < N { dx[i] } else { rate[i - N] });
         if dy.iter().all(|v| v.is_finite()) {
             Ok(dy)
         } else {
@@ -172,17 +182,25 @@ where
     }
 
     fn switching(&self, t: f64, y: &V<M>) -> Option<f64> {
+        if self.held.is_some() {
+            return None;
+        }
         let (x, _) = Self::split(y);
         self.law.switching_function(&x, &self.reference.at::<N>(t))
     }
 
+    /// The law's outputs at the true state and estimate, with the u acting
+    /// on the plant on a rig (and θ̂′ the law's rate there).
     fn write(
         &self,
         t: f64,
         y: &V<M>,
         record: &mut AdaptiveTrajectory<N, Q>,
     ) -> Result<(), ControlError> {
-        let (r, out) = self.output(t, y)?;
+        let (r, mut out) = self.output(t, y)?;
+        if let Some(u) = self.held {
+            out.u = u;
+        }
         let (x, theta_hat) = Self::split(y);
         record.push(t, x, theta_hat, r, out);
         Ok(())
@@ -235,23 +253,214 @@ where
         plant,
         law,
         reference,
+        rig: None,
+        held: None,
     };
+    run_continuous::<N, Q, M, P, C, S>(&sys, x0, theta_hat0, settings)
+}
+
+/// An empty record for the run's samples.
+fn record<const N: usize, const Q: usize>(settings: &Settings) -> AdaptiveTrajectory<N, Q> {
     let n = settings.sample_times().count();
-    let mut traj = AdaptiveTrajectory {
+    AdaptiveTrajectory {
         trajectory: Trajectory::with_capacity(n),
         theta_hat: Vec::with_capacity(n),
         theta_hat_dot: Vec::with_capacity(n),
-    };
-    let fail = |error, trajectory| Err(Box::new(AdaptiveFailure { error, trajectory }));
+    }
+}
+
+/// [x(0); θ̂(0)], or the initial state's error.
+fn initial<const N: usize, const Q: usize, const M: usize>(
+    x0: [f64; N],
+    theta_hat0: [f64; Q],
+) -> Result<V<M>, SimError> {
     if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
         let e = ControlError::NonFiniteState {
             index: i + 1,
             value: x0[i],
         };
-        return fail(SimError::InitialState(e), traj);
+        return Err(SimError::InitialState(e));
     }
-    let y0 = V::<M>::from_fn(|i, _| if i < N { x0[i] } else { theta_hat0[i - N] });
-    if let Err(e) = Loop::<M>::write(&sys, 0.0, &y0, &mut traj) {
+    Ok(V::<M>::from_fn(|i, _| {
+        if i < N { x0[i] } else { theta_hat0[i - N] }
+    }))
+}
+
+/// Simulates an adaptive law through `rig` as firmware runs it: at each
+/// sample t_k the law sees the (noisy) state and its estimate θ̂_k, its
+/// (rate-limited, saturated) u is held from t_k + delay on, and the
+/// estimate steps once, θ̂_(k+1) = θ̂_k + ts·θ̂′_k (the law's
+/// [`adaptation_step`](AdaptiveController::adaptation_step): the
+/// generated laws' `Adaptation::step`, clamped into its box), held until
+/// the next sample. Disturbances act on the plant as in
+/// [`simulate_on`](super::simulate_on); a measurement outside a barrier
+/// the plant is inside follows the rig's
+/// [`MeasurementPolicy`](super::MeasurementPolicy) (`HoldLast` also
+/// holds the estimate). Without [`Rig::zoh`] it is
+/// [`simulate_adaptive`] with the rig's disturbance; saturation and noise
+/// need a hold. M = N + Q is inferred from the law.
+///
+/// The recorded θ̂ at a sample is the estimate the law used there; the
+/// recorded θ̂′ is the law's rate at the true state.
+///
+/// ```
+/// use blf_runtime::prelude::*;
+/// use blf_runtime::signal::constant;
+/// use blf_runtime::sim::{Rig, Settings, simulate_adaptive_on};
+///
+/// // ẋ1 = x2, ẋ2 = d + u with an unknown constant load d, at 1 kHz, |u| ≤ 5.
+/// #[blf_controller(adapt(d))]
+/// pub mod cart {
+///     pub struct Params { pub d: f64 }
+///     pub fn f1(_x1: f64, _p: &Params) -> f64 { 0.0 }
+///     pub fn g1(_x1: f64, _p: &Params) -> f64 { 1.0 }
+///     pub fn f2(_x1: f64, _x2: f64, p: &Params) -> f64 { p.d }
+///     pub fn g2(_x1: f64, _x2: f64, _p: &Params) -> f64 { 1.0 }
+/// }
+///
+/// let truth = cart::Params { d: 2.0 };
+/// let law = cart::Unified::new(Gains::new([1.0, 2.0])?, Bounds::new(0.5, 0.5)?, truth, Adaptation::new([4.0])?);
+/// let rig = Rig::new().zoh(1e-3, 0.0)?.saturation(5.0)?;
+/// let run = simulate_adaptive_on(&cart::Plant::new(truth), &law, &constant(0.1), [0.0, 0.0], [0.0], &Settings::new(30.0, 0.1)?, &rig)?;
+/// let d_hat = run.theta_hat().last().unwrap()[0];
+/// assert!((d_hat - 2.0).abs() < 1e-2, "{d_hat}");
+/// assert!(run.trajectory().z1().all(|z| z.abs() < 0.5));
+/// # Ok::<(), blf_runtime::Error>(())
+/// ```
+pub fn simulate_adaptive_on<const N: usize, const Q: usize, const M: usize, P, C, S>(
+    plant: &P,
+    law: &C,
+    reference: &S,
+    x0: [f64; N],
+    theta_hat0: [f64; Q],
+    settings: &Settings,
+    rig: &Rig<N>,
+) -> Result<AdaptiveTrajectory<N, Q>, Box<AdaptiveFailure<N, Q>>>
+where
+    P: StrictFeedback<N>,
+    C: AdaptiveController<N, Q> + AugmentedState<M>,
+    S: Signal,
+{
+    const { assert!(M == N + Q, "AugmentedState<M> needs M = N + Q") };
+    let Some(hold) = rig.hold else {
+        if let Some(u_max) = rig.u_max() {
+            let rule = "an adaptive law on a rig with saturation needs zoh(ts, delay)";
+            let error = SimError::OutOfRange {
+                name: "u_max",
+                value: u_max,
+                rule,
+            };
+            return Err(Box::new(AdaptiveFailure {
+                error,
+                trajectory: AdaptiveTrajectory::default(),
+            }));
+        }
+        // Continuous control: the loop of `simulate_adaptive`, disturbed.
+        let sys = AdaptiveLoop {
+            plant,
+            law,
+            reference,
+            rig: Some(rig),
+            held: None,
+        };
+        return run_continuous::<N, Q, M, P, C, S>(&sys, x0, theta_hat0, settings);
+    };
+    let sys = |held| AdaptiveLoop {
+        plant,
+        law,
+        reference,
+        rig: Some(rig),
+        held,
+    };
+    let mut traj = record::<N, Q>(settings);
+    let fail = |error, trajectory| Err(Box::new(AdaptiveFailure { error, trajectory }));
+    let y0 = match rig
+        .validate(settings)
+        .and_then(|()| initial::<N, Q, M>(x0, theta_hat0))
+    {
+        Ok(y0) => y0,
+        Err(e) => return fail(e, traj),
+    };
+    let mut noise = Measurement::new(rig);
+    // The estimate for the next hold, set by each sample.
+    let next = core::cell::Cell::new(theta_hat0);
+    let command = |tk: f64, y: &V<M>, previous: f64| -> Result<f64, SimError> {
+        let (truth, theta_hat) = AdaptiveLoop::<P, C, S, N, Q>::split(y);
+        let measured = noise.measure(truth);
+        let r = reference.at::<N>(tk);
+        let eval = |m: &[f64; N]| {
+            law.control(m, &theta_hat, &r).and_then(|out| match out.u {
+                u if u.is_finite() => Ok(out),
+                _ => Err(ControlError::NonFiniteResult { quantity: "u" }),
+            })
+        };
+        Ok(
+            match sample(rig, tk, (truth, measured), eval, |o, i| o.z[i - 1])? {
+                Sampled::Fresh(out) => {
+                    let stepped = law
+                        .adaptation_step(&theta_hat, &out.theta_hat_dot, hold.ts)
+                        .map_err(|_| {
+                            at_instant(
+                                tk,
+                                ControlError::NonFiniteResult {
+                                    quantity: "theta_hat",
+                                },
+                            )
+                        })?;
+                    next.set(stepped);
+                    rig.actuate(out.u, previous, hold.ts)
+                }
+                Sampled::Hold => {
+                    next.set(theta_hat);
+                    previous
+                }
+            },
+        )
+    };
+    let after_hold = |y: &mut V<M>| {
+        for (q, v) in next.get().into_iter().enumerate() {
+            y[N + q] = v;
+        }
+    };
+    let mut rec = Recorder {
+        times: settings.sample_times().collect(),
+        next: 0,
+        traj: &mut traj,
+    };
+    match run_held(
+        hold,
+        settings,
+        y0,
+        &mut rec,
+        command,
+        |u| sys(Some(u)),
+        after_hold,
+    ) {
+        Ok(()) => Ok(traj),
+        Err(error) => fail(error, traj),
+    }
+}
+
+/// The continuous run of `sys` from [x(0); θ̂(0)] (`simulate_adaptive`,
+/// and `simulate_adaptive_on` without a hold).
+fn run_continuous<const N: usize, const Q: usize, const M: usize, P, C, S>(
+    sys: &AdaptiveLoop<'_, P, C, S, N, Q>,
+    x0: [f64; N],
+    theta_hat0: [f64; Q],
+    settings: &Settings,
+) -> Result<AdaptiveTrajectory<N, Q>, Box<AdaptiveFailure<N, Q>>>
+where
+    P: StrictFeedback<N>,
+    C: AdaptiveController<N, Q>,
+    S: Signal,
+{
+    let mut traj = record::<N, Q>(settings);
+    let fail = |error, trajectory| Err(Box::new(AdaptiveFailure { error, trajectory }));
+    let y0 = match initial::<N, Q, M>(x0, theta_hat0) {
+        Ok(y0) => y0,
+        Err(e) => return fail(e, traj),
+    };
+    if let Err(e) = Loop::<M>::write(sys, 0.0, &y0, &mut traj) {
         return fail(SimError::InitialState(e), traj);
     }
     let mut rec = Recorder {
@@ -259,7 +468,7 @@ where
         next: 0,
         traj: &mut traj,
     };
-    match integrator::continuous(&sys, y0, settings, &mut rec) {
+    match integrator::continuous(sys, y0, settings, &mut rec) {
         Ok(()) => Ok(traj),
         Err(error) => fail(error, traj),
     }

@@ -65,7 +65,7 @@ mod switching;
 #[cfg(test)]
 mod testing;
 
-pub use adaptive::{AdaptiveFailure, AdaptiveTrajectory, simulate_adaptive};
+pub use adaptive::{AdaptiveFailure, AdaptiveTrajectory, simulate_adaptive, simulate_adaptive_on};
 pub use rig::{Disturbance, MeasurementPolicy, Rig};
 use step_control::{Stage, at_instant};
 pub use sweep::{Case, Sweep, grid, sweep};

@@ -12,7 +12,7 @@ use core::fmt;
 
 use super::integrator::Integrator;
 use super::step_control::at_instant;
-use super::{ClosedLoop, Recorder, Settings, SimError, V, instant};
+use super::{ClosedLoop, Loop, Recorder, Settings, SimError, V, instant};
 use crate::error_kinds::ControlError;
 use crate::law::{Controller, StrictFeedback};
 use crate::signal::Signal;
@@ -69,7 +69,7 @@ pub enum MeasurementPolicy {
 /// `delay` later.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Hold {
-    ts: f64,
+    pub(super) ts: f64,
     delay: f64,
 }
 
@@ -251,7 +251,7 @@ impl<const N: usize> Rig<N> {
     }
 
     /// What reaches the plant for a commanded u, from the previous output.
-    fn actuate(&self, command: f64, previous: f64, ts: f64) -> f64 {
+    pub(super) fn actuate(&self, command: f64, previous: f64, ts: f64) -> f64 {
         let u = match self.rate_max {
             Some(r) => command.clamp(previous - r * ts, previous + r * ts),
             None => command,
@@ -269,14 +269,14 @@ fn barrier_of(e: &ControlError) -> Option<(usize, f64, f64, f64)> {
     }
 }
 
-/// u from `measured` with each error it puts outside a barrier moved back
-/// to 0.99 of that bound (z_i by shifting x_i, which moves z_i one for
-/// one); at most N moves, one a step.
-fn saturated<const N: usize>(
-    u_of: &impl Fn(&[f64; N]) -> Result<f64, ControlError>,
+/// The law's output from `measured` with each error it puts outside a
+/// barrier moved back to 0.99 of that bound (z_i by shifting x_i, which
+/// moves z_i one for one); at most N moves, one a step.
+fn saturated<const N: usize, T>(
+    u_of: &impl Fn(&[f64; N]) -> Result<T, ControlError>,
     mut measured: [f64; N],
     mut error: ControlError,
-) -> Result<f64, ControlError> {
+) -> Result<T, ControlError> {
     for _ in 0..N {
         let Some((step, z, ka, kb)) = barrier_of(&error) else {
             return Err(error);
@@ -316,77 +316,92 @@ impl Gaussian {
     }
 }
 
-/// The sampled loop: at each t_k = k·ts the law sees the (noisy) state,
-/// its (rate-limited, saturated) output is held from t_k + delay on; the
-/// plant is integrated over each interval of constant u on its own, the
-/// integrator restarted at each instant (never stepping across one).
-pub(super) fn run<const N: usize, P, C, S>(
-    sys: &ClosedLoop<'_, P, C, S, N>,
-    mut x: V<N>,
-    hold: Hold,
-    settings: &Settings,
-    rec: &mut Recorder<'_, Trajectory<N>>,
-) -> Result<(), SimError>
-where
-    P: StrictFeedback<N>,
-    C: Controller<N>,
-    S: Signal,
-{
-    let rig = sys.rig;
-    let t_end = settings.t_end;
-    let mut noise = rig.noise.map(|n| (n.sigma, Gaussian { state: n.seed }));
-    let mut integrator = Integrator::new(settings);
-    // The law's output at t_k for the state x there, rate-limited from
-    // `previous` and saturated.
-    let mut output = |tk: f64, x: &V<N>, previous: f64| -> Result<f64, SimError> {
-        let truth: [f64; N] = (*x).into();
+/// The noise of a rig's measurement, drawn sample by sample.
+pub(super) struct Measurement<const N: usize> {
+    noise: Option<([f64; N], Gaussian)>,
+}
+
+impl<const N: usize> Measurement<N> {
+    pub(super) fn new(rig: &Rig<N>) -> Self {
+        Measurement {
+            noise: rig.noise.map(|n| (n.sigma, Gaussian { state: n.seed })),
+        }
+    }
+
+    /// The true state with this sample's noise added.
+    pub(super) fn measure(&mut self, truth: [f64; N]) -> [f64; N] {
         let mut measured = truth;
-        if let Some((sigma, rng)) = &mut noise {
+        if let Some((sigma, rng)) = &mut self.noise {
             for (m, s) in measured.iter_mut().zip(sigma.iter()) {
                 *m += s * rng.sample();
             }
         }
-        let r = sys.reference.at::<N>(tk);
-        let u_of = |m: &[f64; N]| {
-            sys.law.control(m, &r).and_then(|out| match out.u {
-                u if u.is_finite() => Ok(u),
-                _ => Err(ControlError::NonFiniteResult { quantity: "u" }),
-            })
-        };
-        let command = match u_of(&measured) {
-            Ok(u) => u,
-            Err(e) => {
-                // A noisy measurement outside a barrier: did the plant leave?
-                let Some((step, z, ..)) = barrier_of(&e).filter(|_| measured != truth) else {
-                    return Err(at_instant(tk, e));
-                };
-                if let Err(plant) = u_of(&truth)
-                    && barrier_of(&plant).is_some()
-                {
-                    return Err(at_instant(tk, plant));
-                }
-                match rig.outside {
-                    MeasurementPolicy::Stop => {
-                        let actual = sys
-                            .law
-                            .control(&truth, &r)
-                            .map_or(f64::NAN, |o| o.z[step - 1]);
-                        return Err(SimError::MeasurementOutsideBarrier {
-                            t: tk,
-                            step,
-                            measured: z,
-                            actual,
-                        });
-                    }
-                    MeasurementPolicy::HoldLast => return Ok(previous),
-                    MeasurementPolicy::Saturate => {
-                        saturated(&u_of, measured, e).map_err(|e| at_instant(tk, e))?
-                    }
-                }
-            }
-        };
-        Ok(rig.actuate(command, previous, hold.ts))
+        measured
+    }
+}
+
+/// What the law gives at a sample: a fresh output, or (the policy
+/// `HoldLast`) nothing, the actuator keeping the last one.
+pub(super) enum Sampled<T> {
+    Fresh(T),
+    Hold,
+}
+
+/// The law's output `eval` at the `measured` state at t_k; when it refuses
+/// a measurement at a barrier the `truth` is inside, the rig's
+/// [`MeasurementPolicy`] (`z_of(out, i)` is an output's z_i).
+pub(super) fn sample<const N: usize, T>(
+    rig: &Rig<N>,
+    tk: f64,
+    (truth, measured): ([f64; N], [f64; N]),
+    eval: impl Fn(&[f64; N]) -> Result<T, ControlError>,
+    z_of: impl Fn(&T, usize) -> f64,
+) -> Result<Sampled<T>, SimError> {
+    let e = match eval(&measured) {
+        Ok(out) => return Ok(Sampled::Fresh(out)),
+        Err(e) => e,
     };
+    // A noisy measurement outside a barrier: did the plant leave?
+    let Some((step, z, ..)) = barrier_of(&e).filter(|_| measured != truth) else {
+        return Err(at_instant(tk, e));
+    };
+    let plant = eval(&truth);
+    if let Err(p) = &plant
+        && barrier_of(p).is_some()
+    {
+        return Err(at_instant(tk, *p));
+    }
+    match rig.outside {
+        MeasurementPolicy::Stop => Err(SimError::MeasurementOutsideBarrier {
+            t: tk,
+            step,
+            measured: z,
+            actual: plant.map_or(f64::NAN, |o| z_of(&o, step)),
+        }),
+        MeasurementPolicy::HoldLast => Ok(Sampled::Hold),
+        MeasurementPolicy::Saturate => saturated(&eval, measured, e)
+            .map(Sampled::Fresh)
+            .map_err(|e| at_instant(tk, e)),
+    }
+}
+
+/// The sampled loop over a state `y` (x, or [x; θ̂] for an adaptive law):
+/// at each t_k = k·ts `command(t_k, y, u_(k−1))` gives the (rate-limited,
+/// saturated) u held from t_k + delay on; `held(u)` is the loop with u
+/// held, integrated over each interval of constant u on its own, the
+/// integrator restarted at each instant (never stepping across one);
+/// `after_hold(y)` may change y between holds (the estimate's step).
+pub(super) fn run_held<const M: usize, L: Loop<M>>(
+    hold: Hold,
+    settings: &Settings,
+    mut y: V<M>,
+    rec: &mut Recorder<'_, L::Record>,
+    mut command: impl FnMut(f64, &V<M>, f64) -> Result<f64, SimError>,
+    held: impl Fn(f64) -> L,
+    mut after_hold: impl FnMut(&mut V<M>),
+) -> Result<(), SimError> {
+    let t_end = settings.t_end;
+    let mut integrator = Integrator::new(settings);
     let ratio = t_end / hold.ts;
     let on_hold = (ratio.round() * hold.ts - t_end).abs() <= instant(t_end);
     let holds = if on_hold { ratio.round() } else { ratio.ceil() }.max(1.0) as usize;
@@ -400,7 +415,7 @@ where
         } else {
             (k + 1) as f64 * hold.ts
         };
-        let u = output(tk, &x, u_prev)?;
+        let u = command(tk, &y, u_prev)?;
         let mut arrival = (tk + hold.delay).min(tk1);
         if no_delay {
             arrival = tk;
@@ -408,22 +423,62 @@ where
             // delay = ts, up to rounding.
             arrival = tk1;
         }
-        for (span, held) in [((tk, arrival), u_prev), ((arrival, tk1), u)] {
+        for (span, u_held) in [((tk, arrival), u_prev), ((arrival, tk1), u)] {
             if span.1 > span.0 {
-                x = integrator.advance(&sys.holding(held), span, x, rec)?;
-                acting = held;
+                y = integrator.advance(&held(u_held), span, y, rec)?;
+                acting = u_held;
             }
         }
         u_prev = u;
+        after_hold(&mut y);
     }
     // The last sample: on a hold instant it shows what acts right after it,
     // as every other sample on one does.
     let u = match (on_hold, no_delay) {
-        (true, true) => output(t_end, &x, u_prev)?,
+        (true, true) => command(t_end, &y, u_prev)?,
         (true, false) => u_prev,
         (false, _) => acting,
     };
-    rec.finish(&sys.holding(u), &x)
+    rec.finish(&held(u), &y)
+}
+
+/// The sampled loop of a static law: at each t_k = k·ts the law sees the
+/// (noisy) state, its (rate-limited, saturated) output is held from
+/// t_k + delay on (see [`run_held`]).
+pub(super) fn run<const N: usize, P, C, S>(
+    sys: &ClosedLoop<'_, P, C, S, N>,
+    x: V<N>,
+    hold: Hold,
+    settings: &Settings,
+    rec: &mut Recorder<'_, Trajectory<N>>,
+) -> Result<(), SimError>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N>,
+    S: Signal,
+{
+    let rig = sys.rig;
+    let mut noise = Measurement::new(rig);
+    // The law's output at t_k for the state x there, rate-limited from
+    // `previous` and saturated.
+    let command = |tk: f64, x: &V<N>, previous: f64| -> Result<f64, SimError> {
+        let truth: [f64; N] = (*x).into();
+        let measured = noise.measure(truth);
+        let r = sys.reference.at::<N>(tk);
+        let eval = |m: &[f64; N]| {
+            sys.law.control(m, &r).and_then(|out| match out.u {
+                u if u.is_finite() => Ok(out),
+                _ => Err(ControlError::NonFiniteResult { quantity: "u" }),
+            })
+        };
+        Ok(
+            match sample(rig, tk, (truth, measured), eval, |o, i| o.z[i - 1])? {
+                Sampled::Fresh(out) => rig.actuate(out.u, previous, hold.ts),
+                Sampled::Hold => previous,
+            },
+        )
+    };
+    run_held(hold, settings, x, rec, command, |u| sys.holding(u), |_| {})
 }
 
 #[cfg(test)]

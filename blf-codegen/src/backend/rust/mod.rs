@@ -401,6 +401,15 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
                     }
 
                     #switching
+
+                    fn adaptation_step(
+                        &self,
+                        theta_hat: &[#st; #q],
+                        theta_hat_dot: &[#st; #q],
+                        dt: #st,
+                    ) -> ::core::result::Result<[#st; #q], ::blf_runtime::ParamError> {
+                        self.adaptation.step(*theta_hat, *theta_hat_dot, dt)
+                    }
                 }
 
                 impl ::blf_runtime::AugmentedState<#m> for #name {}
