@@ -3,7 +3,7 @@
 //! chart with its mesh, frame, bounds, note and curves.
 
 use plotters::backend::DrawingBackend;
-use plotters::chart::ChartBuilder;
+use plotters::chart::{ChartBuilder, LabelAreaPosition};
 use plotters::coord::Shift;
 use plotters::drawing::DrawingArea;
 use plotters::element::{EmptyElement, Rectangle, Text};
@@ -104,7 +104,7 @@ pub(super) fn draw<DB: DrawingBackend>(
             .map_err(backend)?;
         // A tick at 0 computed as 5.6e-17 is 0.
         let xtick = |v: &f64| fmt_num(if v.abs() < 1e-9 * (x1 - x0) { 0.0 } else { *v });
-        let ytick = |v: &f64| fmt_num(if v.abs() < 1e-9 * (y1 - y0) { 0.0 } else { *v });
+        let ytick = |v: &f64| y_tick(if v.abs() < 1e-9 * (y1 - y0) { 0.0 } else { *v });
         chart
             .configure_mesh()
             .x_labels(9)
@@ -112,6 +112,9 @@ pub(super) fn draw<DB: DrawingBackend>(
             .max_light_lines(0)
             .x_label_formatter(&xtick)
             .y_label_formatter(&ytick)
+            // The grid marks the y ticks; a tick mark beside the label
+            // would read as a decimal point.
+            .set_tick_mark_size(LabelAreaPosition::Left, 0)
             .x_desc(if last {
                 plain(&fig.x_label)
             } else {
@@ -172,4 +175,23 @@ pub(super) fn draw<DB: DrawingBackend>(
         }
     }
     area.present().map_err(backend)
+}
+
+/// A y tick's label: the number and a space. The y axis draws no tick
+/// marks (a short one beside the label read as a decimal point, "10." for
+/// 10; the grid marks the ticks), and the space keeps the label off the
+/// axis line.
+fn y_tick(v: f64) -> String {
+    format!("{} ", fmt_num(v))
+}
+
+#[cfg(test)]
+mod tick_tests {
+    use super::y_tick;
+
+    #[test]
+    fn y_tick_labels_keep_clear_of_the_tick_mark() {
+        assert_eq!(y_tick(10.0), "10 ");
+        assert_eq!(y_tick(-0.5), "\u{2212}0.5 ");
+    }
 }

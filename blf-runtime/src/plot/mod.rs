@@ -23,6 +23,8 @@
 //! `_` and `^` for a sub- or superscript (`z_1`, `e^{-t}`): they become
 //! Unicode sub/superscripts where Unicode has them (`z₁`, `e⁻ᵗ`) and plain
 //! text otherwise (`y_d` → `yd`); a combining tilde becomes `~` (`κ̃1` → `κ~1`).
+//! A backslash writes the next `_`, `^` or `\` as itself (`u\_max` →
+//! `u_max`).
 //! Non-finite samples are skipped: a curve is interrupted there.
 //!
 //! ```

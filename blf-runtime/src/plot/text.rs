@@ -39,7 +39,8 @@ pub(super) fn with_unit(label: &str, unit: &str) -> String {
 }
 
 /// `_x` / `_{xy}` and `^x` / `^{xy}` as Unicode sub/superscripts where every
-/// character has one, as plain characters otherwise.
+/// character has one, as plain characters otherwise; `\_`, `\^` and `\\`
+/// as `_`, `^` and `\`.
 pub(super) fn plain(label: &str) -> String {
     const SUB: (&str, &str) = ("0123456789+-aeiknxtj", "₀₁₂₃₄₅₆₇₈₉₊₋ₐₑᵢₖₙₓₜⱼ");
     const SUP: (&str, &str) = ("0123456789+-−ntip", "⁰¹²³⁴⁵⁶⁷⁸⁹⁺⁻⁻ⁿᵗⁱᵖ");
@@ -47,6 +48,10 @@ pub(super) fn plain(label: &str) -> String {
     let mut chars = label.chars().peekable();
     while let Some(c) = chars.next() {
         let (from, to) = match c {
+            '\\' if matches!(chars.peek(), Some('_' | '^' | '\\')) => {
+                out.extend(chars.next());
+                continue;
+            }
             '_' => SUB,
             '^' => SUP,
             // The font has no combining marks: κ̃ is written κ~.
@@ -111,6 +116,10 @@ mod tests {
         assert_eq!(plain("e^{-t}"), "e⁻ᵗ");
         assert_eq!(plain("x_{12} and u"), "x₁₂ and u");
         assert_eq!(plain("κ\u{303}_1"), "κ~₁");
+        // Escapes: an underscore, a caret and a backslash as themselves.
+        assert_eq!(plain(r"u\_max"), "u_max");
+        assert_eq!(plain(r"a\^b \\ c\d"), r"a^b \ c\d");
+        assert_eq!(plain(r"x\_1_2"), "x_1₂");
         assert_eq!(fmt_num(-0.46), "−0.46");
         assert_eq!(fmt_num(119.157485), "119.2");
         assert_eq!(fmt_num(2.5e-7), "2.5e−7");
