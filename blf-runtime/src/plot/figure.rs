@@ -43,7 +43,7 @@ pub(super) struct Panel {
     pub(super) legend: bool,
     /// A y range other than that of the data and the bounds (a zoom).
     pub(super) y_range: Option<(f64, f64)>,
-    /// A remark written in the panel's top left corner.
+    /// A remark written in the panel's top right corner, above the data.
     pub(super) note: Option<String>,
 }
 

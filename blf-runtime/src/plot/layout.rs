@@ -80,12 +80,14 @@ pub(super) fn draw<DB: DrawingBackend>(
         } else {
             (f64::from(px(28)) / f64::from(plot_h)).clamp(0.09, 0.3)
         };
-        let pad = if hi > lo {
-            (hi - lo) * share / (1.0 - 2.0 * share)
+        // A note (the zoom's) takes the top band of one line of text: the
+        // curves stay below it.
+        let note_share = if panel.note.is_some() {
+            (f64::from(px(30)) / f64::from(plot_h)).clamp(0.05, 0.3)
         } else {
-            lo.abs().max(1.0) * 0.1
+            0.0
         };
-        let (y0, y1) = (lo - pad, hi + pad);
+        let (y0, y1) = padded((lo, hi), share, note_share);
         if !(y1 - y0).is_finite() {
             // plotters' tick search never ends on an infinite range.
             return Err(PlotError::InvalidInput(format!(
@@ -128,12 +130,14 @@ pub(super) fn draw<DB: DrawingBackend>(
             .draw()
             .map_err(backend)?;
         if let Some(note) = &panel.note {
+            // Top right, in the band kept free above the data: what a zoom
+            // leaves off the scale lies in the first 5 % of the run, left.
             let text = TextStyle::from(font(17))
                 .color(&BOUND)
-                .pos(Pos::new(HPos::Left, VPos::Top));
+                .pos(Pos::new(HPos::Right, VPos::Top));
             chart
-                .draw_series([EmptyElement::at((x0, y1))
-                    + Text::new(plain(note), (px(8) as i32, px(6) as i32), text)])
+                .draw_series([EmptyElement::at((x1, y1))
+                    + Text::new(plain(note), (-(px(8) as i32), px(6) as i32), text)])
                 .map_err(backend)?;
         }
         // The frame: plotters draws the left and bottom axes only.
@@ -177,6 +181,19 @@ pub(super) fn draw<DB: DrawingBackend>(
     area.present().map_err(backend)
 }
 
+/// The y window for data in [lo, hi]: a share `share` of the height free
+/// below and above it (for the bound labels), and the top `note` share
+/// free above that (for a note).
+fn padded((lo, hi): (f64, f64), share: f64, note: f64) -> (f64, f64) {
+    let pad = if hi > lo {
+        (hi - lo) * share / (1.0 - 2.0 * share)
+    } else {
+        lo.abs().max(1.0) * 0.1
+    };
+    let (y0, y1) = (lo - pad, hi + pad);
+    (y0, y1 + (y1 - y0) * note / (1.0 - note))
+}
+
 /// A y tick's label: the number and a space. The y axis draws no tick
 /// marks (a short one beside the label read as a decimal point, "10." for
 /// 10; the grid marks the ticks), and the space keeps the label off the
@@ -188,6 +205,18 @@ fn y_tick(v: f64) -> String {
 #[cfg(test)]
 mod tick_tests {
     use super::y_tick;
+
+    #[test]
+    fn a_note_gets_a_band_above_the_data() {
+        use super::padded;
+        // Without a note the data fill all but 6 % above and below.
+        let (y0, y1) = padded((0.0, 1.0), 0.06, 0.0);
+        assert!(((1.0 - y1) / (y1 - y0) + 0.06).abs() < 1e-12);
+        // With one, the top 10 % of the window is above every data point.
+        let (y0, y1) = padded((0.0, 1.0), 0.06, 0.1);
+        assert!((y1 - 1.0) / (y1 - y0) >= 0.1, "{y0} {y1}");
+        assert!((-y0 / (y1 - y0) - 0.06 * 0.9).abs() < 1e-12);
+    }
 
     #[test]
     fn y_tick_labels_keep_clear_of_the_tick_mark() {
