@@ -86,7 +86,11 @@ fn main() -> Res<()> {
         // Rows: κ1; columns: x1(0) (cases are x0-major).
         let cell = |i: usize, j: usize| &results[i * kappa1s.len() + j];
         let map = HeatMap {
-            title: format!("Example 1 (a), unified, {name}: peak |u| (× = constraint violated)"),
+            // The run's name as written: its underscores escaped.
+            title: format!(
+                "Example 1 (a), unified, {}: peak |u| (× = constraint violated)",
+                name.replace('_', "\\_")
+            ),
             x_label: "x1(0)".into(),
             y_label: "κ1".into(),
             x: x1s.to_vec(),

@@ -13,7 +13,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{BLACK, Color, RGBColor, TextStyle, WHITE};
 
 use super::raster::{Format, Pen, Picture, Scale, render, stroke_data};
-use super::text::font;
+use super::text::{font, plain};
 use super::{PlotError, backend};
 
 /// One metric over a grid of two swept parameters: `values[j][i]` is the
@@ -57,7 +57,9 @@ pub struct HeatMap {
 
 /// Draws `map` to a `.png` or `.svg` file: coloured cells (viridis), each
 /// with its value printed, failed cells grey with "–", marked cells
-/// crossed out in red.
+/// crossed out in red, and the colour scale at the right with its lowest
+/// and highest value. The title and the axis labels take the markup of
+/// the other figures (`κ_1` → `κ₁`, see the module).
 ///
 /// # Errors
 ///
@@ -89,7 +91,8 @@ pub fn plot_heatmap(map: &HeatMap, path: impl AsRef<Path>) -> Result<(), PlotErr
             "a heat map of {nx} × {ny} cells is too large to print its values (at most 80 × 120)"
         )));
     }
-    let size = (140 + 90 * nx as u32, 130 + 60 * ny as u32);
+    // The cells, and 90 px for the colour scale.
+    let size = (230 + 90 * nx as u32, 130 + 60 * ny as u32);
     render(Picture::HeatMap(map), size, format, path)
 }
 
@@ -123,12 +126,14 @@ pub(super) fn draw<DB: DrawingBackend>(
     let area = area.margin(px(12), px(12), px(12), px(12));
     let title = TextStyle::from(font(px(20))).pos(Pos::new(HPos::Center, VPos::Top));
     let (w, _) = area.dim_in_pixel();
-    let (_, th) = area
-        .estimate_text_size(&map.title, &title)
-        .map_err(backend)?;
+    let heading = plain(&map.title);
+    let (_, th) = area.estimate_text_size(&heading, &title).map_err(backend)?;
     let (top, body) = area.split_vertically(th + px(10));
-    top.draw_text(&map.title, &title, ((w / 2) as i32, px(5) as i32))
+    top.draw_text(&heading, &title, ((w / 2) as i32, px(5) as i32))
         .map_err(backend)?;
+    let (bw, _) = body.dim_in_pixel();
+    let (body, bar) = body.split_horizontally(bw.saturating_sub(px(90)));
+    colour_scale(map, &bar, (lo, hi), scale)?;
     let (nx, ny) = (map.x.len(), map.y.len());
     let mut chart = ChartBuilder::on(&body)
         .x_label_area_size(px(44))
@@ -149,8 +154,8 @@ pub(super) fn draw<DB: DrawingBackend>(
         .y_labels(2 * ny + 1)
         .x_label_formatter(&|v| label(&map.x, *v))
         .y_label_formatter(&|v| label(&map.y, *v))
-        .x_desc(map.x_label.as_str())
-        .y_desc(map.y_label.as_str())
+        .x_desc(plain(&map.x_label))
+        .y_desc(plain(&map.y_label))
         .label_style(font(px(14)))
         .axis_desc_style(font(px(16)))
         .axis_style(BLACK.stroke_width(scale.s))
@@ -201,6 +206,49 @@ pub(super) fn draw<DB: DrawingBackend>(
     area.present().map_err(backend)
 }
 
+/// The colour scale of the cells: viridis from `lo` (bottom) to `hi`
+/// (top), as the cells shade their values, with those two values written
+/// beside it (in the map's units also when coloured by log10).
+fn colour_scale<DB: DrawingBackend>(
+    map: &HeatMap,
+    bar: &DrawingArea<DB, Shift>,
+    (lo, hi): (f64, f64),
+    scale: Scale,
+) -> Result<(), PlotError> {
+    let px = |v: u32| scale.px(v);
+    let (_, h) = bar.dim_in_pixel();
+    let (top, bottom) = (px(10) as i32, h as i32 - px(50) as i32);
+    if !(lo.is_finite() && hi.is_finite()) || bottom <= top {
+        return Ok(());
+    }
+    let (x0, x1) = (px(12) as i32, px(30) as i32);
+    let steps = 64;
+    for k in 0..steps {
+        let (a, b) = (
+            top + (bottom - top) * k / steps,
+            top + (bottom - top) * (k + 1) / steps,
+        );
+        let shade = 1.0 - (f64::from(k) + 0.5) / f64::from(steps);
+        bar.draw(&Rectangle::new(
+            [(x0, a), (x1, b)],
+            ViridisRGB::get_color(shade).filled(),
+        ))
+        .map_err(backend)?;
+    }
+    bar.draw(&Rectangle::new(
+        [(x0, top), (x1, bottom)],
+        BLACK.stroke_width(scale.s),
+    ))
+    .map_err(backend)?;
+    let value = |s: f64| format_value(if map.log { 10f64.powf(s) } else { s });
+    let style = TextStyle::from(font(px(14))).pos(Pos::new(HPos::Left, VPos::Center));
+    for (y, v) in [(top, hi), (bottom, lo)] {
+        bar.draw(&Text::new(value(v), (x1 + px(6) as i32, y), style.clone()))
+            .map_err(backend)?;
+    }
+    Ok(())
+}
+
 /// Three significant digits, plainly.
 fn format_value(v: f64) -> String {
     let a = v.abs();
@@ -248,6 +296,22 @@ mod tests {
         for text in ["90.0", "3.00", "1.80e5", "5.00", "–"] {
             assert!(svg.contains(text), "{text} missing");
         }
+        // The colour scale: 64 shades, and its ends (3 and 1.8e5, log).
+        assert!(svg.matches("<rect").count() >= 64 + 6, "no colour scale");
+        assert!(
+            svg.matches("\n3.00\n").count() >= 2,
+            "the scale's lowest value"
+        );
+        assert!(
+            svg.matches("\n1.80e5\n").count() >= 2,
+            "the scale's highest value"
+        );
+        // Label markup, as in the other figures.
+        let mut m = map();
+        m.y_label = "κ_1".into();
+        plot_heatmap(&m, dir.join("k.svg")).unwrap();
+        let svg = std::fs::read_to_string(dir.join("k.svg")).unwrap();
+        assert!(svg.contains("κ₁") && !svg.contains("κ_1"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
