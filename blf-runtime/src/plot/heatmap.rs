@@ -66,6 +66,29 @@ pub struct HeatMap {
 /// [`PlotError::InvalidInput`] when the grid's sizes disagree or it is
 /// empty, or with `log` a value ≤ 0; the others as for every figure.
 pub fn plot_heatmap(map: &HeatMap, path: impl AsRef<Path>) -> Result<(), PlotError> {
+    plot_heatmap_sized(map, None, path)
+}
+
+/// [`plot_heatmap`] at `size` = (width, height) pixels (each within
+/// 100..=8192) instead of the size the grid gives (90 × 60 px a cell and
+/// room for the labels and the colour scale).
+///
+/// # Errors
+///
+/// As [`plot_heatmap`], and [`PlotError::InvalidInput`] for a size out of
+/// range.
+///
+/// ```no_run
+/// use blf_runtime::plot::{HeatMap, plot_heatmap_sized};
+/// # let map = HeatMap { title: "t".into(), x_label: "x".into(), y_label: "y".into(), x: vec![0.0], y: vec![0.0], values: vec![vec![Some(1.0)]], marked: vec![vec![false]], log: false };
+/// plot_heatmap_sized(&map, Some((1600, 900)), "map.png")?;
+/// # Ok::<(), blf_runtime::plot::PlotError>(())
+/// ```
+pub fn plot_heatmap_sized(
+    map: &HeatMap,
+    size: Option<(u32, u32)>,
+    path: impl AsRef<Path>,
+) -> Result<(), PlotError> {
     let path = path.as_ref();
     let format = Format::of(path)?;
     let (nx, ny) = (map.x.len(), map.y.len());
@@ -92,7 +115,9 @@ pub fn plot_heatmap(map: &HeatMap, path: impl AsRef<Path>) -> Result<(), PlotErr
         )));
     }
     // The cells, and 90 px for the colour scale.
-    let size = (230 + 90 * nx as u32, 130 + 60 * ny as u32);
+    let size = size.unwrap_or((230 + 90 * nx as u32, 130 + 60 * ny as u32));
+    let checked = super::PlotOptions::new("").size(size.0, size.1);
+    super::options::check_options(&checked)?;
     render(Picture::HeatMap(map), size, format, path)
 }
 
@@ -312,6 +337,24 @@ mod tests {
         plot_heatmap(&m, dir.join("k.svg")).unwrap();
         let svg = std::fs::read_to_string(dir.join("k.svg")).unwrap();
         assert!(svg.contains("κ₁") && !svg.contains("κ_1"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_heat_map_takes_a_size() {
+        let dir = std::env::temp_dir().join(format!("blf-heatmap-size-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        plot_heatmap_sized(&map(), Some((1234, 567)), dir.join("m.svg")).unwrap();
+        let svg = std::fs::read_to_string(dir.join("m.svg")).unwrap();
+        assert!(
+            svg.starts_with(r#"<svg width="1234" height="567""#),
+            "{}",
+            &svg[..60]
+        );
+        assert!(matches!(
+            plot_heatmap_sized(&map(), Some((50, 567)), dir.join("m.svg")),
+            Err(PlotError::InvalidInput(_))
+        ));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

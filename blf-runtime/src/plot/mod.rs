@@ -61,7 +61,7 @@ mod text;
 
 use figure::{Figure, Line, PALETTE, Panel, finite_range, palette, runs, window_end};
 use figure::{control_panel, error_panel, state_panel, time_window};
-pub use heatmap::{HeatMap, plot_heatmap};
+pub use heatmap::{HeatMap, plot_heatmap, plot_heatmap_sized};
 use options::check_options;
 pub use options::{Curve, PlotOptions, Series};
 use raster::{Format, Picture, render};
