@@ -132,26 +132,7 @@ pub trait AdaptiveController<const N: usize, const Q: usize, S: Scalar = f64> {
         theta_hat_dot: &[S; Q],
         dt: S,
     ) -> Result<[S; Q], crate::ParamError> {
-        let dt = crate::params::positive("dt", dt)?;
-        let finite = |name: &'static str, v: S| {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(crate::ParamError::NonFinite {
-                    name,
-                    value: v.to_f64(),
-                })
-            }
-        };
-        let mut next = *theta_hat;
-        for q in 0..Q {
-            let (th, rate) = (
-                finite("theta_hat", theta_hat[q])?,
-                finite("theta_hat_dot", theta_hat_dot[q])?,
-            );
-            next[q] = finite("theta_hat + dt * theta_hat_dot", th + dt * rate)?;
-        }
-        Ok(next)
+        crate::params::euler_step(theta_hat, theta_hat_dot, dt, None)
     }
 }
 

@@ -281,24 +281,37 @@ impl<const Q: usize, S: Scalar> Adaptation<Q, S> {
         theta_hat_dot: [S; Q],
         dt: S,
     ) -> Result<[S; Q], ParamError> {
-        let dt = positive("dt", dt)?;
-        let mut next = theta_hat;
-        for q in 0..Q {
-            let (th, rate) = (
-                finite("theta_hat", theta_hat[q])?,
-                finite("theta_hat_dot", theta_hat_dot[q])?,
-            );
-            next[q] = finite("theta_hat + dt * theta_hat_dot", th + dt * rate)?;
-            if let Some((min, max, _)) = &self.bounds {
-                if next[q] > max[q] {
-                    next[q] = max[q];
-                } else if next[q] < min[q] {
-                    next[q] = min[q];
-                }
+        let clamp = self.bounds.as_ref().map(|(min, max, _)| (min, max));
+        euler_step(&theta_hat, &theta_hat_dot, dt, clamp)
+    }
+}
+
+/// θ̂ + `dt`·`theta_hat_dot`, every value checked finite, clamped into
+/// `[min, max]` when given: [`Adaptation::step`], and the default of
+/// `AdaptiveController::adaptation_step` (no box).
+pub(crate) fn euler_step<S: Scalar, const Q: usize>(
+    theta_hat: &[S; Q],
+    theta_hat_dot: &[S; Q],
+    dt: S,
+    clamp: Option<(&[S; Q], &[S; Q])>,
+) -> Result<[S; Q], ParamError> {
+    let dt = positive("dt", dt)?;
+    let mut next = *theta_hat;
+    for q in 0..Q {
+        let (th, rate) = (
+            finite("theta_hat", theta_hat[q])?,
+            finite("theta_hat_dot", theta_hat_dot[q])?,
+        );
+        next[q] = finite("theta_hat + dt * theta_hat_dot", th + dt * rate)?;
+        if let Some((min, max)) = clamp {
+            if next[q] > max[q] {
+                next[q] = max[q];
+            } else if next[q] < min[q] {
+                next[q] = min[q];
             }
         }
-        Ok(next)
     }
+    Ok(next)
 }
 
 #[cfg(test)]
