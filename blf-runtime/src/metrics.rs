@@ -100,7 +100,7 @@ impl Metrics {
             }
         }
         // Against the bounds each sample carries when they move.
-        let (min_margin_lower, min_margin_upper) = z1_margins(traj, bounds);
+        let (min_margin_lower, min_margin_upper) = z1_margins(traj, Some(bounds))?;
         let max_abs_y = traj.y().map(f64::abs).fold(0.0, f64::max);
         let z1 = |k: usize| traj.out()[k].z[0];
         let iae = integral(traj, |k| z1(k).abs());
@@ -156,17 +156,21 @@ impl Metrics {
 }
 
 /// min (z1 + ka) and min (kb − z1) over the samples, with each sample's
-/// moving bounds where its reference carries them, else `bounds`.
-fn z1_margins<const N: usize>(traj: &Trajectory<N>, bounds: &Bounds) -> (f64, f64) {
+/// moving bounds where its reference carries them, else `fixed`; `None`
+/// if a sample has neither.
+fn z1_margins<const N: usize>(traj: &Trajectory<N>, fixed: Option<&Bounds>) -> Option<(f64, f64)> {
     let mut margins = (f64::INFINITY, f64::INFINITY);
     for (out, r) in traj.out().iter().zip(traj.reference()) {
-        let (ka, kb) = r
-            .moving_bounds()
-            .map_or((bounds.ka(), bounds.kb()), |m| (m.ka(), m.kb()));
+        let (ka, kb) = match (r.moving_bounds(), fixed) {
+            (Some(m), _) => (m.ka(), m.kb()),
+            (None, Some(b)) => (b.ka(), b.kb()),
+            // A sample without bounds of its own, and none given.
+            (None, None) => return None,
+        };
         margins.0 = margins.0.min(out.z[0] + ka);
         margins.1 = margins.1.min(kb - out.z[0]);
     }
-    margins
+    Some(margins)
 }
 
 /// The smallest distance of one error z_i to each side of its barrier
@@ -192,7 +196,8 @@ impl BarrierMargin {
 /// `steps`: `(i, bounds)` for z_i with fixed bounds, z1's being replaced by
 /// the moving bounds of each sample whose reference carries them (a law
 /// with `time_varying_bounds`, whose z1 needs no entry: it comes first
-/// then). `None` for an empty run or a step outside 1..=N.
+/// then). `None` for an empty run, a step outside 1..=N, or (z1 without
+/// an entry) a sample without the moving bounds the first one carries.
 ///
 /// The barriers bound the errors z_i, not the states x_i = z_i + α_(i−1);
 /// [`peak_abs_state`] reports what the states did.
@@ -228,8 +233,8 @@ pub fn barrier_margins<const N: usize>(
     let moving = traj.reference()[0].moving_bounds().is_some();
     let mut margins = Vec::with_capacity(steps.len() + 1);
     if moving && !steps.iter().any(|&(i, _)| i == 1) {
-        // Bounds are not read for z1 when every sample carries its own.
-        let (lower, upper) = z1_margins(traj, &Bounds::new(1.0, 1.0).ok()?);
+        // Every sample must carry z1's bounds: none are given for it.
+        let (lower, upper) = z1_margins(traj, None)?;
         margins.push(BarrierMargin {
             step: 1,
             lower,
@@ -238,7 +243,7 @@ pub fn barrier_margins<const N: usize>(
     }
     for &(i, bounds) in steps {
         let (lower, upper) = if i == 1 {
-            z1_margins(traj, &bounds)
+            z1_margins(traj, Some(&bounds))?
         } else {
             traj.out()
                 .iter()
