@@ -388,34 +388,27 @@ where
         let (truth, theta_hat) = AdaptiveLoop::<P, C, S, N, Q>::split(y);
         let measured = noise.measure(truth);
         let r = reference.at::<N>(tk);
-        let eval = |m: &[f64; N]| {
-            law.control(m, &theta_hat, &r).and_then(|out| match out.u {
-                u if u.is_finite() => Ok(out),
-                _ => Err(ControlError::NonFiniteResult { quantity: "u" }),
-            })
-        };
-        Ok(
-            match sample(rig, tk, (truth, measured), eval, |o, i| o.z[i - 1])? {
-                Sampled::Fresh(out) => {
-                    let stepped = law
-                        .adaptation_step(&theta_hat, &out.theta_hat_dot, hold.ts)
-                        .map_err(|_| {
-                            at_instant(
-                                tk,
-                                ControlError::NonFiniteResult {
-                                    quantity: "theta_hat",
-                                },
-                            )
-                        })?;
-                    next.set(stepped);
-                    rig.actuate(out.u, previous, hold.ts)
-                }
-                Sampled::Hold => {
-                    next.set(theta_hat);
-                    previous
-                }
-            },
-        )
+        let eval = |m: &[f64; N]| law.control(m, &theta_hat, &r);
+        Ok(match sample(rig, tk, (truth, measured), eval)? {
+            Sampled::Fresh(out) => {
+                let stepped = law
+                    .adaptation_step(&theta_hat, &out.theta_hat_dot, hold.ts)
+                    .map_err(|_| {
+                        at_instant(
+                            tk,
+                            ControlError::NonFiniteResult {
+                                quantity: "theta_hat",
+                            },
+                        )
+                    })?;
+                next.set(stepped);
+                rig.actuate(out.u, previous, hold.ts)
+            }
+            Sampled::Hold => {
+                next.set(theta_hat);
+                previous
+            }
+        })
     };
     let after_hold = |y: &mut V<M>| {
         for (q, v) in next.get().into_iter().enumerate() {

@@ -14,7 +14,7 @@ use super::integrator::Integrator;
 use super::step_control::at_instant;
 use super::{ClosedLoop, Loop, Recorder, Settings, SimError, V, instant};
 use crate::error_kinds::ControlError;
-use crate::law::{Controller, StrictFeedback};
+use crate::law::{AdaptiveOutput, Controller, Output, StrictFeedback};
 use crate::signal::Signal;
 use crate::trajectory::Trajectory;
 
@@ -347,16 +347,46 @@ pub(super) enum Sampled<T> {
     Hold,
 }
 
-/// The law's output `eval` at the `measured` state at t_k; when it refuses
-/// a measurement at a barrier the `truth` is inside, the rig's
-/// [`MeasurementPolicy`] (`z_of(out, i)` is an output's z_i).
-pub(super) fn sample<const N: usize, T>(
+/// What [`sample`] reads of a law's output, static or adaptive.
+pub(super) trait SampleOutput {
+    fn u(&self) -> f64;
+    /// z_i (1-based i).
+    fn z(&self, i: usize) -> f64;
+}
+
+impl<const N: usize> SampleOutput for Output<N> {
+    fn u(&self) -> f64 {
+        self.u
+    }
+    fn z(&self, i: usize) -> f64 {
+        self.z[i - 1]
+    }
+}
+
+impl<const N: usize, const Q: usize> SampleOutput for AdaptiveOutput<N, Q> {
+    fn u(&self) -> f64 {
+        self.u
+    }
+    fn z(&self, i: usize) -> f64 {
+        self.z[i - 1]
+    }
+}
+
+/// The output of `law` at the `measured` state at t_k, its u finite; when
+/// it refuses a measurement at a barrier the `truth` is inside, the rig's
+/// [`MeasurementPolicy`].
+pub(super) fn sample<const N: usize, T: SampleOutput>(
     rig: &Rig<N>,
     tk: f64,
     (truth, measured): ([f64; N], [f64; N]),
-    eval: impl Fn(&[f64; N]) -> Result<T, ControlError>,
-    z_of: impl Fn(&T, usize) -> f64,
+    law: impl Fn(&[f64; N]) -> Result<T, ControlError>,
 ) -> Result<Sampled<T>, SimError> {
+    let eval = |m: &[f64; N]| {
+        law(m).and_then(|out| match out.u() {
+            u if u.is_finite() => Ok(out),
+            _ => Err(ControlError::NonFiniteResult { quantity: "u" }),
+        })
+    };
     let e = match eval(&measured) {
         Ok(out) => return Ok(Sampled::Fresh(out)),
         Err(e) => e,
@@ -376,7 +406,7 @@ pub(super) fn sample<const N: usize, T>(
             t: tk,
             step,
             measured: z,
-            actual: plant.map_or(f64::NAN, |o| z_of(&o, step)),
+            actual: plant.map_or(f64::NAN, |o| o.z(step)),
         }),
         MeasurementPolicy::HoldLast => Ok(Sampled::Hold),
         MeasurementPolicy::Saturate => saturated(&eval, measured, e)
@@ -465,18 +495,11 @@ where
         let truth: [f64; N] = (*x).into();
         let measured = noise.measure(truth);
         let r = sys.reference.at::<N>(tk);
-        let eval = |m: &[f64; N]| {
-            sys.law.control(m, &r).and_then(|out| match out.u {
-                u if u.is_finite() => Ok(out),
-                _ => Err(ControlError::NonFiniteResult { quantity: "u" }),
-            })
-        };
-        Ok(
-            match sample(rig, tk, (truth, measured), eval, |o, i| o.z[i - 1])? {
-                Sampled::Fresh(out) => rig.actuate(out.u, previous, hold.ts),
-                Sampled::Hold => previous,
-            },
-        )
+        let law = |m: &[f64; N]| sys.law.control(m, &r);
+        Ok(match sample(rig, tk, (truth, measured), law)? {
+            Sampled::Fresh(out) => rig.actuate(out.u, previous, hold.ts),
+            Sampled::Hold => previous,
+        })
     };
     run_held(hold, settings, x, rec, command, |u| sys.holding(u), |_| {})
 }
