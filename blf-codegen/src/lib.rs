@@ -200,10 +200,6 @@ struct Design<'a> {
     consts: &'a [parse::ModuleConst<'a>],
     graph: &'a mut ir::Graph,
     laws: Vec<(attr::LawKind, design::Law)>,
-    /// The steps with a barrier (1, then `barrier(...)`'s).
-    barriers: Vec<usize>,
-    /// `time_varying_bounds`.
-    moving: bool,
 }
 
 /// The front end and the design, then `then` (the Rust expansion or the C
@@ -260,8 +256,6 @@ fn designed<R>(
         consts: &consts,
         graph: &mut graph,
         laws,
-        barriers,
-        moving: args.time_varying.is_some(),
     })
 }
 
@@ -287,8 +281,6 @@ fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFi
             consts: &consts,
             params: d.model.params.as_ref().map(|p| p.fields.as_slice()),
             unknowns: d.model.params.as_ref().map_or(0, |p| p.unknowns().len()),
-            barriers: &d.barriers,
-            moving: d.moving,
         }
         .files(&d.ast.module)
     })

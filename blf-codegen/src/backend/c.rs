@@ -38,11 +38,6 @@ pub(crate) struct CPlan<'a> {
     pub params: Option<&'a [proc_macro2::Ident]>,
     /// The number Q of unknowns of an adaptive module (0 otherwise).
     pub unknowns: usize,
-    /// The steps with a barrier on z_i (1 first, then `barrier(...)`'s).
-    pub barriers: &'a [usize],
-    /// z1's bounds move (`time_varying_bounds`): arrays `ka_t`, `kb_t` of
-    /// each bound and its derivatives.
-    pub moving: bool,
 }
 
 /// The values of the consts the laws read, in C, with the consts each
@@ -201,26 +196,39 @@ impl CPlan<'_> {
         }
     }
 
+    /// The module's first law: every law of a module has the same barrier
+    /// steps and the same moving bounds.
+    fn first_law(&self) -> &Law {
+        &self.laws[0].1
+    }
+
+    /// The steps with a barrier on z_i (1 first, then `barrier(...)`'s).
+    fn barriers(&self) -> &[usize] {
+        &self.first_law().barriers
+    }
+
+    /// z1's bounds move (`time_varying_bounds`): arrays `ka_t`, `kb_t` of
+    /// each bound and its derivatives.
+    fn moving(&self) -> bool {
+        self.first_law().moving
+    }
+
     /// The barrier steps with fixed bounds (all, or all but z1's).
     fn constant_barriers(&self) -> &[usize] {
-        if self.moving {
-            &self.barriers[1..]
-        } else {
-            self.barriers
-        }
+        self.first_law().constant_barriers()
     }
 
     /// What the header says of the bounds parameters.
     fn bounds_doc(&self) -> String {
         let n = self.order;
-        let moving = if self.moving {
+        let moving = if self.moving() {
             format!(
                 "ka_t, kb_t: z1's moving barrier\n(-ka < z1 < kb) and its derivatives, ka_t = {{ka, ka', ..., ka^({n})}}"
             )
         } else {
             String::new()
         };
-        let fixed = match (self.moving, self.constant_barriers()) {
+        let fixed = match (self.moving(), self.constant_barriers()) {
             (_, []) => String::new(),
             (false, [_]) => "ka, kb: the barrier\n(-ka < z1 < kb)".into(),
             (_, steps) => {
@@ -279,12 +287,12 @@ impl CPlan<'_> {
         };
         // z1's bounds, or with `barrier(...)` each barrier step's (a_i, b_i);
         // moving ones first, with their derivatives.
-        let moving = if self.moving {
+        let moving = if self.moving() {
             format!("const {t} ka_t[{m}], const {t} kb_t[{m}]", m = n + 1)
         } else {
             String::new()
         };
-        let fixed = match (self.moving, self.constant_barriers().len()) {
+        let fixed = match (self.moving(), self.constant_barriers().len()) {
             (_, 0) => String::new(),
             (false, 1) => format!("{t} ka, {t} kb"),
             (_, k) => format!("const {t} bounds[{k}][2]"),
@@ -483,8 +491,8 @@ impl CPlan<'_> {
         // The step barriers' and the moving bounds' status only where a law
         // has them.
         for (k, (status, doc)) in STATUS.iter().enumerate() {
-            if (*status == "OUTSIDE_STEP_BARRIER" && self.barriers.len() == 1)
-                || (*status == "INVALID_BOUND" && !self.moving)
+            if (*status == "OUTSIDE_STEP_BARRIER" && self.barriers().len() == 1)
+                || (*status == "INVALID_BOUND" && !self.moving())
             {
                 continue;
             }
@@ -550,7 +558,7 @@ impl CPlan<'_> {
         let (t, name) = (self.t(), self.name);
         let mut laws = String::new();
         for (kind, law) in self.laws {
-            laws += &comment(&law_doc(*kind, self.order, self.barriers, self.moving), "");
+            laws += &comment(&law_doc(*kind, self.order, law), "");
             for only_u in [true, false] {
                 let lp = LawPlan::new(self.graph, self.param_count(), *kind, law, only_u);
                 laws += &self.function(&lp, consts);
@@ -690,7 +698,7 @@ impl CPlan<'_> {
         let fail = |check: &Check| ret(status(check.error()));
         let q = self.unknowns;
         // What the Rust law checks when it is built (Gains::new, Bounds::new).
-        let bounds: Vec<String> = match (self.moving, self.constant_barriers().len()) {
+        let bounds: Vec<String> = match (self.moving(), self.constant_barriers().len()) {
             (false, 1) => vec!["ka".into(), "kb".into()],
             (_, k) => (0..k)
                 .flat_map(|j| [format!("bounds[{j}][0]"), format!("bounds[{j}][1]")])
@@ -764,7 +772,7 @@ impl CPlan<'_> {
                 let _ = writeln!(f, "    const {t} kappa{i} = kappa[{}];", i - 1);
             }
         }
-        let multi = self.moving || self.barriers.len() > 1;
+        let multi = self.moving() || self.barriers().len() > 1;
         for (j, &i) in self.constant_barriers().iter().enumerate() {
             let local = |name: &str| names::step_local(name, i).to_string();
             let (ka, kb) = (local("ka"), local("kb"));

@@ -6,6 +6,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
 use crate::attr::{KappaTilde, LawKind};
+use crate::design::Law;
 
 /// `#[doc]` attributes, one per line of `text`, as raw strings (so that
 /// `cargo expand` shows κ̃ and not an escape sequence).
@@ -21,9 +22,9 @@ pub(crate) fn docs(text: &str) -> TokenStream {
         .collect()
 }
 
-/// The doc of a law's struct, with a barrier on z_i for each step of
-/// `barriers` (1 first).
-pub(crate) fn law_doc(kind: LawKind, order: usize, barriers: &[usize], moving: bool) -> String {
+/// The doc of a law's struct, with its barrier steps and moving bounds.
+pub(crate) fn law_doc(kind: LawKind, order: usize, law: &Law) -> String {
+    let (barriers, moving) = (&law.barriers, law.moving);
     let mut doc = static_doc(kind, order);
     if moving {
         doc += "\n\n`time_varying_bounds`: z1's bounds ka(t), kb(t) come with each reference \

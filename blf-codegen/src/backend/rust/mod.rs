@@ -99,7 +99,7 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
         call,
     } = cost;
     let name = format_ident!("{}", kind.struct_name());
-    let doc_attrs = docs::docs(&docs::law_doc(kind, plan.order, &law.barriers, law.moving));
+    let doc_attrs = docs::docs(&docs::law_doc(kind, plan.order, law));
     let setup_doc = match (setup_cost.total(), plan.params.is_some()) {
         (0, _) => String::new(),
         (total, false) => format!(
