@@ -233,7 +233,7 @@ impl Lie {
 /// derivatives, every κ̃ᵢ is (aᵢ + bᵢ)/4, and step 1's damping carries
 /// T₁ = (∂V₁/∂ka·ka′ + ∂V₁/∂kb·kb′)/r₁, which cancels what the moving
 /// bounds add to V̇₁ (only `unified` gets there).
-fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool, moving: bool) -> Step {
+fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z: Id, with_q: bool, moving: bool) -> Step {
     let (ka, kb) = if moving && i == 1 {
         (graph.var(Var::MovingKa(0)), graph.var(Var::MovingKb(0)))
     } else {
@@ -245,13 +245,13 @@ fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool, mov
         LawKind::Unified(_) => {
             // r = (ka + kb)·z / ((ka + z)(kb − z)); V1 = ka·φ(z/ka) + kb·φ(−z/kb).
             let sum = graph.add(ka, kb);
-            let num = graph.mul(sum, z1);
-            let lo = graph.add(ka, z1);
-            let hi = graph.sub(kb, z1);
+            let num = graph.mul(sum, z);
+            let lo = graph.add(ka, z);
+            let hi = graph.sub(kb, z);
             let den = graph.mul(lo, hi);
             let r = graph.div(num, den);
-            let pa = graph.div(z1, ka);
-            let nz = graph.neg(z1);
+            let pa = graph.div(z, ka);
+            let nz = graph.neg(z);
             let pb = graph.div(nz, kb);
             // Adjacent, so that emit can evaluate them as one pair.
             let pa = graph.call(Func::Phi, pa);
@@ -272,7 +272,7 @@ fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool, mov
             // q = (ka + z)(kb − z)/(ka + kb).
             let q = with_q.then(|| graph.div(den, sum));
             if moving && i == 1 {
-                let t = moving_term(graph, z1, (lo, hi, sum));
+                let t = moving_term(graph, z, (lo, hi, sum));
                 damping = graph.add(damping, t);
             }
             Step {
@@ -284,32 +284,32 @@ fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool, mov
             }
         }
         LawKind::Tee2009 { p, .. } => {
-            // kq = kb for z1 > 0, ka otherwise (piecewise constant: D(kq) = 0).
-            debug_assert!(i == 1 && !with_q, "tee2009 has a barrier on z1 only");
+            // kq = kb for z > 0, ka otherwise (piecewise constant: D(kq) = 0).
+            debug_assert!(i == 1 && !with_q, "tee2009 has a barrier on z only");
             let p = i32::try_from(p).unwrap_or(i32::MAX);
             let kq = graph.var(Var::KSwitch);
-            log_barrier(graph, kq, p, z1, k1)
+            log_barrier(graph, kq, p, z, k1)
         }
         // The symmetric log barrier is Tee's with p = 2 and k = min(ka, kb).
         LawKind::Sblf => {
             let k = graph.var(Var::KMin(i));
-            let mut step = log_barrier(graph, k, 2, z1, k1);
+            let mut step = log_barrier(graph, k, 2, z, k1);
             // q = k² − z².
             if with_q {
-                let zp = graph.powi(z1, 2);
+                let zp = graph.powi(z, 2);
                 let kp = graph.powi(k, 2);
                 step.q = Some(graph.sub(kp, zp));
             }
             step
         }
         LawKind::Quadratic => {
-            let z2 = graph.powi(z1, 2);
+            let z2 = graph.powi(z, 2);
             let v1 = graph.mul(half, z2);
-            let damping = graph.mul(k1, z1);
+            let damping = graph.mul(k1, z);
             let w1 = graph.mul(k1, z2);
             Step {
                 v: v1,
-                dv: z1,
+                dv: z,
                 damping,
                 w: w1,
                 q: with_q.then(|| graph.num(1.0)),
@@ -317,9 +317,9 @@ fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool, mov
         }
         LawKind::Tan => {
             // θ = π·z²/(2k²), V1 = (k²/π)·tan θ, ∂V1/∂z = z/cos²θ, d1 = κ1·z·cos²θ.
-            debug_assert!(i == 1 && !with_q, "tan has a barrier on z1 only");
+            debug_assert!(i == 1 && !with_q, "tan has a barrier on z only");
             let k = graph.var(Var::KSwitch);
-            let z2 = graph.powi(z1, 2);
+            let z2 = graph.powi(z, 2);
             let k2 = graph.powi(k, 2);
             let q = graph.div(z2, k2);
             let c = graph.num(std::f64::consts::FRAC_PI_2);
@@ -330,8 +330,8 @@ fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool, mov
             let inv_pi = graph.num(std::f64::consts::FRAC_1_PI);
             let k2pi = graph.mul(inv_pi, k2);
             let v1 = graph.mul(k2pi, tan);
-            let dv1 = graph.div(z1, cos2);
-            let zc = graph.mul(z1, cos2);
+            let dv1 = graph.div(z, cos2);
+            let zc = graph.mul(z, cos2);
             let damping = graph.mul(k1, zc);
             let w1 = graph.mul(k1, z2);
             Step {
@@ -345,12 +345,12 @@ fn barrier(graph: &mut Graph, kind: LawKind, i: usize, z1: Id, with_q: bool, mov
         LawKind::Universal => {
             // s = ka·kb·z/((ka + z)(kb − z)), s′ = ka·kb·(ka·kb + z²)/((ka + z)²(kb − z)²).
             let kakb = graph.mul(ka, kb);
-            let lo = graph.add(ka, z1);
-            let hi = graph.sub(kb, z1);
+            let lo = graph.add(ka, z);
+            let hi = graph.sub(kb, z);
             let den = graph.mul(lo, hi);
-            let num = graph.mul(kakb, z1);
+            let num = graph.mul(kakb, z);
             let s = graph.div(num, den);
-            let z2 = graph.powi(z1, 2);
+            let z2 = graph.powi(z, 2);
             let t = graph.add(kakb, z2);
             let tn = graph.mul(kakb, t);
             let den2 = graph.powi(den, 2);
@@ -443,11 +443,11 @@ fn moving_term(graph: &mut Graph, z: Id, (lo, hi, sum): (Id, Id, Id)) -> Id {
 /// The log barrier of order p with bound k (switched for Tee 2009, min(ka, kb)
 /// for the symmetric one): V1 = (1/p)·ln(k^p/(k^p − z^p)) = −ln(1 − (z/k)^p)/p,
 /// ∂V1/∂z = z^(p−1)/(k^p − z^p), d1 = κ1·(k^p − z^p)·z^(p−1), W1 = κ1·z^(2p−2).
-fn log_barrier(graph: &mut Graph, k: Id, p: i32, z1: Id, k1: Id) -> Step {
-    let zp = graph.powi(z1, p);
+fn log_barrier(graph: &mut Graph, k: Id, p: i32, z: Id, k1: Id) -> Step {
+    let zp = graph.powi(z, p);
     let kp = graph.powi(k, p);
     let den = graph.sub(kp, zp);
-    let zpm1 = graph.powi(z1, p - 1);
+    let zpm1 = graph.powi(z, p - 1);
     let ratio = graph.div(zp, kp);
     let nratio = graph.neg(ratio);
     let l = graph.call(Func::Ln1p, nratio);
@@ -456,7 +456,7 @@ fn log_barrier(graph: &mut Graph, k: Id, p: i32, z1: Id, k1: Id) -> Step {
     let dv1 = graph.div(zpm1, den);
     let dz = graph.mul(den, zpm1);
     let damping = graph.mul(k1, dz);
-    let z2p = graph.powi(z1, 2 * p - 2);
+    let z2p = graph.powi(z, 2 * p - 2);
     let w1 = graph.mul(k1, z2p);
     Step {
         v: v1,
