@@ -173,20 +173,7 @@ fn identity_error<const N: usize>(
     };
     let scale = out.v_dot.abs().max(terms + reference);
     let speed = dx.iter().fold(1.0f64, |m, d| m.max(d.abs()));
-    let mut h = 1e-3 / speed;
-    let mut best = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..14 {
-        let (fd, estimate) = common::ridders(&v_at, h);
-        let e = ((fd - out.v_dot).abs() / scale, estimate / scale);
-        if e.1.is_finite() && e.1 < best.1 {
-            best = e;
-        }
-        if best.1 < 1e-10 {
-            break;
-        }
-        h /= 4.0;
-    }
-    best
+    common::ridders_shrinking(&v_at, 1e-3 / speed, out.v_dot, scale)
 }
 
 /// The closed-loop identity V̇ₙ = −Σ Wᵢ (Ridders along the plant) at the

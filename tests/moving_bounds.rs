@@ -97,20 +97,8 @@ fn identity_error<const N: usize, const M: usize>(
     };
     // The first step small enough for Ridders to trust itself (a larger
     // one can leave a moving barrier).
-    let scale = out.v_dot.abs();
-    let mut h = 1e-3 / dx.iter().fold(1.0f64, |m, d| m.max(d.abs()));
-    let mut best = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..12 {
-        let (fd, est) = common::ridders(v, h);
-        if est.is_finite() && est < best.1 {
-            best = ((fd - out.v_dot).abs() / scale, est / scale);
-        }
-        if best.1 < 1e-10 {
-            break;
-        }
-        h /= 4.0;
-    }
-    best.0
+    let h0 = 1e-3 / dx.iter().fold(1.0f64, |m, d| m.max(d.abs()));
+    common::ridders_shrinking(v, h0, out.v_dot, out.v_dot.abs()).0
 }
 
 /// Both bounds with their derivatives, `[ka, ka′, …]` and `[kb, kb′, …]`.

@@ -50,6 +50,31 @@ pub fn v_along_flow<const N: usize>(
     }
 }
 
+/// Ridders' derivative of `v` at 0 against `want`, from a first step `h0`
+/// shrunk fourfold (at most 13 times) until Ridders' own estimate is below
+/// 1e-10 of `scale`: (|derivative − want|, estimate), both relative to
+/// `scale`, of the try with the smallest estimate. A step a barrier's
+/// margin allows can still be too large where V curves hard.
+pub fn ridders_shrinking(v: impl Fn(f64) -> f64, h0: f64, want: f64, scale: f64) -> (f64, f64) {
+    let mut h = h0;
+    let mut best = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..14 {
+        let (fd, estimate) = ridders(&v, h);
+        let e = ((fd - want).abs() / scale, estimate / scale);
+        // A zero estimate is a tableau of equal differences (a step so
+        // small that V does not change in its last digits), not a
+        // converged one.
+        if e.1.is_finite() && e.1 > 0.0 && e.1 < best.1 {
+            best = e;
+        }
+        if best.1 < 1e-10 {
+            break;
+        }
+        h /= 4.0;
+    }
+    best
+}
+
 /// Checks V̇n = `v_dot` at one point, independently of the emitter:
 /// differentiates the generated `v` numerically along the closed loop
 /// (x advancing along F(x, u), y_d^(m) along y_d^(m+1)) by Ridders'
