@@ -176,19 +176,16 @@ fn rust_check(module: &Module<'_>, em: &Emitter<'_>, check: &plan::Check) -> Che
                 );
                 (quote!(#a), quote!(#b))
             };
+            // z1's error names it `z1`; a later step's carries its number.
+            let name = if *step == 1 { "z1" } else { "z" };
+            let fields = [
+                init_field(name, &w(&z)),
+                init_field("ka", &w(&lower)),
+                init_field("kb", &w(&upper)),
+            ];
             let error = if *step == 1 {
-                let fields = [
-                    init_field("z1", &w(&z)),
-                    init_field("ka", &w(&lower)),
-                    init_field("kb", &w(&upper)),
-                ];
                 quote!(::blf_runtime::ControlError::OutsideBarrier { #(#fields),* })
             } else {
-                let fields = [
-                    init_field("z", &w(&z)),
-                    init_field("ka", &w(&lower)),
-                    init_field("kb", &w(&upper)),
-                ];
                 let step = Literal::usize_unsuffixed(*step);
                 quote!(::blf_runtime::ControlError::OutsideStepBarrier { step: #step, #(#fields),* })
             };
