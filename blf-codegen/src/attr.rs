@@ -250,15 +250,6 @@ fn parse_law(
     Ok(Some(law))
 }
 
-/// Past the `,` after an argument, if any (for a `continue` of the loop
-/// over the arguments).
-fn continue_after(input: ParseStream) -> syn::Result<()> {
-    if !input.is_empty() {
-        input.parse::<Token![,]>()?;
-    }
-    Ok(())
-}
-
 /// The step i of `barrier(...)`'s name `zi` (i ≥ 2), or its error.
 fn barrier_step(name: &Ident, errors: &mut Errors) -> Option<usize> {
     let text = name.to_string();
@@ -358,13 +349,13 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
                 syn::parenthesized!(content in input);
                 let names =
                     syn::punctuated::Punctuated::<Ident, Token![,]>::parse_terminated(&content)?;
-                if barrier_key.is_some() {
+                // A second `barrier` is reported, its names not read.
+                let repeated = barrier_key.is_some();
+                if repeated {
                     errors.push_spanned(
                         &key,
                         "`barrier` is given twice: list every error in one `barrier(z2, ...)`",
                     );
-                    continue_after(input)?;
-                    continue;
                 } else if names.is_empty() {
                     errors.push_spanned(
                         &key,
@@ -372,7 +363,7 @@ pub fn parse(tokens: proc_macro2::TokenStream) -> syn::Result<Args> {
                     );
                 }
                 barrier_key.get_or_insert(key.span());
-                for name in &names {
+                for name in names.iter().filter(|_| !repeated) {
                     if let Some(step) = barrier_step(name, &mut errors) {
                         if barrier.iter().any(|&(i, _)| i == step) {
                             errors.push_spanned(
