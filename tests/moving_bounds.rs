@@ -315,3 +315,17 @@ fn every_simulator_drives_a_law_with_moving_bounds() {
     let d_hat = run.theta_hat().last().unwrap()[0];
     assert!((d_hat - 0.5).abs() < 0.05, "d̂ = {d_hat}");
 }
+
+/// `barriers()` gives z1's moving bounds from the reference (none without
+/// them) and a barrier step's constant ones.
+#[test]
+fn barriers_of_a_moving_law_come_with_the_reference() {
+    let law = ex2_moving::Unified::new(
+        Gains::new([1.0; 3]).unwrap(),
+        Bounds::new(2.0, 3.0).unwrap(),
+    );
+    let r = Reference::new(0.0, [0.0; 3]);
+    assert_eq!(law.barriers(&r), [None, None, Some((2.0, 3.0))]);
+    let r = r.with_bounds([0.4, 0.1, 0.0, 0.0], [0.5, -0.1, 0.0, 0.0]);
+    assert_eq!(law.barriers(&r), [Some((0.4, 0.5)), None, Some((2.0, 3.0))]);
+}

@@ -115,6 +115,12 @@ pub trait AdaptiveController<const N: usize, const Q: usize, S: Scalar = f64> {
         None
     }
 
+    /// As [`Controller::barriers`].
+    fn barriers(&self, r: &Reference<N, S>) -> [Option<(S, S)>; N] {
+        let _ = r;
+        [None; N]
+    }
+
     /// One step of the estimate in a loop that runs every `dt` (firmware,
     /// `sim::simulate_adaptive_on`): θ̂ + `dt`·θ̂′ with the rate of this
     /// sample. The default is that explicit Euler step with every value
@@ -174,6 +180,41 @@ pub trait Controller<const N: usize, S: Scalar = f64> {
     fn switching_function(&self, x: &[S; N], r: &Reference<N, S>) -> Option<S> {
         let _ = (x, r);
         None
+    }
+
+    /// The barriers the law keeps at reference `r`, in step order: entry
+    /// i − 1 is `Some((a, b))` when zᵢ must stay in (−a, b) (what `control`
+    /// checks: `ControlError::OutsideBarrier` for z1,
+    /// `ControlError::OutsideStepBarrier` for a step of `barrier(...)`),
+    /// `None` for a step without a barrier. The generated laws give theirs
+    /// (z1's moving bounds from `r`, `None` if it carries none); the
+    /// default is a law without barriers. The simulator reads it to tell a
+    /// run pressed against a barrier (`SimError::StalledAtBarrier`).
+    ///
+    /// ```
+    /// use blf_runtime::prelude::*;
+    ///
+    /// #[blf_controller(laws(unified, sblf), barrier(z2))]
+    /// pub mod cart {
+    ///     pub fn f1(_x1: f64) -> f64 { 0.0 }
+    ///     pub fn g1(_x1: f64) -> f64 { 1.0 }
+    ///     pub fn f2(_x1: f64, _x2: f64) -> f64 { 0.0 }
+    ///     pub fn g2(_x1: f64, _x2: f64) -> f64 { 1.0 }
+    /// }
+    ///
+    /// let gains = Gains::new([1.0, 1.0])?;
+    /// let bounds = [Bounds::new(0.5, 0.2)?, Bounds::new(3.0, 4.0)?];
+    /// let r = Reference::new(0.0, [0.0, 0.0]);
+    /// let unified = cart::Unified::new(gains, bounds);
+    /// assert_eq!(unified.barriers(&r), [Some((0.5, 0.2)), Some((3.0, 4.0))]);
+    /// // The symmetric barrier keeps each zᵢ in (−kᵢ, kᵢ), kᵢ = min(aᵢ, bᵢ).
+    /// let sblf = cart::Sblf::new(gains, bounds);
+    /// assert_eq!(sblf.barriers(&r), [Some((0.2, 0.2)), Some((3.0, 3.0))]);
+    /// # Ok::<(), blf_runtime::ParamError>(())
+    /// ```
+    fn barriers(&self, r: &Reference<N, S>) -> [Option<(S, S)>; N] {
+        let _ = r;
+        [None; N]
     }
 
     /// What the law's design proves, when it is the unified ABLF's form

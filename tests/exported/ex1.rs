@@ -414,6 +414,16 @@ impl ::blf_runtime::Controller<2, f64> for Unified {
             v_dot,
         })
     }
+    fn barriers(
+        &self,
+        r: &::blf_runtime::Reference<2, f64>,
+    ) -> [::core::option::Option<(f64, f64)>; 2] {
+        let _ = r;
+        [
+            ::core::option::Option::Some((self.bounds.ka(), self.bounds.kb())),
+            ::core::option::Option::None,
+        ]
+    }
     fn guarantee(&self) -> ::core::option::Option<::blf_runtime::Guarantee> {
         ::core::option::Option::Some(
             ::blf_runtime::__private::unified_guarantee(

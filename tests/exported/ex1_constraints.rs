@@ -662,4 +662,13 @@ impl ::blf_runtime::Controller<2, f64> for Unified {
             v_dot,
         })
     }
+    fn barriers(
+        &self,
+        r: &::blf_runtime::Reference<2, f64>,
+    ) -> [::core::option::Option<(f64, f64)>; 2] {
+        [
+            r.moving_bounds().map(|m| (m.ka(), m.kb())),
+            ::core::option::Option::Some((self.bounds.ka(), self.bounds.kb())),
+        ]
+    }
 }

@@ -5,7 +5,7 @@
 use core::fmt;
 
 use super::rig::{Measurement, Rig, Sampled, run_held, sample};
-use super::step_control::{Stage, at_instant};
+use super::step_control::{Pressed, Stage, at_instant};
 use super::{Loop, Recorder, Settings, SimError, V, integrator};
 use crate::error_kinds::ControlError;
 use crate::law::{AdaptiveController, AdaptiveOutput, AugmentedState, Output, StrictFeedback};
@@ -204,6 +204,12 @@ where
         let (x, theta_hat) = Self::split(y);
         record.push(t, x, theta_hat, r, out);
         Ok(())
+    }
+
+    fn pressed(&self, t: f64, y: &V<M>) -> Option<Pressed> {
+        let (r, out) = self.output(t, y).ok()?;
+        let u = self.held.unwrap_or(out.u);
+        Pressed::nearest(&out.z, &self.law.barriers(&r), u, self.held.is_none())
     }
 }
 

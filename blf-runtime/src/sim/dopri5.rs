@@ -2,10 +2,11 @@
 //! dense output, and the adaptive integrator over a span (PI step control,
 //! FSAL).
 
-use super::step_control::{PiControl, Stage, StepLog, at_instant, collapse, first_step};
+use super::step_control::{
+    PiControl, Stage, StepLog, at_instant, attempt, collapse, collapsed, first_step,
+};
 use super::switching::{crosses, switch_over};
 use super::{Loop, Recorder, Settings, SimError, V};
-use crate::error_kinds::ControlError;
 
 /// An explicit Runge–Kutta pair with dense output, as data: stage i (0 is
 /// the FSAL stage k1 at t) sits at t + c[i]·h and x + h·Σ_j a[i][j]·k_j;
@@ -195,18 +196,9 @@ pub(super) fn advance<const N: usize, L: Loop<N>>(
     // After a surface was grazed (not crossed), the next step is taken as is.
     let mut graze = false;
     while t < t1 {
-        log.attempt(t, h)?;
+        attempt(log, sys, t, h, &y)?;
         if h < settings.h_min {
-            return Err(match last_error {
-                Some(e) => collapse(t, h, e),
-                None => SimError::StepSizeCollapse {
-                    t,
-                    h,
-                    cause: ControlError::NonFiniteResult {
-                        quantity: "local error",
-                    },
-                },
-            });
+            return Err(collapsed(sys, t, h, &y, last_error));
         }
         let h_try = if t + 1.01 * h >= t1 { t1 - t } else { h };
         let step = match dp_step(&|t, x| sys.rhs(t, x), t, &y, &k1, h_try, (rtol, atol)) {

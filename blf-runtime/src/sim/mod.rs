@@ -9,6 +9,10 @@
 //!   a singular g_i, an overflow) is rejected and retried smaller; when the
 //!   step size collapses the run stops with a typed [`SimError`] and the
 //!   trajectory up to that point ([`SimFailure`]).
+//! * A run pressed against a barrier (a zᵢ within 1 % of its width of a
+//!   bound, the law's u acting unsaturated) whose steps shrink until the
+//!   run cannot finish stops early with [`SimError::StalledAtBarrier`],
+//!   the barriers read from [`Controller::barriers`].
 //! * A switched law (one whose [`Controller::switching_function`] is
 //!   `Some`) is integrated up to each switch with every stage on the old
 //!   branch (Dormand–Prince locates the crossing on its dense output and
@@ -67,7 +71,7 @@ mod testing;
 
 pub use adaptive::{AdaptiveFailure, AdaptiveTrajectory, simulate_adaptive, simulate_adaptive_on};
 pub use rig::{Disturbance, MeasurementPolicy, Rig};
-use step_control::{Stage, at_instant};
+use step_control::{Pressed, Stage, at_instant};
 pub use sweep::{Case, Sweep, grid, sweep};
 
 /// The integration method.
@@ -253,6 +257,31 @@ pub enum SimError {
         /// The offending error z_i.
         z: f64,
     },
+    /// The run stalled against a barrier: z_step pressed against one of its
+    /// bounds (within 1 % of the barrier's width), which the law resists
+    /// with an ever stiffer loop, so that the steps shrank until the rest
+    /// of the run would need more than `Settings::max_steps` of them (or
+    /// below the smallest step). Reported as soon as the pace of the last
+    /// steps says so (windows of 1 % of `max_steps`), not when the budget
+    /// is spent.
+    StalledAtBarrier {
+        /// Time reached.
+        t: f64,
+        /// 1-based step i of z_i.
+        step: usize,
+        /// z_i there.
+        z: f64,
+        /// Its barrier is (−ka, kb).
+        ka: f64,
+        /// See `ka`.
+        kb: f64,
+        /// How far z_i is from the nearer bound (> 0: still inside).
+        margin: f64,
+        /// The u acting on the plant there.
+        u: f64,
+        /// The step size last tried.
+        h: f64,
+    },
     /// On a rig with noise, the measured state was outside the barrier of
     /// z_step while the plant was inside it, and the rig's
     /// [`MeasurementPolicy`] is `Stop`.
@@ -345,6 +374,23 @@ impl fmt::Display for SimError {
                 f,
                 "at t = {t} the measured state left the barrier of z{step} (measured z{step} = {measured}) while the plant was inside it (z{step} = {actual}): measurement noise, not the plant; Rig::on_measurement_outside chooses what to do then (stop, hold the last u, or saturate the measurement)"
             ),
+            SimError::StalledAtBarrier {
+                t,
+                step,
+                z,
+                ka,
+                kb,
+                margin,
+                u,
+                h,
+            } => {
+                let bound = if *z < 0.0 { -ka } else { *kb };
+                write!(
+                    f,
+                    "the run stalled against the barrier of z{step} at t = {t}: z{step} = {z} is {margin:e} from its bound {bound} (the barrier is (-{ka}, {kb})), |u| = {}, and the steps have shrunk to {h:e} s, too small to finish the run. The law holds z{step} off its bound only with an ever stiffer loop: likely the plant differs from the model the law was designed on (another mass, gain or load), or the gains are too low for that difference; check the model, raise the gains, or adapt the unknown parameter (adapt(...))",
+                    u.abs()
+                )
+            }
             SimError::NonFiniteState { t } => {
                 write!(f, "the state became non-finite after t = {t}")
             }
@@ -460,6 +506,12 @@ impl<const N: usize, C: Controller<N, L>, L: Scalar> Controller<N> for InF64<'_,
             .switching_function(&x.map(L::from_f64), &r.cast())
             .map(L::to_f64)
     }
+
+    fn barriers(&self, r: &Reference<N>) -> [Option<(f64, f64)>; N] {
+        self.law
+            .barriers(&r.cast())
+            .map(|b| b.map(|(a, b)| (a.to_f64(), b.to_f64())))
+    }
 }
 
 /// The closed loop ẋ = F(x, u(x, y_d(t))), or between two hold instants
@@ -528,6 +580,11 @@ trait Loop<const M: usize> {
     /// Writes the sample at `t`.
     fn write(&self, t: f64, x: &V<M>, record: &mut Self::Record) -> Result<(), ControlError>;
 
+    /// The law's barrier that the state at (t, x) is nearest to, relative
+    /// to its width, with the u acting there; `None` for a law without
+    /// barriers or where the law fails.
+    fn pressed(&self, t: f64, x: &V<M>) -> Option<Pressed>;
+
     /// The right-hand side, refused (`Stage::OffSide`) where the switching
     /// function is not on `side` (true: negative): keeps every stage of a
     /// step on one branch of a switched law.
@@ -573,6 +630,13 @@ where
         out.u = self.held.unwrap_or_else(|| self.rig.saturate(out.u));
         record.push(t, (*x).into(), r, out);
         Ok(())
+    }
+
+    fn pressed(&self, t: f64, x: &V<N>) -> Option<Pressed> {
+        let (r, out) = self.output(t, x).ok()?;
+        let u = self.held.unwrap_or_else(|| self.rig.saturate(out.u));
+        let free = self.held.is_none() && u == out.u;
+        Pressed::nearest(&out.z, &self.law.barriers(&r), u, free)
     }
 }
 

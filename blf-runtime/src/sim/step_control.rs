@@ -2,7 +2,7 @@
 //! Dormand–Prince, the step budget and its diagnosis, and how a failure of
 //! the law becomes the run's error.
 
-use super::{Settings, SimError, V};
+use super::{Loop, Settings, SimError, V};
 use crate::error_kinds::ControlError;
 
 /// Why a stage of a step could not be evaluated. Internal: it becomes a
@@ -24,14 +24,71 @@ impl From<ControlError> for Stage {
     }
 }
 
+/// Within this fraction of its width (a + b) of a bound, a state is
+/// pressed against the barrier.
+const PRESSED: f64 = 1e-2;
+
+/// The barrier of a law that a state is nearest to, relative to its
+/// width, and the u acting there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Pressed {
+    step: usize,
+    z: f64,
+    ka: f64,
+    kb: f64,
+    u: f64,
+    /// The law's u acts as it is: continuous control, not saturated (a
+    /// held or saturated u cannot stiffen the loop against the barrier).
+    free: bool,
+}
+
+impl Pressed {
+    /// Of the law's `barriers` (as `Controller::barriers` gives them), the
+    /// one its errors `z` are nearest to.
+    pub(super) fn nearest<const N: usize>(
+        z: &[f64; N],
+        barriers: &[Option<(f64, f64)>; N],
+        u: f64,
+        free: bool,
+    ) -> Option<Pressed> {
+        (0..N)
+            .filter_map(|i| {
+                barriers[i].map(|(ka, kb)| Pressed {
+                    step: i + 1,
+                    z: z[i],
+                    ka,
+                    kb,
+                    u,
+                    free,
+                })
+            })
+            .min_by(|a, b| a.relative().total_cmp(&b.relative()))
+    }
+
+    /// The distance to the nearer bound (> 0 inside).
+    fn margin(&self) -> f64 {
+        (self.z + self.ka).min(self.kb - self.z)
+    }
+
+    fn relative(&self) -> f64 {
+        self.margin() / (self.ka + self.kb)
+    }
+}
+
 /// Counts steps against `Settings::max_steps` and remembers the last 64
-/// outcomes, so that running out of steps can say why.
+/// outcomes, so that running out of steps can say why; watches the pace
+/// of the run, so that a run that cannot finish is told early.
 pub(super) struct StepLog {
     max: usize,
     taken: usize,
     /// Bit k set: the (k+1)-th last step was rejected.
     rejected: u64,
     cause: Option<ControlError>,
+    t_end: f64,
+    /// Steps a window of the pace spans.
+    window: usize,
+    /// Where the current window began: steps taken and t.
+    since: (usize, f64),
 }
 
 impl StepLog {
@@ -41,7 +98,26 @@ impl StepLog {
             taken: 0,
             rejected: 0,
             cause: None,
+            t_end: settings.t_end,
+            // 1 % of the budget: long enough that a burst of small steps
+            // (a fast transient) is not taken for the pace of the run,
+            // short enough to tell within a fraction of a second.
+            window: (settings.max_steps / 100).clamp(1000, 100_000),
+            since: (0, 0.0),
         }
+    }
+
+    /// Whether a window of steps has just closed at `t` at a pace that
+    /// cannot reach t_end within the steps left.
+    fn hopeless(&mut self, t: f64) -> bool {
+        let (start, t0) = self.since;
+        let done = self.taken - start;
+        if done < self.window {
+            return false;
+        }
+        self.since = (self.taken, t);
+        let left = self.max.saturating_sub(self.taken) as f64;
+        (t - t0) * left < done as f64 * (self.t_end - t)
     }
 
     /// One more step of size `h` from `t`, if the budget allows.
@@ -69,6 +145,48 @@ impl StepLog {
             self.cause = Some(e);
         }
     }
+}
+
+/// One more step of size `h` from (t, `x`), if the budget allows and the
+/// run is not stalled against a barrier: out of steps, or a window of
+/// steps too slow to finish, with the state pressed against one
+/// ([`SimError::StalledAtBarrier`]).
+pub(super) fn attempt<const M: usize, L: Loop<M>>(
+    log: &mut StepLog,
+    sys: &L,
+    t: f64,
+    h: f64,
+    x: &V<M>,
+) -> Result<(), SimError> {
+    match log.attempt(t, h) {
+        Err(e) => Err(stalled(sys, t, h, x).unwrap_or(e)),
+        Ok(()) if log.hopeless(t) => stalled(sys, t, h, x).map_or(Ok(()), Err),
+        Ok(()) => Ok(()),
+    }
+}
+
+/// [`SimError::StalledAtBarrier`] if the state at (t, `x`) is pressed
+/// against a barrier of the law, for a run whose steps of size `h` cannot
+/// go on.
+pub(super) fn stalled<const M: usize, L: Loop<M>>(
+    sys: &L,
+    t: f64,
+    h: f64,
+    x: &V<M>,
+) -> Option<SimError> {
+    let p = sys
+        .pressed(t, x)
+        .filter(|p| p.free && p.relative() < PRESSED)?;
+    Some(SimError::StalledAtBarrier {
+        t,
+        step: p.step,
+        z: p.z,
+        ka: p.ka,
+        kb: p.kb,
+        margin: p.margin(),
+        u: p.u,
+        h,
+    })
 }
 
 /// The PI step-size controller of Dormand–Prince, as in Hairer's DOPRI5
@@ -155,6 +273,42 @@ pub(super) fn at_instant(t: f64, cause: impl Into<Stage>) -> SimError {
     }
 }
 
+/// The run's error where the steps collapsed below the minimum at
+/// (t, `x`), the last stage failing with `cause` (`None`: the error
+/// estimate overflowed): a stall where the law, acting freely, holds the
+/// state pressed against a barrier (no exact solution leaves it then: the
+/// loop grew too stiff to step); otherwise the failure as it is.
+pub(super) fn collapsed<const M: usize, L: Loop<M>>(
+    sys: &L,
+    t: f64,
+    h: f64,
+    x: &V<M>,
+    cause: Option<Stage>,
+) -> SimError {
+    let at_barrier = matches!(
+        cause,
+        None | Some(
+            Stage::NonFinite
+                | Stage::Law(
+                    ControlError::OutsideBarrier { .. } | ControlError::OutsideStepBarrier { .. }
+                )
+        )
+    );
+    if at_barrier && let Some(e) = stalled(sys, t, h, x) {
+        return e;
+    }
+    match cause {
+        Some(e) => collapse(t, h, e),
+        None => SimError::StepSizeCollapse {
+            t,
+            h,
+            cause: ControlError::NonFiniteResult {
+                quantity: "local error",
+            },
+        },
+    }
+}
+
 /// Maps a stage failure at the minimum step to the run's error.
 pub(super) fn collapse(t: f64, h: f64, cause: impl Into<Stage>) -> SimError {
     classify(t, cause.into(), |cause| SimError::StepSizeCollapse {
@@ -177,5 +331,61 @@ fn classify(t: f64, cause: Stage, other: impl FnOnce(ControlError) -> SimError) 
         }
         Stage::Law(cause) => other(cause),
         Stage::OffSide => SimError::SwitchNotCrossed { t },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Runs `steps` attempts of size `h` from `t`; whether any closed a
+    /// hopeless window.
+    fn steps(log: &mut StepLog, t: &mut f64, h: f64, steps: usize) -> bool {
+        let mut hopeless = false;
+        for _ in 0..steps {
+            log.attempt(*t, h).unwrap();
+            *t += h;
+            hopeless |= log.hopeless(*t);
+        }
+        hopeless
+    }
+
+    #[test]
+    fn the_pace_is_judged_over_windows_of_one_percent_of_the_budget() {
+        // 10 s in at most 200 000 steps: windows of 2000.
+        let s = Settings::new(10.0, 0.1)
+            .unwrap()
+            .max_steps(200_000)
+            .unwrap();
+        let mut log = StepLog::new(&s);
+        let mut t = 0.0;
+        // 1 ms steps reach 10 s in 10 000 steps.
+        assert!(!steps(&mut log, &mut t, 1e-3, 4000));
+        // A short burst of tiny steps inside a window is not the pace.
+        assert!(!steps(&mut log, &mut t, 1e-9, 500));
+        assert!(!steps(&mut log, &mut t, 1e-3, 1500));
+        // A whole window of 1 µs steps would need ~10⁷ more.
+        assert!(steps(&mut log, &mut t, 1e-6, 2000));
+        // A pace that just fits is not hopeless: 8 s left, 190 000 steps
+        // left, steps of 8/150 000 s.
+        let mut log = StepLog::new(&s);
+        let mut t = 2.0;
+        assert!(!steps(&mut log, &mut t, 8.0 / 150_000.0, 10_000));
+    }
+
+    #[test]
+    fn the_nearest_barrier_is_the_nearest_relative_to_its_width() {
+        // z1 is 0.01 from a barrier of width 2 (0.5 %), z3 0.04 from one of
+        // width 10 (0.4 %).
+        let p = Pressed::nearest(
+            &[0.99, 5.0, -4.96],
+            &[Some((1.0, 1.0)), None, Some((5.0, 5.0))],
+            3.0,
+            true,
+        )
+        .unwrap();
+        assert_eq!(p.step, 3);
+        assert!((p.margin() - 0.04).abs() < 1e-15 && (p.relative() - 0.004).abs() < 1e-15);
+        assert_eq!(Pressed::nearest(&[0.5], &[None], 0.0, true), None);
     }
 }

@@ -14,7 +14,7 @@ use crate::design::Law;
 use crate::emit::Cost;
 use crate::ir::Graph;
 use crate::names;
-use crate::plan::{Fixed, LawPlan};
+use crate::plan::{Barrier, Fixed, LawPlan};
 
 /// Everything the generated items need.
 pub struct Module<'a> {
@@ -366,6 +366,31 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
     } else {
         quote! {}
     };
+    // The intervals `control` checks the barrier steps' zᵢ against.
+    let barriers = (shape.barrier != Barrier::None).then(|| {
+        let entries = (1..=plan.order).map(|i| {
+            let constant = law.constant_barriers().iter().position(|&s| s == i);
+            match constant.map(|j| &at[j]) {
+                _ if i == 1 && law.moving => {
+                    quote!(r.moving_bounds().map(|m| (m.ka(), m.kb())))
+                }
+                Some(at) if shape.barrier == Barrier::Symmetric => {
+                    quote!(::core::option::Option::Some((self.bounds #at .k_min(), self.bounds #at .k_min())))
+                }
+                Some(at) => {
+                    quote!(::core::option::Option::Some((self.bounds #at .ka(), self.bounds #at .kb())))
+                }
+                None => quote!(::core::option::Option::None),
+            }
+        });
+        let unused = (!law.moving).then(|| quote! { let _ = r; });
+        quote! {
+            fn barriers(&self, r: &::blf_runtime::Reference<#n, #st>) -> [::core::option::Option<(#st, #st)>; #n] {
+                #unused
+                [#(#entries),*]
+            }
+        }
+    });
     let m = Literal::usize_unsuffixed(plan.order + unknowns);
     let u_doc = docs::docs(if adaptive {
         "The control input alone: the same value and the same checks as\n\
@@ -402,6 +427,8 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
 
                     #switching
 
+                    #barriers
+
                     fn adaptation_step(
                         &self,
                         theta_hat: &[#st; #q],
@@ -428,6 +455,8 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
                     }
 
                     #switching
+
+                    #barriers
 
                     #guarantee
                 }
