@@ -6,10 +6,12 @@
 
 mod common;
 
-use blf_runtime::metrics::Metrics;
+use blf_runtime::metrics::{Metrics, mean_z1_from};
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, sine};
-use blf_runtime::sim::{Rig, Settings, simulate, simulate_adaptive, simulate_adaptive_on};
+use blf_runtime::sim::{
+    Rig, Settings, simulate, simulate_adaptive, simulate_adaptive_on, simulate_on,
+};
 use common::{Rng, ridders};
 
 blf_test_support::ex1_load!(pub mod ex1_d: f64, laws(unified, tee2009(p = 4), quadratic), adapt(d));
@@ -20,6 +22,22 @@ blf_test_support::ex2_coefficient!(pub mod ex2_a: f64, laws(unified, tee2009(p =
 blf_test_support::ex2_coefficient!(pub mod ex2_fixed: f64);
 blf_test_support::dc_arm!(pub mod arm: f64, laws(unified), adapt(b, load));
 blf_test_support::dc_arm!(pub mod arm_fixed: f64);
+
+// The third-order DC-motor arm of docs/hardware.md, its load adapted.
+#[path = "../examples/rig/arm.rs"]
+#[macro_use]
+mod arm_plant;
+arm!(
+    /// The arm of docs/hardware.md as designed.
+    hardware_arm,
+    0.05
+);
+arm!(
+    /// The same with the load torque adapted.
+    load hardware_arm_load,
+    0.05,
+    adapt(load)
+);
 
 /// Order 1, the unknown in f1 (τ1 = r·φ1 alone).
 #[blf_controller(laws(unified, sblf), adapt(a))]
@@ -762,4 +780,57 @@ fn f32_adaptive_laws_follow_the_f64_ones() {
     }
     let next = gamma32.step([0.7f32], o32.theta_hat_dot, 1e-3).unwrap();
     assert!((next[0] - (0.7 + 1e-3 * o32.theta_hat_dot[0])).abs() < 1e-7);
+}
+
+/// The arm of docs/hardware.md on its 1 kHz, ±12 V rig (saturated at the
+/// start) with a 0.3 N·m load from 2 s: the law that adapts the load
+/// learns it to 1 % within 60 s and the offset the plain law keeps
+/// (about −0.03 rad) is gone; both keep the constraint.
+#[test]
+fn the_arm_learns_its_load_on_the_sampled_saturated_rig() {
+    let load = 0.3;
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let ky = 0.6;
+    let bounds = yd.bounds_for(ky).unwrap();
+    let gains = Gains::new([2.0, 10.0, 10.0]).unwrap();
+    let x0 = [-0.25, 0.0, 0.0];
+    let s = Settings::new(60.0, 1e-3).unwrap();
+    let rig = Rig::new()
+        .zoh(1e-3, 0.0)
+        .unwrap()
+        .saturation(12.0)
+        .unwrap()
+        .disturbance(move |t, _x| [0.0, if t >= 2.0 { -load / 0.05 } else { 0.0 }, 0.0]);
+    let adaptation = Adaptation::new([0.01])
+        .unwrap()
+        .with_box([-1.0], [1.0], 0.1)
+        .unwrap();
+    let law = hardware_arm_load::Unified::new(
+        gains,
+        bounds,
+        hardware_arm_load::Params { load: 0.0 },
+        adaptation,
+    );
+    let run = simulate_adaptive_on(&hardware_arm::Plant, &law, &yd, x0, [0.0], &s, &rig).unwrap();
+    let fixed = hardware_arm::Unified::new(gains, bounds);
+    let plain = simulate_on(&hardware_arm::Plant, &fixed, &yd, x0, &s, &rig).unwrap();
+    let load_hat = run.theta_hat().last().unwrap()[0];
+    assert!(
+        (load_hat - load).abs() < 0.01 * load,
+        "load estimate {load_hat}"
+    );
+    let (offset, removed) = (
+        mean_z1_from(&plain, 50.0).unwrap(),
+        mean_z1_from(run.trajectory(), 50.0).unwrap(),
+    );
+    assert!(
+        (-0.031..-0.028).contains(&offset),
+        "plain law's offset {offset}"
+    );
+    assert!(removed.abs() < 1e-4, "adaptive law's offset {removed}");
+    for traj in [&plain, run.trajectory()] {
+        let m = Metrics::of(traj, &bounds).unwrap();
+        assert!(m.constraint_held(ky) && m.inside_barrier(), "{m:?}");
+        assert_eq!(m.peak_abs_u, 12.0, "saturated at the start");
+    }
 }

@@ -352,6 +352,32 @@ pub fn max_abs_z1_from<const N: usize>(traj: &Trajectory<N>, from: f64) -> Optio
         .reduce(f64::max)
 }
 
+/// The mean of z1 over the samples at t ≥ `from`, with its sign: the
+/// steady offset an unmodelled load leaves (an oscillation about it
+/// averages out; the samples are weighted alike, so sample uniformly);
+/// `None` if no sample is that late.
+///
+/// ```
+/// use blf_runtime::metrics::mean_z1_from;
+/// use blf_runtime::{Output, Reference, Trajectory};
+/// let mut run = Trajectory::<1>::new();
+/// for (t, z) in [(0.0, -0.5), (1.0, -0.02), (2.0, -0.04), (3.0, -0.03)] {
+///     let out = Output { u: 0.0, z: [z], alpha: [0.0], v: 0.0, v_dot: 0.0 };
+///     run.push(t, [z], Reference::new(0.0, [0.0]), out);
+/// }
+/// assert_eq!(mean_z1_from(&run, 1.0), Some(-0.03));
+/// assert_eq!(mean_z1_from(&run, 4.0), None);
+/// ```
+pub fn mean_z1_from<const N: usize>(traj: &Trajectory<N>, from: f64) -> Option<f64> {
+    let (sum, count) = traj
+        .t()
+        .iter()
+        .zip(traj.z1())
+        .filter(|(t, _)| **t >= from)
+        .fold((0.0, 0usize), |(s, n), (_, z)| (s + z, n + 1));
+    (count > 0).then(|| sum / count as f64)
+}
+
 /// The exponential decay rate λ of |z1|: the least-squares slope of
 /// −ln E(t), where E(t) = max over s ≥ t of |z1(s)| is the envelope (so
 /// oscillation and zero crossings do not matter), over the samples where E
