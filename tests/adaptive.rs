@@ -10,7 +10,7 @@ use blf_runtime::metrics::{Metrics, mean_z1_from};
 use blf_runtime::prelude::*;
 use blf_runtime::signal::{Signal, constant, sine};
 use blf_runtime::sim::{
-    Rig, Settings, simulate, simulate_adaptive, simulate_adaptive_on, simulate_on,
+    Rig, Settings, SimError, simulate, simulate_adaptive, simulate_adaptive_on, simulate_on,
 };
 use common::{Rng, ridders};
 
@@ -833,4 +833,59 @@ fn the_arm_learns_its_load_on_the_sampled_saturated_rig() {
         assert!(m.constraint_held(ky) && m.inside_barrier(), "{m:?}");
         assert_eq!(m.peak_abs_u, 12.0, "saturated at the start");
     }
+}
+
+/// A sweep of an adaptive law on the rig gives, case by case and in input
+/// order, what the single runs give, on one thread or two; a case that
+/// cannot start keeps its place as its error.
+#[test]
+fn adaptive_laws_sweep_like_their_single_runs() {
+    let yd = constant(0.2) + sine(0.3, 1.0, 0.0);
+    let bounds = yd.bounds_for(0.56).unwrap();
+    let plant = ex1_d::Plant::new(ex1_d::Params { d: 5.0 });
+    let model = ex1_d::Params { d: 0.0 };
+    let s = Settings::new(10.0, 0.01).unwrap();
+    let rig = Rig::new().zoh(1e-3, 0.0).unwrap().saturation(20.0).unwrap();
+    let law = |gains: &Gains<2>| {
+        ex1_d::Unified::new(*gains, bounds, model, Adaptation::new([20.0]).unwrap())
+    };
+    // x1(0) = 0.9 puts z1 outside (−ka, kb).
+    let x0 = [[0.1, 0.0], [0.9, 0.0], [0.25, 0.5]];
+    let gains = [
+        Gains::new([2.0, 2.0]).unwrap(),
+        Gains::new([3.0, 1.0]).unwrap(),
+    ];
+    let cases = blf_runtime::sim::grid(&x0, &gains);
+    let runs = |threads| {
+        blf_runtime::sim::Sweep::new()
+            .threads(threads)
+            .unwrap()
+            .run_adaptive(&plant, law, &bounds, &yd, [0.0], &s, &rig, &cases)
+            .unwrap()
+    };
+    let (one, two) = (runs(1), runs(2));
+    assert_eq!(one, two);
+    for (case, result) in cases.iter().zip(&one) {
+        let single = simulate_adaptive_on(&plant, &law(&case.gains), &yd, case.x0, [0.0], &s, &rig);
+        match (single, result) {
+            (Ok(run), Ok(r)) => {
+                assert_eq!(r.metrics, Metrics::of(run.trajectory(), &bounds).unwrap());
+                assert_eq!(r.theta_hat, *run.theta_hat().last().unwrap());
+                assert!(r.metrics.inside_barrier());
+            }
+            (Err(f), Err(e)) => {
+                assert_eq!(f.error, *e);
+                // Outside from the start, or pushed out while u saturates.
+                assert!(
+                    matches!(
+                        (case.x0[0], e),
+                        (0.9, SimError::InitialState(_)) | (0.25, SimError::BarrierCrossed { .. })
+                    ),
+                    "{case:?}: {e}"
+                );
+            }
+            (single, r) => panic!("{case:?}: {:?} vs {r:?}", single.map(|_| ())),
+        }
+    }
+    assert_eq!(one.iter().filter(|r| r.is_ok()).count(), 3, "{one:?}");
 }

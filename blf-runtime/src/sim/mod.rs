@@ -72,7 +72,7 @@ mod testing;
 pub use adaptive::{AdaptiveFailure, AdaptiveTrajectory, simulate_adaptive, simulate_adaptive_on};
 pub use rig::{Disturbance, MeasurementPolicy, Rig};
 use step_control::{Pressed, Stage, at_instant};
-pub use sweep::{Case, Sweep, grid, sweep};
+pub use sweep::{AdaptiveOutcome, Case, Sweep, grid, sweep};
 
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq)]

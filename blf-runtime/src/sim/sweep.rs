@@ -1,5 +1,5 @@
 //! Many runs at once ([`Sweep`]): initial conditions × gains with
-//! [`Sweep::run`], anything else (disturbances, mismatched plants, rigs) with
+//! [`Sweep::run`] ([`Sweep::run_adaptive`] for adaptive laws), anything else (disturbances, mismatched plants, rigs) with
 //! [`Sweep::map`]. Runs go in parallel on rayon's work-stealing pool; the
 //! results come back in input order, one per case, a failed run as its
 //! typed error (it never aborts the sweep). A rig's noise seed is the same
@@ -43,9 +43,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use super::{Rig, Settings, SimError, simulate_on};
+use super::{Rig, Settings, SimError, simulate_adaptive_on, simulate_on};
 use crate::error_kinds::ControlError;
-use crate::law::{Controller, StrictFeedback};
+use crate::law::{AdaptiveController, AugmentedState, Controller, StrictFeedback};
 use crate::metrics::Metrics;
 use crate::params::{Bounds, Gains};
 use crate::scalar::Scalar;
@@ -66,6 +66,16 @@ pub fn grid<const N: usize>(x0: &[[f64; N]], gains: &[Gains<N>]) -> Vec<Case<N>>
     x0.iter()
         .flat_map(|&x0| gains.iter().map(move |&gains| Case { x0, gains }))
         .collect()
+}
+
+/// One adaptive run of [`Sweep::run_adaptive`]: its metrics and the
+/// estimate it ended with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveOutcome<const Q: usize> {
+    /// The metrics of the run's trajectory.
+    pub metrics: Metrics,
+    /// θ̂ at the last sample.
+    pub theta_hat: [f64; Q],
 }
 
 type Progress = dyn Fn(usize, usize) + Send + Sync;
@@ -175,6 +185,79 @@ impl Sweep {
             Metrics::of(&run, bounds).ok_or(SimError::InitialState(ControlError::NonFiniteResult {
                 quantity: "trajectory",
             }))
+        })
+    }
+}
+
+impl Sweep {
+    /// [`Sweep::run`] for an adaptive law: `law(&case.gains)` from
+    /// `case.x0` and the estimate `theta_hat0` on `plant` through `rig`
+    /// (as [`simulate_adaptive_on`]: on a rig with a hold the estimate
+    /// steps once a sample) for every case; each result is the run's
+    /// [`Metrics`] and final θ̂, or the error that stopped it.
+    ///
+    /// ```
+    /// use blf_runtime::prelude::*;
+    /// use blf_runtime::signal::constant;
+    /// use blf_runtime::sim::{Rig, Settings, Sweep, grid};
+    ///
+    /// // ẋ1 = x2, ẋ2 = d + u with an unknown constant load d.
+    /// #[blf_controller(adapt(d))]
+    /// pub mod cart {
+    ///     pub struct Params { pub d: f64 }
+    ///     pub fn f1(_x1: f64, _p: &Params) -> f64 { 0.0 }
+    ///     pub fn g1(_x1: f64, _p: &Params) -> f64 { 1.0 }
+    ///     pub fn f2(_x1: f64, _x2: f64, p: &Params) -> f64 { p.d }
+    ///     pub fn g2(_x1: f64, _x2: f64, _p: &Params) -> f64 { 1.0 }
+    /// }
+    ///
+    /// let bounds = Bounds::new(0.5, 0.5)?;
+    /// let model = cart::Params { d: 0.0 };
+    /// let cases = grid(&[[0.0, 0.0], [0.2, 0.0]], &[Gains::new([1.0, 2.0])?]);
+    /// let results = Sweep::new().run_adaptive(
+    ///     &cart::Plant::new(cart::Params { d: 2.0 }),
+    ///     |gains| cart::Unified::new(*gains, bounds, model, Adaptation::new([4.0]).unwrap()),
+    ///     &bounds,
+    ///     &constant(0.1),
+    ///     [0.0],
+    ///     &Settings::new(30.0, 0.1)?,
+    ///     &Rig::new().zoh(1e-3, 0.0)?.saturation(5.0)?,
+    ///     &cases,
+    /// )?;
+    /// for r in &results {
+    ///     let r = r.as_ref().unwrap();
+    ///     assert!(r.metrics.inside_barrier() && (r.theta_hat[0] - 2.0).abs() < 1e-2);
+    /// }
+    /// # Ok::<(), blf_runtime::Error>(())
+    /// ```
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_adaptive<const N: usize, const Q: usize, const M: usize, P, C, S>(
+        &self,
+        plant: &P,
+        law: impl Fn(&Gains<N>) -> C + Sync,
+        bounds: &Bounds,
+        reference: &S,
+        theta_hat0: [f64; Q],
+        settings: &Settings,
+        rig: &Rig<N>,
+        cases: &[Case<N>],
+    ) -> Result<Vec<Result<AdaptiveOutcome<Q>, SimError>>, SimError>
+    where
+        P: StrictFeedback<N> + Sync,
+        C: AdaptiveController<N, Q> + AugmentedState<M>,
+        S: Signal + Sync,
+    {
+        self.map(cases, |case| {
+            let law = law(&case.gains);
+            let run =
+                simulate_adaptive_on(plant, &law, reference, case.x0, theta_hat0, settings, rig)
+                    .map_err(|f| f.error)?;
+            let empty = SimError::InitialState(ControlError::NonFiniteResult {
+                quantity: "trajectory",
+            });
+            let metrics = Metrics::of(run.trajectory(), bounds).ok_or(empty)?;
+            let theta_hat = *run.theta_hat().last().ok_or(empty)?;
+            Ok(AdaptiveOutcome { metrics, theta_hat })
         })
     }
 }
