@@ -384,7 +384,7 @@ impl fmt::Display for SimError {
                 u,
                 h,
             } => {
-                let bound = if *z < 0.0 { -ka } else { *kb };
+                let bound = if z + ka < kb - z { -ka } else { *kb };
                 write!(
                     f,
                     "the run stalled against the barrier of z{step} at t = {t}: z{step} = {z} is {margin:e} from its bound {bound} (the barrier is (-{ka}, {kb})), |u| = {}, and the steps have shrunk to {h:e} s, too small to finish the run. The law holds z{step} off its bound only with an ever stiffer loop: likely the plant differs from the model the law was designed on (another mass, gain or load), or the gains are too low for that difference; check the model, raise the gains, or adapt the unknown parameter (adapt(...))",

@@ -276,7 +276,7 @@ pub(super) fn at_instant(t: f64, cause: impl Into<Stage>) -> SimError {
 /// The run's error where the steps collapsed below the minimum at
 /// (t, `x`), the last stage failing with `cause` (`None`: the error
 /// estimate overflowed): a stall where the law, acting freely, holds the
-/// state pressed against a barrier (no exact solution leaves it then: the
+/// state pressed against a barrier (it pushes back ever harder there: the
 /// loop grew too stiff to step); otherwise the failure as it is.
 pub(super) fn collapsed<const M: usize, L: Loop<M>>(
     sys: &L,
@@ -366,11 +366,11 @@ mod tests {
         assert!(!steps(&mut log, &mut t, 1e-3, 1500));
         // A whole window of 1 µs steps would need ~10⁷ more.
         assert!(steps(&mut log, &mut t, 1e-6, 2000));
-        // A pace that just fits is not hopeless: 8 s left, 190 000 steps
-        // left, steps of 8/150 000 s.
+        // A pace that just fits is not hopeless: 150 000 steps to the end
+        // of a budget of 200 000.
         let mut log = StepLog::new(&s);
-        let mut t = 2.0;
-        assert!(!steps(&mut log, &mut t, 8.0 / 150_000.0, 10_000));
+        let mut t = 0.0;
+        assert!(!steps(&mut log, &mut t, 10.0 / 150_000.0, 10_000));
     }
 
     #[test]
