@@ -46,6 +46,9 @@ pub enum Error {
     /// trajectory is dropped; keep the `SimFailure` to look at it).
     #[cfg(feature = "sim")]
     Sim(crate::sim::SimError),
+    /// A sweep's shard could not be set or read from the environment.
+    #[cfg(feature = "sim")]
+    Shard(crate::sim::ShardError),
     /// A figure could not be made.
     #[cfg(feature = "plot")]
     Plot(crate::plot::PlotError),
@@ -61,6 +64,8 @@ impl fmt::Display for Error {
             Error::Control(e) => write!(f, "control law failed: {e}"),
             #[cfg(feature = "sim")]
             Error::Sim(e) => write!(f, "simulation failed: {e}"),
+            #[cfg(feature = "sim")]
+            Error::Shard(e) => write!(f, "invalid shard: {e}"),
             #[cfg(feature = "plot")]
             Error::Plot(e) => write!(f, "plot failed: {e}"),
             #[cfg(feature = "std")]
@@ -76,6 +81,8 @@ impl core::error::Error for Error {
             Error::Control(e) => Some(e),
             #[cfg(feature = "sim")]
             Error::Sim(e) => Some(e),
+            #[cfg(feature = "sim")]
+            Error::Shard(e) => Some(e),
             #[cfg(feature = "plot")]
             Error::Plot(e) => Some(e),
             #[cfg(feature = "std")]
@@ -100,6 +107,13 @@ impl From<ControlError> for Error {
 impl From<crate::sim::SimError> for Error {
     fn from(e: crate::sim::SimError) -> Self {
         Error::Sim(e)
+    }
+}
+
+#[cfg(feature = "sim")]
+impl From<crate::sim::ShardError> for Error {
+    fn from(e: crate::sim::ShardError) -> Self {
+        Error::Shard(e)
     }
 }
 

@@ -63,6 +63,7 @@ mod dopri5;
 mod integrator;
 mod rig;
 mod rk4;
+mod shard;
 mod step_control;
 mod sweep;
 mod switching;
@@ -71,8 +72,9 @@ mod testing;
 
 pub use adaptive::{AdaptiveFailure, AdaptiveTrajectory, simulate_adaptive, simulate_adaptive_on};
 pub use rig::{Disturbance, MeasurementPolicy, Rig};
+pub use shard::{Shard, ShardError};
 use step_control::{Pressed, Stage, at_instant};
-pub use sweep::{AdaptiveOutcome, Case, Sweep, grid, sweep};
+pub use sweep::{AdaptiveOutcome, Case, Row, Sweep, grid, sweep, write_csv};
 
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -43,6 +43,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
+use super::shard::{Shard, ShardError};
 use super::{Rig, Settings, SimError, simulate_adaptive_on, simulate_on};
 use crate::error_kinds::ControlError;
 use crate::law::{AdaptiveController, AugmentedState, Controller, StrictFeedback};
@@ -80,11 +81,13 @@ pub struct AdaptiveOutcome<const Q: usize> {
 
 type Progress = dyn Fn(usize, usize) + Send + Sync;
 
-/// How a sweep runs: on how many threads, and whom it tells of its progress.
+/// How a sweep runs: on how many threads, whom it tells of its progress,
+/// and which share of the cases it runs ([`Shard`]).
 #[derive(Clone, Default)]
 pub struct Sweep {
     threads: Option<usize>,
     progress: Option<Arc<Progress>>,
+    shard: Option<Shard>,
 }
 
 impl core::fmt::Debug for Sweep {
@@ -92,8 +95,130 @@ impl core::fmt::Debug for Sweep {
         f.debug_struct("Sweep")
             .field("threads", &self.threads)
             .field("progress", &self.progress.as_ref().map(|_| "<fn>"))
+            .field("shard", &self.shard)
             .finish()
     }
+}
+
+/// One case of a sweep and its result, with the case's index among all
+/// the sweep's cases (sharded or not): a row of its table
+/// ([`Row::to_csv`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row<const N: usize> {
+    /// The case's index in the sweep's cases, 0-based.
+    pub index: usize,
+    /// The case.
+    pub case: Case<N>,
+    /// Its metrics, or the error that stopped it.
+    pub result: Result<Metrics, SimError>,
+}
+
+impl<const N: usize> Row<N> {
+    /// The table's header: `index`, `x0_1..x0_N`, `kappa_1..kappa_N`, every
+    /// field of [`Metrics`] by its name, `error`.
+    pub fn csv_header() -> String {
+        let mut h = String::from("index");
+        for i in 1..=N {
+            h += &format!(",x0_{i}");
+        }
+        for i in 1..=N {
+            h += &format!(",kappa_{i}");
+        }
+        for name in METRICS {
+            h += ",";
+            h += name;
+        }
+        h + ",error"
+    }
+
+    /// The row, in [`Row::csv_header`]'s columns: numbers as Rust writes
+    /// f64 (the shortest text that reads back to the same value, so the
+    /// same run gives the same bytes on every machine); a failed run's
+    /// metrics empty and its error's text quoted; a metric without a value
+    /// (no fitted decay rate) empty.
+    ///
+    /// ```
+    /// use blf_runtime::prelude::*;
+    /// use blf_runtime::sim::{Case, Row, SimError};
+    ///
+    /// let case = Case { x0: [0.5], gains: Gains::new([2.0])? };
+    /// let failed = Row { index: 7, case, result: Err(SimError::NonFiniteState { t: 1.5 }) };
+    /// assert_eq!(Row::<1>::csv_header(), "index,x0_1,kappa_1,peak_abs_u,t_peak_u,min_margin_lower,min_margin_upper,max_abs_y,fitted_decay_rate,iae,ise,rms_z1,overshoot,peak_abs_du,energy,error");
+    /// assert_eq!(failed.to_csv(), "7,0.5,2.0,,,,,,,,,,,,,\"the state became non-finite after t = 1.5\"");
+    /// # Ok::<(), blf_runtime::ParamError>(())
+    /// ```
+    pub fn to_csv(&self) -> String {
+        let mut row = self.index.to_string();
+        for v in self.case.x0.iter().chain(self.case.gains.as_array()) {
+            row += &format!(",{v:?}");
+        }
+        match &self.result {
+            Ok(m) => {
+                for v in metric_values(m) {
+                    row += ",";
+                    if let Some(v) = v {
+                        row += &format!("{v:?}");
+                    }
+                }
+                row += ",";
+            }
+            Err(e) => {
+                row += &",".repeat(METRICS.len() + 1);
+                row += &format!("\"{}\"", e.to_string().replace('"', "\"\""));
+            }
+        }
+        row
+    }
+}
+
+/// The fields of [`Metrics`], in the table's order.
+const METRICS: [&str; 12] = [
+    "peak_abs_u",
+    "t_peak_u",
+    "min_margin_lower",
+    "min_margin_upper",
+    "max_abs_y",
+    "fitted_decay_rate",
+    "iae",
+    "ise",
+    "rms_z1",
+    "overshoot",
+    "peak_abs_du",
+    "energy",
+];
+
+fn metric_values(m: &Metrics) -> [Option<f64>; 12] {
+    [
+        Some(m.peak_abs_u),
+        Some(m.t_peak_u),
+        Some(m.min_margin_lower),
+        Some(m.min_margin_upper),
+        Some(m.max_abs_y),
+        m.fitted_decay_rate,
+        Some(m.iae),
+        Some(m.ise),
+        Some(m.rms_z1),
+        Some(m.overshoot),
+        Some(m.peak_abs_du),
+        Some(m.energy),
+    ]
+}
+
+/// Writes `rows` as a CSV table (the header first when `header`), one line
+/// each; the shards of a sweep written without headers and concatenated,
+/// sorted by index, are the whole sweep's table.
+pub fn write_csv<const N: usize>(
+    rows: &[Row<N>],
+    header: bool,
+    mut out: impl std::io::Write,
+) -> std::io::Result<()> {
+    if header {
+        writeln!(out, "{}", Row::<N>::csv_header())?;
+    }
+    for row in rows {
+        writeln!(out, "{}", row.to_csv())?;
+    }
+    Ok(())
 }
 
 impl Sweep {
@@ -123,24 +248,67 @@ impl Sweep {
         self
     }
 
-    /// `f` on every case in parallel, the results in the order of `cases`.
+    /// Runs shard `index` of `count` alone: case k when k mod `count` =
+    /// `index` (see [`Shard`]). [`Sweep::map`], [`Sweep::run`] and
+    /// [`Sweep::run_adaptive`] then return that share's results, in input
+    /// order; [`Sweep::map_indexed`] and [`Sweep::run_rows`] keep each
+    /// case's index among all the cases.
+    ///
+    /// ```
+    /// use blf_runtime::sim::Sweep;
+    ///
+    /// let cases: Vec<u32> = (0..10).collect();
+    /// let share = Sweep::new().shard(1, 3)?.map_indexed(&cases, |k| k * k)?;
+    /// assert_eq!(share, [(1, 1), (4, 16), (7, 49)]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn shard(self, index: usize, count: usize) -> Result<Self, ShardError> {
+        Ok(self.with_shard(Shard::new(index, count)?))
+    }
+
+    /// Runs `shard`'s share alone (`Shard::from_env()` gives the one of a
+    /// job array's task); see [`Sweep::shard`].
+    pub fn with_shard(mut self, shard: Shard) -> Self {
+        self.shard = Some(shard);
+        self
+    }
+
+    /// `f` on every case of the sweep's share (all of them unless
+    /// sharded) in parallel, the results in the order of `cases`.
     /// Fails only if a pool of the requested size cannot be made.
     pub fn map<T, R>(&self, cases: &[T], f: impl Fn(&T) -> R + Sync) -> Result<Vec<R>, SimError>
     where
         T: Sync,
         R: Send,
     {
+        let rows = self.map_indexed(cases, f)?;
+        Ok(rows.into_iter().map(|(_, r)| r).collect())
+    }
+
+    /// [`Sweep::map`] with each result's index in `cases`.
+    pub fn map_indexed<T, R>(
+        &self,
+        cases: &[T],
+        f: impl Fn(&T) -> R + Sync,
+    ) -> Result<Vec<(usize, R)>, SimError>
+    where
+        T: Sync,
+        R: Send,
+    {
+        let mine: Vec<usize> = (0..cases.len())
+            .filter(|&k| self.shard.is_none_or(|s| s.contains(k)))
+            .collect();
         let done = AtomicUsize::new(0);
-        let total = cases.len();
-        let each = |case: &T| {
-            let r = f(case);
-            let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+        let total = mine.len();
+        let each = |&k: &usize| {
+            let r = f(&cases[k]);
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             if let Some(p) = &self.progress {
-                p(k, total);
+                p(n, total);
             }
-            r
+            (k, r)
         };
-        let all = || cases.par_iter().map(each).collect();
+        let all = || mine.par_iter().map(each).collect();
         match self.threads {
             None => Ok(all()),
             Some(n) => {
@@ -177,7 +345,30 @@ impl Sweep {
         S: Signal + Sync,
         L: Scalar,
     {
-        self.map(cases, |case| {
+        let rows = self.run_rows(plant, law, bounds, reference, settings, rig, cases)?;
+        Ok(rows.into_iter().map(|row| row.result).collect())
+    }
+
+    /// [`Sweep::run`] as the rows of a table: each case with its index
+    /// among `cases` and its result ([`write_csv`] writes them).
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_rows<const N: usize, P, C, S, L>(
+        &self,
+        plant: &P,
+        law: impl Fn(&Gains<N>) -> C + Sync,
+        bounds: &Bounds,
+        reference: &S,
+        settings: &Settings,
+        rig: &Rig<N>,
+        cases: &[Case<N>],
+    ) -> Result<Vec<Row<N>>, SimError>
+    where
+        P: StrictFeedback<N> + Sync,
+        C: Controller<N, L>,
+        S: Signal + Sync,
+        L: Scalar,
+    {
+        let results = self.map_indexed(cases, |case| {
             let law = law(&case.gains);
             let run =
                 simulate_on(plant, &law, reference, case.x0, settings, rig).map_err(|f| f.error)?;
@@ -185,11 +376,17 @@ impl Sweep {
             Metrics::of(&run, bounds).ok_or(SimError::InitialState(ControlError::NonFiniteResult {
                 quantity: "trajectory",
             }))
-        })
+        })?;
+        Ok(results
+            .into_iter()
+            .map(|(index, result)| Row {
+                index,
+                case: cases[index],
+                result,
+            })
+            .collect())
     }
-}
 
-impl Sweep {
     /// [`Sweep::run`] for an adaptive law: `law(&case.gains)` from
     /// `case.x0` and the estimate `theta_hat0` on `plant` through `rig`
     /// (as [`simulate_adaptive_on`]: on a rig with a hold the estimate
@@ -421,6 +618,59 @@ mod tests {
             "{:?}",
             f.error
         );
+    }
+
+    #[test]
+    fn shards_run_their_share_and_keep_the_global_index() {
+        let x0 = [[0.5], [1.5], [-0.25], [0.75], [0.1]];
+        let cases = grid(&x0, &[Gains::new([1.0]).unwrap()]);
+        let s = Settings::new(1.0, 0.1).unwrap();
+        let b = Bounds::new(1.0, 1.0).unwrap();
+        let rows = |sweep: Sweep| {
+            sweep
+                .run_rows(
+                    &INTEGRATOR,
+                    |g| p(g.as_array()[0]),
+                    &b,
+                    &Zero,
+                    &s,
+                    &Rig::new(),
+                    &cases,
+                )
+                .unwrap()
+        };
+        let all = rows(Sweep::new());
+        assert_eq!(
+            all.iter().map(|r| r.index).collect::<Vec<_>>(),
+            [0, 1, 2, 3, 4]
+        );
+        let mut merged = Vec::new();
+        for index in 0..2 {
+            let share = rows(Sweep::new().threads(2).unwrap().shard(index, 2).unwrap());
+            assert!(share.iter().all(|r| r.index % 2 == index));
+            merged.extend(share);
+        }
+        merged.sort_by_key(|r| r.index);
+        assert_eq!(merged, all);
+        // The table: a header and a line a row; x0 = 1.5 starts outside.
+        let mut text = Vec::new();
+        write_csv(&all, true, &mut text).unwrap();
+        let text = String::from_utf8(text).unwrap();
+        assert_eq!(text.lines().count(), 6);
+        assert!(text.lines().nth(2).unwrap().starts_with("1,1.5,1.0,,"));
+        assert!(
+            text.lines()
+                .nth(1)
+                .unwrap()
+                .starts_with("0,0.5,1.0,0.5,0.0,")
+        );
+        let share = Sweep::new()
+            .shard(2, 3)
+            .unwrap()
+            .map(&cases, |c| c.x0[0])
+            .unwrap();
+        assert_eq!(share, [-0.25]);
+        assert!(Sweep::new().shard(3, 3).is_err());
     }
 
     #[test]
