@@ -359,9 +359,11 @@ impl fmt::Display for SimError {
             }
             SimError::InitialState(e) => write!(f, "invalid initial state: {e}"),
             SimError::BarrierCrossed { t, z1 } => {
+                let t = Time(*t);
                 write!(f, "the barrier was crossed after t = {t}: z1 = {z1}")
             }
             SimError::StepBarrierCrossed { t, step, z } => {
+                let t = Time(*t);
                 write!(
                     f,
                     "the barrier of z{step} was crossed after t = {t}: z{step} = {z}"
@@ -374,7 +376,8 @@ impl fmt::Display for SimError {
                 actual,
             } => write!(
                 f,
-                "at t = {t} the measured state left the barrier of z{step} (measured z{step} = {measured}) while the plant was inside it (z{step} = {actual}): measurement noise, not the plant; Rig::on_measurement_outside chooses what to do then (stop, hold the last u, or saturate the measurement)"
+                "at t = {} the measured state left the barrier of z{step} (measured z{step} = {measured}) while the plant was inside it (z{step} = {actual}): measurement noise, not the plant; Rig::on_measurement_outside chooses what to do then (stop, hold the last u, or saturate the measurement)",
+                Time(*t)
             ),
             SimError::StalledAtBarrier {
                 t,
@@ -387,6 +390,7 @@ impl fmt::Display for SimError {
                 h,
             } => {
                 let bound = if z + ka < kb - z { -ka } else { *kb };
+                let t = Time(*t);
                 write!(
                     f,
                     "the run stalled against the barrier of z{step} at t = {t}: z{step} = {z} is {margin:e} from its bound {bound} (the barrier is (-{ka}, {kb})), |u| = {}, and the steps have shrunk to {h:e} s, too small to finish the run. The law holds z{step} off its bound only with an ever stiffer loop: likely the plant differs from the model the law was designed on (another mass, gain or load), or the gains are too low for that difference; check the model, raise the gains, or adapt the unknown parameter (adapt(...))",
@@ -394,15 +398,18 @@ impl fmt::Display for SimError {
                 )
             }
             SimError::NonFiniteState { t } => {
+                let t = Time(*t);
                 write!(f, "the state became non-finite after t = {t}")
             }
             SimError::StepSizeCollapse { t, h, cause } => {
+                let t = Time(*t);
                 write!(f, "step size collapsed to {h:e} at t = {t}: {cause}")
             }
-            SimError::LawFailed { t, cause } => write!(f, "at t = {t}: {cause}"),
+            SimError::LawFailed { t, cause } => write!(f, "at t = {}: {cause}", Time(*t)),
             SimError::SwitchNotCrossed { t } => write!(
                 f,
-                "could not step up to a switch of the law after t = {t} on one branch"
+                "could not step up to a switch of the law after t = {} on one branch",
+                Time(*t)
             ),
             SimError::TooManySteps {
                 t,
@@ -412,7 +419,8 @@ impl fmt::Display for SimError {
             } => {
                 write!(
                     f,
-                    "too many steps; stopped at t = {t} with steps of {h:e} s, "
+                    "too many steps; stopped at t = {} with steps of {h:e} s, ",
+                    Time(*t)
                 )?;
                 match (recent_rejections, cause) {
                     (0, _) => write!(
@@ -442,6 +450,23 @@ impl fmt::Display for SimError {
 }
 
 impl std::error::Error for SimError {}
+
+/// A time as the messages write it: to 12 significant digits, so that
+/// 3·0.006 reads 0.018, not 0.018000000000000002 (the field keeps the
+/// value as it is), with an exponent below 1e-4.
+struct Time(f64);
+
+impl fmt::Display for Time {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let rounded: f64 = format!("{:.11e}", self.0).parse().unwrap_or(self.0);
+        // Plain decimals where they are short, exponents where they are not.
+        if rounded == 0.0 || !rounded.is_finite() || (1e-4..1e15).contains(&rounded.abs()) {
+            write!(f, "{rounded}")
+        } else {
+            write!(f, "{rounded:e}")
+        }
+    }
+}
 
 /// A run that stopped early: the error and everything sampled before it.
 #[derive(Clone, PartialEq)]
@@ -1004,6 +1029,25 @@ mod tests {
                 "{settings:?}: {x:?} vs {exact:?}"
             );
         }
+    }
+
+    #[test]
+    fn messages_write_times_to_12_digits() {
+        let e = SimError::BarrierCrossed {
+            t: 3.0 * 0.006,
+            z1: 0.061,
+        };
+        assert_eq!(
+            e.to_string(),
+            "the barrier was crossed after t = 0.018: z1 = 0.061"
+        );
+        let e = SimError::LawFailed {
+            t: 0.19962163819213652,
+            cause: ControlError::NoMovingBounds,
+        };
+        assert!(e.to_string().starts_with("at t = 0.199621638192: "), "{e}");
+        assert_eq!(Time(f64::INFINITY).to_string(), "inf");
+        assert_eq!(Time(1e-300).to_string(), "1e-300");
     }
 
     #[test]
