@@ -185,8 +185,9 @@ fn arm_adapts_its_load(out: &Path) -> Res<()> {
             adaptation,
         ))
     };
-    let run = |law: &arm_load::Unified, plant_j: f64, rig: &Rig<3>| {
-        if plant_j == J_TRUE {
+    // On the arm as designed, or as built (J +20 %).
+    let run = |law: &arm_load::Unified, as_built: bool, rig: &Rig<3>| {
+        if as_built {
             simulate_adaptive_on(&arm_true::Plant, law, &yd, x0, [0.0], &settings, rig)
         } else {
             simulate_adaptive_on(&arm::Plant, law, &yd, x0, [0.0], &settings, rig)
@@ -194,13 +195,13 @@ fn arm_adapts_its_load(out: &Path) -> Res<()> {
     };
     let fixed_exact = simulate_on(&arm::Plant, &fixed, &yd, x0, &settings, &exact)?;
     let fixed_built = simulate_on(&arm_true::Plant, &fixed, &yd, x0, &settings, &built)?;
-    let adapted_exact = run(&adaptive(0.01)?, 0.05, &exact)?;
-    let adapted_built = run(&adaptive(0.01)?, J_TRUE, &built)?;
-    let too_fast = run(&adaptive(0.03)?, 0.05, &exact)?;
+    let adapted_exact = run(&adaptive(0.01)?, false, &exact)?;
+    let adapted_built = run(&adaptive(0.01)?, true, &built)?;
+    let too_fast = run(&adaptive(0.03)?, false, &exact)?;
     // The same γ without the hold and the limits.
     let unlimited =
         Rig::new().disturbance(move |t, _x| [0.0, if t >= 2.0 { -LOAD / 0.05 } else { 0.0 }, 0.0]);
-    let too_fast_continuous = run(&adaptive(0.03)?, 0.05, &unlimited)?;
+    let too_fast_continuous = run(&adaptive(0.03)?, false, &unlimited)?;
     println!("## DC-motor arm, the load adapted: 60 s, load {LOAD} N·m from 2 s\n");
     println!(
         "| law | rig | load estimate at 60 s | mean z1, 50–60 s (rad) | max \\|z1\\| (rad) | peak \\|u\\| (V) | time at \\|u\\| ≥ 12 V | constraint held |"
