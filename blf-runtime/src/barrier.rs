@@ -124,10 +124,13 @@ fn phi_reduced<const L: usize>(x: [f64; L], y: [f64; L]) -> [f64; L] {
 /// −w²·R₂(w)), and their derivatives through R₃, R₄, …, with no
 /// cancellation at z₁ = 0.
 ///
-/// Below |w| = 1/2 the series Σ_(m=0..60) (−1)^(m+k+1)·w^m/(m + k) by
-/// Horner's rule; from there R₁ = ln(1 + w)/w and R_(j+1) = (R_j −
-/// (−1)^(j+1)/j)/w, which loses about k·2^(k−1) ulps at |w| = 1/2 (and
-/// less beyond). k = 0 is taken as 1.
+/// Below |w| = 1/2 the series Σ_(m=0..M−1) (−1)^(m+k+1)·w^m/(m + k) by
+/// Horner's rule, with as many terms M as |w| needs for |w|^M/M below
+/// 0.5⁶¹/61 < 1e-20, what 61 terms leave at 1/2 (8 below |w| = 0.0039, 12,
+/// 16, 24, 32, 44, and 61 up to 1/2: a call near
+/// z₁ = 0 costs a seventh of one near |w| = 1/2); from there R₁ =
+/// ln(1 + w)/w and R_(j+1) = (R_j − (−1)^(j+1)/j)/w, which loses about
+/// k·2^(k−1) ulps at |w| = 1/2 (and less beyond). k = 0 is taken as 1.
 ///
 /// ```
 /// use blf_runtime::barrier::{ln_rem, phi};
@@ -142,7 +145,7 @@ pub fn ln_rem(k: u32, w: f64) -> f64 {
     let k = k.max(1);
     if w.abs() < 0.5 {
         let mut acc = 0.0;
-        for m in (0..=LN_REM_TERMS).rev() {
+        for m in (0..ln_rem_terms(w.abs())).rev() {
             let sign = if (m + k) % 2 == 1 { 1.0 } else { -1.0 };
             acc = acc * w + sign / f64::from(m + k);
         }
@@ -157,8 +160,26 @@ pub fn ln_rem(k: u32, w: f64) -> f64 {
     }
 }
 
-/// The last power of the series of [`ln_rem`]: 0.5⁶¹/61 is below 1e-20.
-const LN_REM_TERMS: u32 = 60;
+/// The number of terms of [`ln_rem`]'s series at |w| = `a` < 1/2: the
+/// fewest M of the ladder with a^M/M ≤ 0.5⁶¹/61 (each bound below is
+/// (M·0.5⁶¹/61)^(1/M) rounded down). The exported C has the same ladder.
+fn ln_rem_terms(a: f64) -> u32 {
+    if a < 0.0039 {
+        8
+    } else if a < 0.0256 {
+        12
+    } else if a < 0.065 {
+        16
+    } else if a < 0.165 {
+        24
+    } else if a < 0.261 {
+        32
+    } else if a < 0.379 {
+        44
+    } else {
+        61
+    }
+}
 
 /// The unified ABLF V1(z1) on (−ka, kb) (NaN outside).
 ///

@@ -583,13 +583,15 @@ impl CPlan<'_> {
             );
         }
         if uses("ln_rem") {
-            s += "/* R_k(w) = (ln(1 + w) - sum_{j<k} (-1)^(j+1) w^j / j) / w^k, operation for operation as\n * blf_runtime::barrier::ln_rem: its series below |w| = 1/2, else an upward recurrence from ln(1 + w)/w. */\n";
+            s += "/* R_k(w) = (ln(1 + w) - sum_{j<k} (-1)^(j+1) w^j / j) / w^k, operation for operation as\n * blf_runtime::barrier::ln_rem: its series below |w| = 1/2 (as many terms as |w| needs), else an upward recurrence from ln(1 + w)/w. */\n";
             s += concat!(
                 "static double NAME_ln_rem(int k, double w)\n{\n",
                 "    if (k < 1) {\n        k = 1;\n    }\n",
-                "    if (fabs(w) < 0.5) {\n",
+                "    double a = fabs(w);\n",
+                "    if (a < 0.5) {\n",
+                "        int terms = a < 0.0039 ? 8 : a < 0.0256 ? 12 : a < 0.065 ? 16 : a < 0.165 ? 24 : a < 0.261 ? 32 : a < 0.379 ? 44 : 61;\n",
                 "        double acc = 0.0;\n",
-                "        for (int m = 60; m >= 0; m--) {\n",
+                "        for (int m = terms - 1; m >= 0; m--) {\n",
                 "            double sign = (m + k) % 2 == 1 ? 1.0 : -1.0;\n",
                 "            acc = acc * w + sign / (double)(m + k);\n",
                 "        }\n",
