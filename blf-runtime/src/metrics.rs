@@ -344,12 +344,16 @@ pub fn settling_time_within<const N: usize>(traj: &Trajectory<N>, band: f64) -> 
 /// assert_eq!(max_abs_z1_from(&run, 4.0), None);
 /// ```
 pub fn max_abs_z1_from<const N: usize>(traj: &Trajectory<N>, from: f64) -> Option<f64> {
+    z1_from(traj, from).map(f64::abs).reduce(f64::max)
+}
+
+/// z1 at the samples at t ≥ `from`.
+fn z1_from<const N: usize>(traj: &Trajectory<N>, from: f64) -> impl Iterator<Item = f64> + '_ {
     traj.t()
         .iter()
         .zip(traj.z1())
-        .filter(|(t, _)| **t >= from)
-        .map(|(_, z)| z.abs())
-        .reduce(f64::max)
+        .filter(move |(t, _)| **t >= from)
+        .map(|(_, z)| z)
 }
 
 /// The mean of z1 over the samples at t ≥ `from`, with its sign: the
@@ -369,12 +373,7 @@ pub fn max_abs_z1_from<const N: usize>(traj: &Trajectory<N>, from: f64) -> Optio
 /// assert_eq!(mean_z1_from(&run, 4.0), None);
 /// ```
 pub fn mean_z1_from<const N: usize>(traj: &Trajectory<N>, from: f64) -> Option<f64> {
-    let (sum, count) = traj
-        .t()
-        .iter()
-        .zip(traj.z1())
-        .filter(|(t, _)| **t >= from)
-        .fold((0.0, 0usize), |(s, n), (_, z)| (s + z, n + 1));
+    let (sum, count) = z1_from(traj, from).fold((0.0, 0usize), |(s, n), z| (s + z, n + 1));
     (count > 0).then(|| sum / count as f64)
 }
 

@@ -81,6 +81,12 @@ pub struct AdaptiveOutcome<const Q: usize> {
 
 type Progress = dyn Fn(usize, usize) + Send + Sync;
 
+/// A run that succeeded without a sample: it cannot happen (a run holds at
+/// least its t = 0 sample), but it is an error, not a panic.
+const EMPTY_RUN: SimError = SimError::InitialState(ControlError::NonFiniteResult {
+    quantity: "trajectory",
+});
+
 /// How a sweep runs: on how many threads, whom it tells of its progress,
 /// and which share of the cases it runs ([`Shard`]).
 #[derive(Clone, Default)]
@@ -372,10 +378,7 @@ impl Sweep {
             let law = law(&case.gains);
             let run =
                 simulate_on(plant, &law, reference, case.x0, settings, rig).map_err(|f| f.error)?;
-            // A run that succeeded holds at least its t = 0 sample.
-            Metrics::of(&run, bounds).ok_or(SimError::InitialState(ControlError::NonFiniteResult {
-                quantity: "trajectory",
-            }))
+            Metrics::of(&run, bounds).ok_or(EMPTY_RUN)
         })?;
         Ok(results
             .into_iter()
@@ -449,11 +452,8 @@ impl Sweep {
             let run =
                 simulate_adaptive_on(plant, &law, reference, case.x0, theta_hat0, settings, rig)
                     .map_err(|f| f.error)?;
-            let empty = SimError::InitialState(ControlError::NonFiniteResult {
-                quantity: "trajectory",
-            });
-            let metrics = Metrics::of(run.trajectory(), bounds).ok_or(empty)?;
-            let theta_hat = *run.theta_hat().last().ok_or(empty)?;
+            let metrics = Metrics::of(run.trajectory(), bounds).ok_or(EMPTY_RUN)?;
+            let theta_hat = *run.theta_hat().last().ok_or(EMPTY_RUN)?;
             Ok(AdaptiveOutcome { metrics, theta_hat })
         })
     }
