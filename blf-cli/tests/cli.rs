@@ -312,3 +312,114 @@ fn usage_errors_exit_with_2() {
         stderr(&out)
     );
 }
+
+#[test]
+fn export_python_writes_a_maturin_project() {
+    let (dir, out) = export_quickstart("python");
+    let files = [
+        "Cargo.toml",
+        "pyproject.toml",
+        "ex1.pyi",
+        "src/lib.rs",
+        "src/ex1.rs",
+        "src/ex1/python.rs",
+    ];
+    let listed: Vec<String> = files
+        .iter()
+        .map(|f| format!("{}\n", dir.join(f).display()))
+        .collect();
+    assert_eq!(stdout(&out), listed.concat());
+    let read = |f: &str| std::fs::read_to_string(dir.join(f)).expect(f);
+    let cargo = read("Cargo.toml");
+    // Without --runtime: blf-runtime of this very version.
+    let version = env!("CARGO_PKG_VERSION");
+    assert!(
+        cargo.contains(&format!(
+            "blf-runtime = {{ version = \"={version}\", default-features = false, features = [\"std\"] }}"
+        )),
+        "{cargo}"
+    );
+    assert!(cargo.contains("crate-type = [\"cdylib\"]"), "{cargo}");
+    assert!(read("pyproject.toml").contains("build-backend = \"maturin\""));
+    // The classes live in a child module of the plant module.
+    assert!(read("src/ex1.rs").contains("pub(crate) mod python;"));
+    assert!(read("src/lib.rs").contains("ex1::python::register(m)"));
+    let classes = read("src/ex1/python.rs");
+    assert!(
+        classes.contains("#[pyclass(name = \"Unified\", module = \"ex1\")]"),
+        "{classes}"
+    );
+    assert!(read("ex1.pyi").contains("class Unified:"));
+}
+
+#[test]
+fn export_python_takes_a_runtime_directory_and_refuses_others() {
+    let dir = std::env::temp_dir().join(format!("blf-cli-{}-python-runtime", std::process::id()));
+    let args = |runtime: &str, lang: &str| {
+        blf(&[
+            "export",
+            "--lang",
+            lang,
+            "--module",
+            "ex1",
+            "--out",
+            dir.to_str().expect("path"),
+            "--runtime",
+            runtime,
+            "examples/quickstart.rs",
+        ])
+    };
+    let out = args("blf-runtime", "python");
+    assert!(out.status.success(), "{}", stderr(&out));
+    let cargo = std::fs::read_to_string(dir.join("Cargo.toml")).expect("Cargo.toml");
+    let runtime = workspace()
+        .join("blf-runtime")
+        .canonicalize()
+        .expect("runtime");
+    assert!(
+        cargo.contains(&format!(
+            "blf-runtime = {{ path = {:?}",
+            runtime.display().to_string()
+        )),
+        "{cargo}"
+    );
+    let out = args("examples", "python");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("no Cargo.toml there"),
+        "{}",
+        stderr(&out)
+    );
+    let out = args("blf-runtime", "c");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("--runtime is for --lang python"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn a_module_python_cannot_import_is_an_error_at_its_name() {
+    let file = temp_file(
+        "keyword.rs",
+        "#[blf_controller]\nmod r#async {\n    fn f1(x1: f64) -> f64 { x1 }\n    fn g1(_x1: f64) -> f64 { 1.0 }\n}\n",
+    );
+    let dir = file.with_file_name("out");
+    let out = blf(&[
+        "export",
+        "--lang",
+        "python",
+        "--module",
+        "async",
+        "--out",
+        dir.to_str().expect("path"),
+        file.to_str().expect("path"),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("keyword.rs:2:5: a module named `async` is a Python keyword"),
+        "{}",
+        stderr(&out)
+    );
+}

@@ -89,6 +89,43 @@ impl PlantModule {
         crate::export_c(self.args.clone(), quote::quote!(#item), &self.name)
     }
 
+    /// The laws as a Python extension's Rust sources: the standalone module
+    /// (`src/NAME.rs`) with a child module `python` (`src/NAME/python.rs`)
+    /// holding a PyO3 class per law, and the type stubs (`NAME.pyi`); or the
+    /// macro's errors, or a module name Python cannot import. `blf export
+    /// --lang python` adds the maturin project around them.
+    ///
+    /// ```
+    /// let file = syn::parse_file(r#"
+    ///     #[blf_controller(laws(unified, sblf))]
+    ///     mod ex1 {
+    ///         fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+    ///         fn g1(_x1: f64) -> f64 { 1.0 }
+    ///     }
+    /// "#).unwrap();
+    /// let py = blf_codegen::plant_modules(&file)[0].export_python().unwrap();
+    /// let classes = &py.classes;
+    /// let code = quote::quote!(#classes).to_string();
+    /// assert!(code.contains("pyclass (name = \"Sblf\""));
+    /// assert!(py.stub.contains("class Unified:"));
+    /// ```
+    pub fn export_python(&self) -> syn::Result<PythonFiles> {
+        let item = &self.module;
+        let (classes, stub) =
+            crate::export_python(self.args.clone(), quote::quote!(#item), &self.name)?;
+        let mut module = self.standalone()?;
+        // A child module sees the plant's private items.
+        module.items.push(syn::parse_quote! {
+            /// The Python classes of the laws (`blf export --lang python`).
+            pub(crate) mod python;
+        });
+        Ok(PythonFiles {
+            module,
+            classes,
+            stub,
+        })
+    }
+
     /// The expanded module's items as a file of their own (for `mod NAME;`):
     /// the module's attributes become inner attributes, formatting hints
     /// (`#[rustfmt::…]`) are dropped.
@@ -120,6 +157,18 @@ impl PlantModule {
             items,
         })
     }
+}
+
+/// The Rust sources of a Python export (see [`PlantModule::export_python`]).
+#[derive(Clone, Debug)]
+pub struct PythonFiles {
+    /// `src/NAME.rs`: the standalone module, declaring `mod python;`.
+    pub module: syn::File,
+    /// `src/NAME/python.rs`: a PyO3 class per law and the `register`
+    /// function that adds them to a Python module.
+    pub classes: syn::File,
+    /// `NAME.pyi`: the type stubs of the module.
+    pub stub: String,
 }
 
 /// Every module of `file` carrying `#[blf_controller]`, in source order,

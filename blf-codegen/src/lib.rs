@@ -7,8 +7,8 @@
 //! (the module or the errors), [`expand`] (what the attribute emits) and
 //! the export API, [`plant_modules`] of a source file and their
 //! [`PlantModule::expand`], [`PlantModule::standalone`] and
-//! [`PlantModule::export_c`] (what `blf expand` and `blf export` print; a
-//! build script can call them too).
+//! [`PlantModule::export_c`] and [`PlantModule::export_python`] (what `blf
+//! expand` and `blf export` print; a build script can call them too).
 //! Inside, one private module a stage, each handing its result forward:
 //! `attr` and `parse` (syn → classified items), `check` (strict-feedback
 //! form, signatures, the attribute against the module, every rule with its
@@ -17,7 +17,8 @@
 //! (∂/∂v and the Lie derivative), `design` (backstepping), `plan` (each law
 //! function's roots, checks and outputs, decided once) and the `backend`s
 //! that render it: `backend::rust` (what the attribute emits, through
-//! `emit`'s schedule) and `backend::c`. Each phase collects all its errors
+//! `emit`'s schedule), `backend::c` and `backend::python` (PyO3 classes
+//! around the Rust laws). Each phase collects all its errors
 //! before the next one runs; ARCHITECTURE.md has the map.
 //!
 //! ```
@@ -60,7 +61,7 @@ use quote::quote;
 
 pub use backend::c::CFiles;
 pub use emit::Cost;
-pub use export::{PlantModule, plant_modules};
+pub use export::{PlantModule, PythonFiles, plant_modules};
 
 /// A compiled plant: the generated module and what each law costs.
 ///
@@ -283,6 +284,26 @@ fn export_c(attr: TokenStream, item: TokenStream, name: &str) -> syn::Result<CFi
             unknowns: d.model.params.as_ref().map_or(0, |p| p.unknowns().len()),
         }
         .files(&d.ast.module)
+    })
+}
+
+/// The Python classes of a plant module (see [`PlantModule::export_python`]).
+fn export_python(
+    attr: TokenStream,
+    item: TokenStream,
+    name: &str,
+) -> syn::Result<(syn::File, String)> {
+    designed(attr, item, |d| {
+        let files = backend::python::PyPlan {
+            name,
+            order: d.model.order,
+            scalar: d.scalar,
+            laws: &d.laws,
+            params: d.model.params.as_ref().map(|p| p.fields.as_slice()),
+            unknowns: d.model.params.as_ref().map_or(0, |p| p.unknowns().len()),
+        }
+        .files(&d.ast.module)?;
+        Ok((files.classes, files.stub))
     })
 }
 

@@ -1,7 +1,8 @@
 //! The back ends: each renders the laws as planned (`crate::plan`) in one
 //! language. `rust` is what `#[blf_controller]` emits; `c` is `blf export
-//! --lang c`.
+//! --lang c`; `python` is the PyO3 classes of `blf export --lang python`.
 
 pub(crate) mod c;
 pub(crate) mod docs;
+pub(crate) mod python;
 pub(crate) mod rust;
