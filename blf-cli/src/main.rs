@@ -9,6 +9,8 @@
 //!                                                    DIR/NAME.h, DIR/NAME.c: the laws in C99
 //! blf export --lang python --module NAME --out DIR [--runtime PATH] FILE.rs
 //!                                                    DIR: a maturin project, `pip install DIR`
+//! blf export --lang fmu --module NAME --out DIR [--law LAW] FILE.rs
+//!                                                    DIR/NAME.fmu: FMI 2.0 co-simulation
 //! ```
 //!
 //! Errors are printed as `FILE:LINE:COLUMN: message` (the macro's own
@@ -17,6 +19,8 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+mod fmu;
 
 use blf_codegen::PlantModule;
 use clap::{Parser, Subcommand, ValueEnum};
@@ -57,6 +61,10 @@ enum Command {
         /// builds against (default: blf-runtime of this version from crates.io).
         #[arg(long)]
         runtime: Option<PathBuf>,
+        /// With `--lang fmu`: the law the FMU runs (`unified`, `sblf`, …;
+        /// default: the module's first).
+        #[arg(long)]
+        law: Option<String>,
         /// The Rust source file holding the plant module.
         file: PathBuf,
     },
@@ -73,17 +81,20 @@ enum Lang {
     /// DIR: a maturin project (pyproject.toml, Cargo.toml, src/, NAME.pyi) on PyO3
     /// and NumPy; `pip install DIR`, then `import NAME`: a class per law.
     Python,
+    /// DIR/NAME.fmu: one law as an FMI 2.0 co-simulation FMU, with a binary for
+    /// this platform (built by the C compiler `cc`, or $CC) and its sources.
+    Fmu,
 }
 
 /// An error at a place in the user's file.
-struct Diagnostic {
+pub(crate) struct Diagnostic {
     line: usize,
     column: usize,
     message: String,
 }
 
 impl Diagnostic {
-    fn at(span: proc_macro2::Span, message: impl Into<String>) -> Self {
+    pub(crate) fn at(span: proc_macro2::Span, message: impl Into<String>) -> Self {
         let start = span.start();
         Diagnostic {
             line: start.line.max(1),
@@ -93,7 +104,7 @@ impl Diagnostic {
     }
 
     /// An error about the whole file.
-    fn file(message: impl Into<String>) -> Self {
+    pub(crate) fn file(message: impl Into<String>) -> Self {
         Diagnostic {
             line: 1,
             column: 1,
@@ -101,7 +112,7 @@ impl Diagnostic {
         }
     }
 
-    fn from_syn(e: syn::Error) -> Vec<Self> {
+    pub(crate) fn from_syn(e: syn::Error) -> Vec<Self> {
         e.into_iter()
             .map(|e| Diagnostic::at(e.span(), e.to_string()))
             .collect()
@@ -117,8 +128,12 @@ fn main() -> ExitCode {
             module,
             out,
             runtime,
+            law,
             file,
-        } => (file, export(*lang, file, module, out, runtime.as_deref())),
+        } => (
+            file,
+            export(*lang, file, module, out, runtime.as_deref(), law.as_deref()),
+        ),
     };
     match result {
         Ok(text) => {
@@ -243,10 +258,16 @@ fn export(
     module: &str,
     out: &Path,
     runtime: Option<&Path>,
+    law: Option<&str>,
 ) -> Result<String, Vec<Diagnostic>> {
     if runtime.is_some() && !matches!(lang, Lang::Python) {
         return Err(vec![Diagnostic::file(
             "--runtime is for --lang python: the other exports name no dependency",
+        )]);
+    }
+    if law.is_some() && !matches!(lang, Lang::Fmu) {
+        return Err(vec![Diagnostic::file(
+            "--law is for --lang fmu: the other exports write every law",
         )]);
     }
     let plant = plants(path, Some(module))?.remove(0);
@@ -277,6 +298,10 @@ fn export(
             ]
         }
         Lang::Python => python_project(&plant, module, &origin, runtime)?,
+        Lang::Fmu => {
+            let fmu = fmu::build(&plant, module, &origin, law, out)?;
+            return Ok(format!("{}\n", fmu.display()));
+        }
     };
     let mut written = String::new();
     for (name, text) in files {

@@ -423,3 +423,83 @@ fn a_module_python_cannot_import_is_an_error_at_its_name() {
         stderr(&out)
     );
 }
+
+#[test]
+fn export_fmu_zips_the_description_the_binary_and_the_sources() {
+    let dir = std::env::temp_dir().join(format!("blf-cli-{}-fmu", std::process::id()));
+    let export = |law: &str| {
+        blf(&[
+            "export",
+            "--lang",
+            "fmu",
+            "--module",
+            "ex1",
+            "--out",
+            dir.to_str().expect("path"),
+            "--law",
+            law,
+            "tests/python/plants.rs",
+        ])
+    };
+    let out = export("sblf");
+    assert!(out.status.success(), "{}", stderr(&out));
+    let fmu = dir.join("ex1.fmu");
+    assert_eq!(stdout(&out), format!("{}\n", fmu.display()));
+    let bytes = std::fs::read(&fmu).expect("ex1.fmu");
+    // A zip (local file header), with FMI 2.0's layout.
+    assert_eq!(&bytes[..4], b"PK\x03\x04");
+    let text = String::from_utf8_lossy(&bytes);
+    for entry in [
+        "modelDescription.xml",
+        "sources/fmu.c",
+        "sources/ex1.c",
+        "sources/ex1.h",
+    ] {
+        assert!(text.contains(entry), "{entry}");
+    }
+    if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
+        assert!(text.contains("binaries/linux64/ex1.so"));
+    }
+    assert!(text.contains("ex1_sblf_control("));
+    assert!(!dir.join(".ex1.fmu-build").exists());
+    // The same plant gives the same bytes, also into a relative --out.
+    let relative = blf(&[
+        "export",
+        "--lang",
+        "fmu",
+        "--module",
+        "ex1",
+        "--out",
+        "target/blf-cli-fmu-relative",
+        "--law",
+        "sblf",
+        "tests/python/plants.rs",
+    ]);
+    assert!(relative.status.success(), "{}", stderr(&relative));
+    let again = workspace().join("target/blf-cli-fmu-relative/ex1.fmu");
+    assert_eq!(std::fs::read(&again).expect("ex1.fmu"), bytes);
+    let out = export("lyapunov");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("the module has no law `lyapunov`: its laws are unified, tee2009, sblf, quadratic, tan, universal"),
+        "{}",
+        stderr(&out)
+    );
+    let out = blf(&[
+        "export",
+        "--lang",
+        "c",
+        "--module",
+        "ex1",
+        "--out",
+        dir.to_str().expect("path"),
+        "--law",
+        "sblf",
+        "tests/python/plants.rs",
+    ]);
+    assert!(
+        stderr(&out).contains("--law is for --lang fmu"),
+        "{}",
+        stderr(&out)
+    );
+}

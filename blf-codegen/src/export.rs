@@ -126,6 +126,37 @@ impl PlantModule {
         })
     }
 
+    /// One law (`law`, lowercase like `unified`; the module's first law when
+    /// `None`) as the sources of an FMI 2.0 co-simulation FMU: the C export,
+    /// `modelDescription.xml` and the wrapper `fmu.c`; or the macro's
+    /// errors, a law the module does not generate, or a `Params` field
+    /// named like a variable of the FMU. `blf export --lang fmu` compiles
+    /// and zips them.
+    ///
+    /// ```
+    /// let file = syn::parse_file(r#"
+    ///     #[blf_controller(laws(unified, sblf))]
+    ///     mod ex1 {
+    ///         fn f1(x1: f64) -> f64 { 0.1 * x1 * x1 }
+    ///         fn g1(_x1: f64) -> f64 { 1.0 }
+    ///     }
+    /// "#).unwrap();
+    /// let fmu = blf_codegen::plant_modules(&file)[0].export_fmu(Some("sblf")).unwrap();
+    /// assert!(fmu.model_description.contains("modelIdentifier=\"ex1\""));
+    /// assert!(fmu.wrapper.contains("ex1_sblf_control("));
+    /// assert!(fmu.c.header.contains("int ex1_sblf_u("));
+    /// ```
+    pub fn export_fmu(&self, law: Option<&str>) -> syn::Result<FmuFiles> {
+        let item = &self.module;
+        let (model_description, wrapper) =
+            crate::export_fmu(self.args.clone(), quote::quote!(#item), &self.name, law)?;
+        Ok(FmuFiles {
+            model_description,
+            wrapper,
+            c: self.export_c()?,
+        })
+    }
+
     /// The expanded module's items as a file of their own (for `mod NAME;`):
     /// the module's attributes become inner attributes, formatting hints
     /// (`#[rustfmt::…]`) are dropped.
@@ -157,6 +188,17 @@ impl PlantModule {
             items,
         })
     }
+}
+
+/// The sources of an FMU (see [`PlantModule::export_fmu`]).
+#[derive(Clone, Debug)]
+pub struct FmuFiles {
+    /// `modelDescription.xml`: FMI 2.0, co-simulation.
+    pub model_description: String,
+    /// `sources/fmu.c`: the FMI functions around the law's C.
+    pub wrapper: String,
+    /// `sources/NAME.h` and `sources/NAME.c`: the module's C export.
+    pub c: crate::CFiles,
 }
 
 /// The Rust sources of a Python export (see [`PlantModule::export_python`]).

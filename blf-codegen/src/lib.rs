@@ -61,7 +61,7 @@ use quote::quote;
 
 pub use backend::c::CFiles;
 pub use emit::Cost;
-pub use export::{PlantModule, PythonFiles, plant_modules};
+pub use export::{FmuFiles, PlantModule, PythonFiles, plant_modules};
 
 /// A compiled plant: the generated module and what each law costs.
 ///
@@ -304,6 +304,51 @@ fn export_python(
         }
         .files(&d.ast.module)?;
         Ok((files.classes, files.stub))
+    })
+}
+
+/// The FMU sources of one law of a plant module (see [`PlantModule::export_fmu`]).
+fn export_fmu(
+    attr: TokenStream,
+    item: TokenStream,
+    name: &str,
+    law: Option<&str>,
+) -> syn::Result<(String, String)> {
+    designed(attr, item, |d| {
+        let found = match law {
+            None => d.laws.first(),
+            Some(wanted) => d
+                .laws
+                .iter()
+                .find(|(kind, _)| kind.struct_name().eq_ignore_ascii_case(wanted)),
+        };
+        let Some((kind, law)) = found else {
+            let names: Vec<String> = d
+                .laws
+                .iter()
+                .map(|(k, _)| k.struct_name().to_ascii_lowercase())
+                .collect();
+            return Err(syn::Error::new_spanned(
+                &d.ast.module.ident,
+                format!(
+                    "the module has no law `{}`: its laws are {}",
+                    law.unwrap_or_default(),
+                    names.join(", ")
+                ),
+            ));
+        };
+        let files = backend::fmu::FmuPlan {
+            name,
+            order: d.model.order,
+            scalar: d.scalar,
+            kind: *kind,
+            law,
+            params: d.model.params.as_ref().map(|p| p.fields.as_slice()),
+            unknowns: d.model.params.as_ref().map_or(0, |p| p.unknowns().len()),
+            version: env!("CARGO_PKG_VERSION"),
+        }
+        .files()?;
+        Ok((files.model_description, files.wrapper))
     })
 }
 

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The Python export end to end: export each module of plants.rs with
-# `blf export --lang python`, install it with `pip install DIR` into a
+# The Python and FMU exports end to end: export each module of plants.rs
+# with `blf export --lang python`, install it with `pip install DIR` into a
 # virtual environment of its own, write the Rust laws' values
-# (python-vectors) and run pytest on test_export.py against them.
+# (python-vectors) and run pytest against them: test_export.py on the
+# Python classes, test_fmu.py on FMUs that it exports and loads with FMPy.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 target_dir="$(cargo metadata --no-deps --format-version 1 \
@@ -14,7 +15,7 @@ if [ ! -x "$work/venv/bin/python" ]; then
 fi
 # shellcheck disable=SC1091
 . "$work/venv/bin/activate"
-python -m pip install --quiet --upgrade "maturin>=1.5,<2" numpy pytest
+python -m pip install --quiet --upgrade "maturin>=1.5,<2" numpy pytest fmpy
 cargo build --quiet -p blf-cli -p blf-python-tests
 # The extensions share one target directory: PyO3 and NumPy's bindings
 # build once.
@@ -31,4 +32,5 @@ for module in ex1 chain3 funnel load single; do
   fi
 done
 "$target_dir/debug/python-vectors" "$work/vectors" > /dev/null
-BLF_VECTORS="$work/vectors" python -m pytest -q -p no:cacheprovider tests/python
+BLF_VECTORS="$work/vectors" BLF_BIN="$target_dir/debug/blf" \
+  python -m pytest -q -p no:cacheprovider tests/python

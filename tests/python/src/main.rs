@@ -1,4 +1,5 @@
-//! `python-vectors DIR`: writes `DIR/MODULE.jsonl` for each module of
+//! `python-vectors DIR`: writes `DIR/load_zoh.csv`, a sampled closed loop
+//! of `load` that the FMU test reproduces, and `DIR/MODULE.jsonl` for each module of
 //! `plants.rs`: a first line with the laws' constructor arguments, then one
 //! line per law and point with the inputs and what the Rust law returns
 //! (`u`, and `control`'s outputs, or the error's message). The Python tests
@@ -316,6 +317,47 @@ fn single(rng: &mut Rng) -> String {
     out
 }
 
+/// The sampled loop the FMU test reproduces: `load`'s unified law, held
+/// for 1 ms, on the plant with d = 0.3 (the law's estimate starts at 0),
+/// y_d = 0.2·sin t, 5 s: `t,x1,x2,theta_hat1` at each sample.
+fn load_zoh() -> Result<String, String> {
+    use blf_runtime::sim::{Rig, Settings, simulate_adaptive_on};
+    use plants::load::*;
+    let params = Params { b: 1.5, d: 0.3 };
+    let law = Unified::new(
+        Gains::new([2.0, 1.0]).unwrap(),
+        Bounds::new(0.5, 0.6).unwrap(),
+        params,
+        blf_runtime::Adaptation::new([0.5]).unwrap(),
+    );
+    let yd = blf_runtime::signal::sine(0.2, 1.0, 0.0);
+    let settings = Settings::new(5.0, 1e-3).map_err(|e| e.to_string())?;
+    let rig = Rig::new().zoh(1e-3, 0.0).map_err(|e| e.to_string())?;
+    let run = simulate_adaptive_on(
+        &Plant::new(params),
+        &law,
+        &yd,
+        [0.1, 0.0],
+        [0.0],
+        &settings,
+        &rig,
+    )
+    .map_err(|e| e.error.to_string())?;
+    let mut out = "t,x1,x2,theta_hat1\n".to_string();
+    let traj = run.trajectory();
+    for ((t, x), th) in traj.t().iter().zip(traj.x()).zip(run.theta_hat()) {
+        let _ = writeln!(
+            out,
+            "{},{},{},{}",
+            num(*t),
+            num(x[0]),
+            num(x[1]),
+            num(th[0])
+        );
+    }
+    Ok(out)
+}
+
 fn main() -> std::process::ExitCode {
     let Some(dir) = std::env::args().nth(1) else {
         eprintln!("usage: python-vectors DIR");
@@ -341,5 +383,19 @@ fn main() -> std::process::ExitCode {
         }
         println!("{}", path.display());
     }
+    let path = dir.join("load_zoh.csv");
+    match load_zoh() {
+        Ok(table) => {
+            if let Err(e) = std::fs::write(&path, table) {
+                eprintln!("python-vectors: cannot write {}: {e}", path.display());
+                return std::process::ExitCode::FAILURE;
+            }
+        }
+        Err(e) => {
+            eprintln!("python-vectors: the sampled loop failed: {e}");
+            return std::process::ExitCode::FAILURE;
+        }
+    }
+    println!("{}", path.display());
     std::process::ExitCode::SUCCESS
 }
