@@ -734,8 +734,10 @@ fn is_atom(node: Node) -> bool {
     matches!(node, Node::Num(_) | Node::Var(_))
 }
 
-/// What a law's function computes: every named output for `control`; for
-/// the `u` fast path only z1, the g_i (checked) and u.
+/// What a law's function computes: every named output for `control`
+/// (a barrier step's slope only where something reads it: the last step's
+/// is read by V̇ₙ of the unified law, by nothing of sblf's); for the `u`
+/// fast path only z1, the g_i (checked) and u.
 pub fn law_roots(law: &Law, named: &[(Id, Ident)], only_u: bool) -> Vec<Id> {
     let mut roots: Vec<Id> = if only_u {
         std::iter::once(law.z[0])
@@ -744,7 +746,17 @@ pub fn law_roots(law: &Law, named: &[(Id, Ident)], only_u: bool) -> Vec<Id> {
             .chain(law.alpha.last().copied())
             .collect()
     } else {
-        named.iter().map(|(id, _)| *id).collect()
+        let slopes: Vec<Id> = law
+            .barriers
+            .iter()
+            .skip(1)
+            .map(|&i| law.slopes[i - 1])
+            .collect();
+        named
+            .iter()
+            .map(|(id, _)| *id)
+            .filter(|id| !slopes.contains(id) || named.iter().filter(|(o, _)| o == id).count() > 1)
+            .collect()
     };
     roots.dedup();
     roots

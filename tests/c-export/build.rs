@@ -23,7 +23,9 @@ fn main() {
         .files(&files)
         .include(&out)
         .opt_level(2)
-        .warnings(false);
+        // Not `warnings(false)`: cc 1.14 turns that into `-w`, which silences
+        // the strict flags below.
+        .warnings(true);
     for flag in strict {
         build.flag(flag);
     }
