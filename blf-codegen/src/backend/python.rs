@@ -173,7 +173,7 @@ impl PyPlan<'_> {
             #![doc = #doc]
             #![allow(clippy::all, clippy::pedantic, unused_imports, unused_mut)]
 
-            use ::numpy::ndarray::{ArrayViewD, Axis};
+            use ::numpy::ndarray::{ArrayView2, Axis, Ix2};
             use ::numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn, PyArrayMethods};
             use ::pyo3::exceptions::PyValueError;
             use ::pyo3::prelude::*;
@@ -191,32 +191,40 @@ impl PyPlan<'_> {
 
             /// An input array: one row of `width` values, or `rows` rows.
             struct Input<'a> {
-                values: ArrayViewD<'a, S>,
+                /// Every input as rows, one row for a 1-D input.
+                values: ArrayView2<'a, S>,
+                /// The same values when they are contiguous rows (the fast path).
+                flat: ::core::option::Option<&'a [S]>,
                 rows: ::core::option::Option<usize>,
             }
 
             impl<'a> Input<'a> {
                 fn new(name: &str, array: &'a Array<'_>, width: usize) -> PyResult<Self> {
                     let values = array.as_array();
-                    let rows = match values.shape() {
-                        [w] if *w == width => ::core::option::Option::None,
-                        [m, w] if *w == width => ::core::option::Option::Some(*m),
-                        shape => {
+                    let (values, rows) = match *values.shape() {
+                        [w] if w == width => (values.insert_axis(Axis(0)), ::core::option::Option::None),
+                        [m, w] if w == width => (values, ::core::option::Option::Some(m)),
+                        ref shape => {
                             return ::core::result::Result::Err(PyValueError::new_err(::std::format!(
                                 "{name} must have shape ({width},) or (m, {width}); got {shape:?}"
                             )));
                         }
                     };
-                    ::core::result::Result::Ok(Input { values, rows })
+                    let values = values
+                        .into_dimensionality::<Ix2>()
+                        .map_err(|e| PyValueError::new_err(::std::format!("{name}: {e}")))?;
+                    let flat = values.to_slice();
+                    ::core::result::Result::Ok(Input { values, flat, rows })
                 }
 
                 /// Row `k` (the one row of a single input).
+                #[inline]
                 fn row<const W: usize>(&self, k: usize) -> [S; W] {
-                    let row = match self.rows {
-                        ::core::option::Option::Some(_) => self.values.index_axis(Axis(0), k),
-                        ::core::option::Option::None => self.values.view(),
-                    };
-                    ::core::array::from_fn(|i| row[i])
+                    let k = if self.rows.is_some() { k } else { 0 };
+                    match self.flat {
+                        ::core::option::Option::Some(flat) => ::core::array::from_fn(|i| flat[k * W + i]),
+                        ::core::option::Option::None => ::core::array::from_fn(|i| self.values[[k, i]]),
+                    }
                 }
             }
 
