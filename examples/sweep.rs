@@ -18,7 +18,6 @@ use std::time::Instant;
 use blf_runtime::metrics::Metrics;
 use blf_runtime::plot::{HeatMap, plot_heatmap};
 use blf_runtime::sim::{Row, Shard, SimError, Sweep};
-use indicatif::{ProgressBar, ProgressStyle};
 
 #[allow(dead_code)]
 #[path = "paper/cases.rs"]
@@ -54,14 +53,13 @@ fn main() -> Res<()> {
     }
     let start = Instant::now();
     let runs = ex1_sweep::run(20.0, |name| {
-        let bar = ProgressBar::new(0).with_style(
-            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} runs, {elapsed}")
-                .expect("a valid template"),
-        );
-        bar.set_message(name.to_string());
+        let name = name.to_string();
+        // One line a sweep, rewritten in place as its runs finish.
         let sweep = Sweep::new().progress(move |done, total| {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
+            eprint!("\r{name}: {done}/{total} runs");
+            if done == total {
+                eprintln!();
+            }
         });
         match shard {
             Some(s) => sweep.with_shard(s),

@@ -383,7 +383,7 @@ fn export_python_takes_a_runtime_directory_and_refuses_others() {
         )),
         "{cargo}"
     );
-    let out = args("examples", "python");
+    let out = args("docs", "python");
     assert_eq!(out.status.code(), Some(1));
     assert!(
         stderr(&out).contains("no Cargo.toml there"),
