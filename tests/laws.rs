@@ -195,7 +195,8 @@ fn constrained_laws_keep_the_barrier_and_quadratic_does_not() {
 }
 
 /// The `u` fast path gives bit-identical u and the same errors as `control`,
-/// non-finite inputs included.
+/// non-finite inputs included; `Controller::control_input` (what the
+/// simulator's right-hand side calls) is that `u`.
 #[test]
 fn u_fast_path_matches_control() {
     let b = Bounds::new(0.46, 0.06).unwrap();
@@ -222,6 +223,10 @@ fn u_fast_path_matches_control() {
                 }
                 let x = [v[0], v[1]];
                 let r = Reference::new(v[2], [v[3], v[4]]);
+                assert_eq!(
+                    format!("{:?}", Controller::control_input(&law, &x, &r)),
+                    format!("{:?}", law.u(&x, &r))
+                );
                 match (law.control(&x, &r), law.u(&x, &r)) {
                     (Ok(out), Ok(u)) => assert_eq!(out.u.to_bits(), u.to_bits()),
                     // Debug, not ==: the errors may carry a NaN.

@@ -173,6 +173,14 @@ pub trait Controller<const N: usize, S: Scalar = f64> {
     /// Evaluates the law at state `x` and reference `r`.
     fn control(&self, x: &[S; N], r: &Reference<N, S>) -> Result<Output<N, S>, ControlError>;
 
+    /// The control input alone, `control(x, r)?.u`: what the simulator's
+    /// right-hand side needs. The generated laws forward it to their `u`
+    /// fast path (the same value, the same checks, none of Vₙ, V̇ₙ and the
+    /// other outputs); the default computes `control`.
+    fn control_input(&self, x: &[S; N], r: &Reference<N, S>) -> Result<S, ControlError> {
+        self.control(x, r).map(|out| out.u)
+    }
+
     /// For a law that switches (e.g. on the sign of z1), a function whose
     /// sign change marks the switch, so that the simulator can stop exactly
     /// on it instead of stepping blindly across the discontinuity. Smooth

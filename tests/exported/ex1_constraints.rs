@@ -662,6 +662,14 @@ impl ::blf_runtime::Controller<2, f64> for Unified {
             v_dot,
         })
     }
+    #[inline]
+    fn control_input(
+        &self,
+        x: &[f64; 2],
+        r: &::blf_runtime::Reference<2, f64>,
+    ) -> ::core::result::Result<f64, ::blf_runtime::ControlError> {
+        Unified::u(self, x, r)
+    }
     fn barriers(
         &self,
         r: &::blf_runtime::Reference<2, f64>,

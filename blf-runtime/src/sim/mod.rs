@@ -528,6 +528,12 @@ impl<const N: usize, C: Controller<N, L>, L: Scalar> Controller<N> for InF64<'_,
         })
     }
 
+    fn control_input(&self, x: &[f64; N], r: &Reference<N>) -> Result<f64, ControlError> {
+        self.law
+            .control_input(&x.map(L::from_f64), &r.cast())
+            .map(L::to_f64)
+    }
+
     fn switching_function(&self, x: &[f64; N], r: &Reference<N>) -> Option<f64> {
         self.law
             .switching_function(&x.map(L::from_f64), &r.cast())
@@ -637,7 +643,12 @@ where
     fn rhs(&self, t: f64, x: &V<N>) -> Result<V<N>, Stage> {
         let u = match self.held {
             Some(u) => u,
-            None => self.rig.saturate(self.output(t, x)?.1.u),
+            // u alone: the samples compute the other outputs.
+            None => {
+                let r = self.reference.at::<N>(t);
+                let x: [f64; N] = (*x).into();
+                self.rig.saturate(self.law.control_input(&x, &r)?)
+            }
         };
         self.field(t, x, u)
     }

@@ -454,6 +454,15 @@ fn law_items(plan: &Module<'_>, kind: LawKind, law: &Law) -> (TokenStream, Cost)
                         #body
                     }
 
+                    #[inline]
+                    fn control_input(
+                        &self,
+                        x: &[#st; #n],
+                        r: &::blf_runtime::Reference<#n, #st>,
+                    ) -> ::core::result::Result<#st, ::blf_runtime::ControlError> {
+                        #name::u(self, x, r)
+                    }
+
                     #switching
 
                     #barriers
