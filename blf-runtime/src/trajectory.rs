@@ -36,6 +36,21 @@ impl<const N: usize> Trajectory<N> {
         }
     }
 
+    /// Empties the trajectory for another run, keeping its memory and
+    /// making room for `n` samples (a sweep reuses one a worker: its pages
+    /// stay mapped from run to run).
+    pub(crate) fn reuse(mut self, n: usize) -> Self {
+        self.t.clear();
+        self.x.clear();
+        self.reference.clear();
+        self.out.clear();
+        self.t.reserve(n);
+        self.x.reserve(n);
+        self.reference.reserve(n);
+        self.out.reserve(n);
+        self
+    }
+
     /// Sample times, in the order pushed (increasing for a simulated run).
     pub fn t(&self) -> &[f64] {
         &self.t

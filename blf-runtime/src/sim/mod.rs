@@ -746,6 +746,26 @@ where
     S: Signal,
     L: Scalar,
 {
+    simulate_on_into(plant, law, reference, x0, settings, rig, Trajectory::new())
+}
+
+/// [`simulate_on`] writing into `buffer`, emptied first, whose memory the
+/// run reuses (what a sweep's worker passes from run to run).
+pub(crate) fn simulate_on_into<const N: usize, P, C, S, L>(
+    plant: &P,
+    law: &C,
+    reference: &S,
+    x0: [f64; N],
+    settings: &Settings,
+    rig: &Rig<N>,
+    buffer: Trajectory<N>,
+) -> Result<Trajectory<N>, Box<SimFailure<N>>>
+where
+    P: StrictFeedback<N>,
+    C: Controller<N, L>,
+    S: Signal,
+    L: Scalar,
+{
     let law = InF64 {
         law,
         scalar: PhantomData,
@@ -757,7 +777,7 @@ where
         rig,
         held: None,
     };
-    let mut traj = Trajectory::with_capacity(settings.sample_times().count());
+    let mut traj = buffer.reuse(settings.sample_times().count());
     let fail = |error, trajectory| Err(Box::new(SimFailure { error, trajectory }));
     if let Err(e) = rig.validate(settings) {
         return fail(e, traj);

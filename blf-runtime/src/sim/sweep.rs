@@ -44,13 +44,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use super::shard::{Shard, ShardError};
-use super::{Rig, Settings, SimError, simulate_adaptive_on, simulate_on};
+use super::{Rig, Settings, SimError, simulate_adaptive_on, simulate_on_into};
 use crate::error_kinds::ControlError;
 use crate::law::{AdaptiveController, AugmentedState, Controller, StrictFeedback};
 use crate::metrics::Metrics;
 use crate::params::{Bounds, Gains};
 use crate::scalar::Scalar;
 use crate::signal::Signal;
+use crate::trajectory::Trajectory;
 
 /// One run of [`Sweep::run`]: where it starts and the gains of its law.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -301,20 +302,35 @@ impl Sweep {
         T: Sync,
         R: Send,
     {
+        self.map_with(cases, || (), |(), case| f(case))
+    }
+
+    /// [`Sweep::map_indexed`] with a scratch value `init()` a worker hands
+    /// from one case to the next (a trajectory's memory, say).
+    fn map_with<T, B, R>(
+        &self,
+        cases: &[T],
+        init: impl Fn() -> B + Sync + Send,
+        f: impl Fn(&mut B, &T) -> R + Sync,
+    ) -> Result<Vec<(usize, R)>, SimError>
+    where
+        T: Sync,
+        R: Send,
+    {
         let mine: Vec<usize> = (0..cases.len())
             .filter(|&k| self.shard.is_none_or(|s| s.contains(k)))
             .collect();
         let done = AtomicUsize::new(0);
         let total = mine.len();
-        let each = |&k: &usize| {
-            let r = f(&cases[k]);
+        let each = |scratch: &mut B, &k: &usize| {
+            let r = f(scratch, &cases[k]);
             let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             if let Some(p) = &self.progress {
                 p(n, total);
             }
             (k, r)
         };
-        let all = || mine.par_iter().map(each).collect();
+        let all = || mine.par_iter().map_init(&init, each).collect();
         match self.threads {
             None => Ok(all()),
             Some(n) => {
@@ -374,11 +390,23 @@ impl Sweep {
         S: Signal + Sync,
         L: Scalar,
     {
-        let results = self.map_indexed(cases, |case| {
+        // One trajectory's memory a worker, reused run after run: a fresh
+        // 3.2 MB a run cost a worker thread its page faults every time.
+        let results = self.map_with(cases, Trajectory::new, |buffer, case| {
             let law = law(&case.gains);
-            let run =
-                simulate_on(plant, &law, reference, case.x0, settings, rig).map_err(|f| f.error)?;
-            Metrics::of(&run, bounds).ok_or(EMPTY_RUN)
+            let run = simulate_on_into(
+                plant,
+                &law,
+                reference,
+                case.x0,
+                settings,
+                rig,
+                core::mem::take(buffer),
+            )
+            .map_err(|f| f.error)?;
+            let metrics = Metrics::of(&run, bounds).ok_or(EMPTY_RUN);
+            *buffer = run;
+            metrics
         })?;
         Ok(results
             .into_iter()
@@ -486,6 +514,7 @@ where
 
 #[cfg(test)]
 mod tests {
+    use super::super::simulate_on;
     use super::super::testing::{Proportional, Scalar1, Zero};
     use super::*;
 
