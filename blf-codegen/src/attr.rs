@@ -92,6 +92,14 @@ impl Scalar {
         }
     }
 
+    /// The type in the exported C: `double` or `float`.
+    pub fn c_type(self) -> &'static str {
+        match self {
+            Scalar::F64 => "double",
+            Scalar::F32 => "float",
+        }
+    }
+
     /// The type as an identifier.
     pub fn ident(self) -> Ident {
         Ident::new(self.name(), Span::call_site())

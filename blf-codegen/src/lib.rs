@@ -326,7 +326,7 @@ fn export_fmu(
             let names: Vec<String> = d
                 .laws
                 .iter()
-                .map(|(k, _)| k.struct_name().to_ascii_lowercase())
+                .map(|(k, _)| backend::c::law_name(*k))
                 .collect();
             return Err(syn::Error::new_spanned(
                 &d.ast.module.ident,

@@ -169,8 +169,9 @@ fn status(error: ErrorKind) -> &'static str {
     }
 }
 
-/// `lowercase` of a law's struct name: `unified`, `tee2009`, …
-fn law_name(kind: LawKind) -> String {
+/// `lowercase` of a law's struct name: `unified`, `tee2009`, … (the
+/// middle of `NAME_LAW_u`).
+pub(crate) fn law_name(kind: LawKind) -> String {
     kind.struct_name().to_ascii_lowercase()
 }
 
@@ -190,10 +191,7 @@ fn comment(text: &str, indent: &str) -> String {
 
 impl CPlan<'_> {
     fn t(&self) -> &'static str {
-        match self.scalar {
-            Scalar::F64 => "double",
-            Scalar::F32 => "float",
-        }
+        self.scalar.c_type()
     }
 
     /// The module's first law: every law of a module has the same barrier

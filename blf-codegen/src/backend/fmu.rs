@@ -45,10 +45,7 @@ struct Var {
 
 impl FmuPlan<'_> {
     fn t(&self) -> &'static str {
-        match self.scalar {
-            Scalar::F64 => "double",
-            Scalar::F32 => "float",
-        }
+        self.scalar.c_type()
     }
 
     /// The barrier steps with fixed bounds.
@@ -254,7 +251,7 @@ impl FmuPlan<'_> {
     }
 
     fn law_name(&self) -> String {
-        self.kind.struct_name().to_ascii_lowercase()
+        super::c::law_name(self.kind)
     }
 
     fn model_description(&self, vars: &[Var], guid: &str) -> String {

@@ -156,13 +156,18 @@ impl PyPlan<'_> {
                             "ka and kb take one value per barrier step ({}); got {} and {}", #k, ka.len(), kb.len()
                         )));
                     }
-                    let mut out = [::blf_runtime::Bounds::new(1.0, 1.0).map_err(param_error)?; #k];
-                    for (j, b) in out.iter_mut().enumerate() {
-                        *b = ::blf_runtime::Bounds::new(ka[j], kb[j]).map_err(|e| {
-                            PyValueError::new_err(::std::format!("barrier step {}: {}", j + 1, e))
-                        })?;
-                    }
-                    ::core::result::Result::Ok(out)
+                    let bounds = ka
+                        .iter()
+                        .zip(&kb)
+                        .enumerate()
+                        .map(|(j, (&a, &b))| {
+                            ::blf_runtime::Bounds::new(a, b).map_err(|e| {
+                                PyValueError::new_err(::std::format!("barrier step {}: {}", j + 1, e))
+                            })
+                        })
+                        .collect::<PyResult<::std::vec::Vec<_>>>()?;
+                    // The lengths are checked above.
+                    ::core::result::Result::Ok(::core::array::from_fn(|j| bounds[j]))
                 }
             }
         });
@@ -276,11 +281,11 @@ impl PyPlan<'_> {
             #params_fn
             #adaptation_fn
 
-            /// u of each row: a float for one row, else an (m,) array.
-            fn u_value<'py>(py: Python<'py>, rows: ::core::option::Option<usize>, u: ::std::vec::Vec<S>) -> Bound<'py, PyAny> {
+            /// One value a row (u, v, …): a float for one row, else an (m,) array.
+            fn per_row<'py>(py: Python<'py>, rows: ::core::option::Option<usize>, values: ::std::vec::Vec<S>) -> Bound<'py, PyAny> {
                 match rows {
-                    ::core::option::Option::None => PyFloat::new(py, u[0].into()).into_any(),
-                    ::core::option::Option::Some(_) => u.into_pyarray(py).into_any(),
+                    ::core::option::Option::None => PyFloat::new(py, values[0].into()).into_any(),
+                    ::core::option::Option::Some(_) => values.into_pyarray(py).into_any(),
                 }
             }
 
@@ -299,7 +304,7 @@ impl PyPlan<'_> {
                 fn scalar(&self, name: &str, values: impl Iterator<Item = S>) -> PyResult<()> {
                     let values: ::std::vec::Vec<S> = values.collect();
                     let py = self.dict.py();
-                    self.dict.set_item(name, u_value(py, self.rows, values))
+                    self.dict.set_item(name, per_row(py, self.rows, values))
                 }
 
                 /// `width` values a row: a (width,) array, or (m, width).
@@ -480,7 +485,7 @@ impl PyPlan<'_> {
                         #reference
                         self.law.u(&x.row::<#n_lit>(k), #theta_row &r)
                     })?;
-                    ::core::result::Result::Ok(u_value(py, rows, u))
+                    ::core::result::Result::Ok(per_row(py, rows, u))
                 }
 
                 /// Every output of the law at each row, as a dict of arrays.

@@ -565,9 +565,16 @@ impl<P, C, S, const N: usize> ClosedLoop<'_, P, C, S, N> {
         C: Controller<N>,
         S: Signal,
     {
-        let r = self.reference.at::<N>(t);
-        let x: [f64; N] = (*x).into();
+        let (x, r) = self.point(t, x);
         self.law.control(&x, &r).map(|out| (r, out))
+    }
+
+    /// The law's arguments at (t, x): the state as an array, the reference.
+    fn point(&self, t: f64, x: &V<N>) -> ([f64; N], Reference<N>)
+    where
+        S: Signal,
+    {
+        ((*x).into(), self.reference.at::<N>(t))
     }
 
     /// The loop between two hold instants, with `u` held.
@@ -645,8 +652,7 @@ where
             Some(u) => u,
             // u alone: the samples compute the other outputs.
             None => {
-                let r = self.reference.at::<N>(t);
-                let x: [f64; N] = (*x).into();
+                let (x, r) = self.point(t, x);
                 self.rig.saturate(self.law.control_input(&x, &r)?)
             }
         };
@@ -657,8 +663,7 @@ where
         if self.held.is_some() {
             return None;
         }
-        let r = self.reference.at::<N>(t);
-        let x: [f64; N] = (*x).into();
+        let (x, r) = self.point(t, x);
         self.law.switching_function(&x, &r)
     }
 
